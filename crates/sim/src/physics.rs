@@ -1,0 +1,474 @@
+use rapier2d::prelude::*;
+use robosoc_geom::{
+    BallState, FieldGeometry, Pose, RobotId, RobotState, Vec2, WheelSpeeds,
+    WorldState, FRAME_DT,
+};
+use serde::{Deserialize, Serialize};
+
+/// Standard gravity (m/s²), for wheel normal forces.
+const GRAVITY: f64 = 9.81;
+
+/// Physical parameters of one bi-wheeled robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotParams {
+    /// Side of the cube-shaped body (m); MiroSot / VSSS robots fit a 7.5 cm cube.
+    pub size: f64,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Wheel radius (m); commands are rim speeds, so this only converts to wheel rad/s.
+    pub wheel_radius: f64,
+    /// Distance between the wheel contact points (m).
+    pub wheel_base: f64,
+    /// First-order motor time constant (s).
+    pub motor_time_constant: f64,
+    /// Largest rim speed a motor reaches (m/s); commands beyond it saturate.
+    pub max_rim_speed: f64,
+    /// Tyre-floor friction coefficient for driving and braking (traction limit).
+    pub traction_mu: f64,
+    /// Tyre-floor friction coefficient across the wheels (lateral no-slip holds below it).
+    pub lateral_mu: f64,
+    /// Restitution of the body in collisions.
+    pub restitution: f64,
+    /// Friction of the body against walls, robots and the ball.
+    pub friction: f64,
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        RobotParams {
+            size: 0.075,
+            mass: 0.5,
+            wheel_radius: 0.02,
+            wheel_base: 0.065,
+            motor_time_constant: 0.040,
+            max_rim_speed: 1.6,
+            traction_mu: 0.8,
+            lateral_mu: 1.0,
+            restitution: 0.3,
+            friction: 0.3,
+        }
+    }
+}
+
+impl RobotParams {
+    /// Moment of inertia about the vertical axis: a solid cube, m s²/6 (spec `system.md` §2.6.4).
+    pub fn inertia(&self) -> f64 {
+        self.mass * self.size * self.size / 6.0
+    }
+}
+
+/// Physical parameters of the ball.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BallParams {
+    /// Radius (m): a golf ball, 42.7 mm across.
+    pub radius: f64,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Constant rolling deceleration (m/s²).
+    pub rolling_deceleration: f64,
+    /// Coefficient of restitution against the walls.
+    pub wall_restitution: f64,
+}
+
+impl Default for BallParams {
+    fn default() -> Self {
+        BallParams {
+            radius: 0.0427 / 2.0,
+            mass: 0.046,
+            rolling_deceleration: 0.3,
+            wall_restitution: 0.7,
+        }
+    }
+}
+
+/// Everything the physics needs besides the field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsParams {
+    /// Physics sub-steps per 60 Hz control frame.
+    pub substeps: u32,
+    /// Robot parameters (every robot is the same).
+    pub robot: RobotParams,
+    /// Ball parameters.
+    pub ball: BallParams,
+}
+
+impl Default for PhysicsParams {
+    fn default() -> Self {
+        PhysicsParams {
+            substeps: 4,
+            robot: RobotParams::default(),
+            ball: BallParams::default(),
+        }
+    }
+}
+
+impl PhysicsParams {
+    /// Rejects parameters the model cannot run with; the error names the parameter.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.substeps == 0 || self.substeps > 100 {
+            return Err(format!(
+                "physics.substeps must be 1..=100, got {}",
+                self.substeps
+            ));
+        }
+        let r = &self.robot;
+        let checks = [
+            ("robot.size", r.size),
+            ("robot.mass", r.mass),
+            ("robot.wheel_radius", r.wheel_radius),
+            ("robot.wheel_base", r.wheel_base),
+            ("robot.max_rim_speed", r.max_rim_speed),
+            ("robot.traction_mu", r.traction_mu),
+            ("robot.lateral_mu", r.lateral_mu),
+            ("ball.radius", self.ball.radius),
+            ("ball.mass", self.ball.mass),
+        ];
+        for (name, v) in checks {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("physics.{name} must be positive, got {v}"));
+            }
+        }
+        if !(r.motor_time_constant.is_finite() && r.motor_time_constant >= 0.0) {
+            return Err("physics.robot.motor_time_constant must be >= 0".into());
+        }
+        if !(0.0..=1.0).contains(&self.ball.wall_restitution) {
+            return Err("physics.ball.wall_restitution must be within 0..=1".into());
+        }
+        if self.ball.rolling_deceleration < 0.0 {
+            return Err("physics.ball.rolling_deceleration must be >= 0".into());
+        }
+        Ok(())
+    }
+}
+
+struct RobotBody {
+    id: RobotId,
+    handle: RigidBodyHandle,
+    command: WheelSpeeds,
+    /// Actual rim speeds of the motors (m/s), the state of the first-order motor model.
+    rim: WheelSpeeds,
+}
+
+/// The physical world, stepped once per 60 Hz frame.
+pub struct Simulator {
+    world: PhysicsWorld,
+    field: FieldGeometry,
+    params: PhysicsParams,
+    robots: Vec<RobotBody>,
+    ball: RigidBodyHandle,
+    frame: u64,
+}
+
+fn v2(v: Vec2) -> Vector {
+    Vector::new(v.x as Real, v.y as Real)
+}
+
+fn from_v(v: Vector) -> Vec2 {
+    Vec2::new(v.x as f64, v.y as f64)
+}
+
+impl Simulator {
+    /// Builds the world with the given robots placed in a row on the centre line and the ball at
+    /// the centre; use the placement API or the [`crate::Referee`] to set up a kick-off.
+    pub fn new(field: FieldGeometry, params: PhysicsParams, robots: &[RobotId]) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = (FRAME_DT / params.substeps as f64) as Real;
+        // Centimetre-sized bodies: scale rapier's internal tolerances down from metres.
+        world.integration_parameters.length_unit = 0.1;
+
+        Self::build_walls(&mut world, &field, &params);
+
+        let rp = &params.robot;
+        let mut bodies = Vec::with_capacity(robots.len());
+        for (i, &id) in robots.iter().enumerate() {
+            let x = -0.5 + i as f64 * 0.1;
+            let body = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(x as Real, field.half_width() as Real * 0.9))
+                .can_sleep(false)
+                .build();
+            let handle = world.bodies.insert(body);
+            let h = (rp.size / 2.0) as Real;
+            let collider = ColliderBuilder::cuboid(h, h)
+                .mass(rp.mass as Real)
+                .restitution(rp.restitution as Real)
+                .restitution_combine_rule(CoefficientCombineRule::Min)
+                .friction(rp.friction as Real)
+                .build();
+            world
+                .colliders
+                .insert_with_parent(collider, handle, &mut world.bodies);
+            bodies.push(RobotBody {
+                id,
+                handle,
+                command: WheelSpeeds::STOP,
+                rim: WheelSpeeds::STOP,
+            });
+        }
+
+        let bp = &params.ball;
+        let ball_body = RigidBodyBuilder::dynamic()
+            .ccd_enabled(true)
+            .can_sleep(false)
+            .build();
+        let ball = world.bodies.insert(ball_body);
+        let collider = ColliderBuilder::ball(bp.radius as Real)
+            .mass(bp.mass as Real)
+            .restitution(bp.wall_restitution as Real)
+            .friction(0.1)
+            .build();
+        world
+            .colliders
+            .insert_with_parent(collider, ball, &mut world.bodies);
+
+        Simulator {
+            world,
+            field,
+            params,
+            robots: bodies,
+            ball,
+            frame: 0,
+        }
+    }
+
+    /// One thick wall box behind every edge of the field outline, so nothing tunnels through.
+    fn build_walls(world: &mut PhysicsWorld, field: &FieldGeometry, params: &PhysicsParams) {
+        let outline = field.boundary();
+        let t = field.wall_thickness;
+        for i in 0..outline.len() {
+            let a = outline[i];
+            let b = outline[(i + 1) % outline.len()];
+            let d = b - a;
+            let len = d.norm();
+            // The outline runs counter-clockwise, so the outside is on the right.
+            let outward = Vec2::new(d.y, -d.x).normalized();
+            let centre = (a + b) * 0.5 + outward * (t / 2.0);
+            let wall = ColliderBuilder::cuboid((len / 2.0) as Real, (t / 2.0) as Real)
+                .position(Pose2::new(v2(centre), d.angle() as Real))
+                .restitution(params.ball.wall_restitution as Real)
+                .friction(0.1)
+                .build();
+            world.colliders.insert(wall);
+        }
+    }
+
+    /// The field this world was built on.
+    pub fn field(&self) -> &FieldGeometry {
+        &self.field
+    }
+
+    /// The physical parameters.
+    pub fn params(&self) -> &PhysicsParams {
+        &self.params
+    }
+
+    /// Frames stepped so far.
+    pub fn frame(&self) -> u64 {
+        self.frame
+    }
+
+    /// Simulated time (s), from the frame count so it never drifts.
+    pub fn time(&self) -> f64 {
+        self.frame as f64 * FRAME_DT
+    }
+
+    /// The robots, in the order given to [`Simulator::new`].
+    pub fn robot_ids(&self) -> Vec<RobotId> {
+        self.robots.iter().map(|r| r.id).collect()
+    }
+
+    fn index(&self, id: RobotId) -> Option<usize> {
+        self.robots.iter().position(|r| r.id == id)
+    }
+
+    /// Sets the wheel command a robot follows from the next step on (like the radio link, the
+    /// last command holds until a new one arrives). Unknown ids are ignored and reported.
+    pub fn set_command(&mut self, id: RobotId, command: WheelSpeeds) -> bool {
+        match self.index(id) {
+            Some(i) => {
+                self.robots[i].command = command;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The current actual rim speeds of a robot's motors.
+    pub fn rim_speeds(&self, id: RobotId) -> Option<WheelSpeeds> {
+        self.index(id).map(|i| self.robots[i].rim)
+    }
+
+    /// Teleports a robot, at rest, with its motors stopped and its command cleared.
+    pub fn place_robot(&mut self, id: RobotId, pose: Pose) -> bool {
+        let Some(i) = self.index(id) else {
+            return false;
+        };
+        let r = &mut self.robots[i];
+        r.command = WheelSpeeds::STOP;
+        r.rim = WheelSpeeds::STOP;
+        let body = &mut self.world.bodies[r.handle];
+        body.set_position(
+            Pose2::new(v2(pose.position()), pose.theta as Real),
+            true,
+        );
+        body.set_linvel(Vector::ZERO, true);
+        body.set_angvel(0.0, true);
+        true
+    }
+
+    /// Teleports the ball with the given velocity.
+    pub fn place_ball(&mut self, pos: Vec2, vel: Vec2) {
+        let body = &mut self.world.bodies[self.ball];
+        body.set_position(Pose2::new(v2(pos), 0.0), true);
+        body.set_linvel(v2(vel), true);
+        body.set_angvel(0.0, true);
+    }
+
+    /// Sets a robot's velocity directly (for experiments; motors keep their state).
+    pub fn set_robot_velocity(&mut self, id: RobotId, vel: Vec2, omega: f64) -> bool {
+        let Some(i) = self.index(id) else {
+            return false;
+        };
+        let body = &mut self.world.bodies[self.robots[i].handle];
+        body.set_linvel(v2(vel), true);
+        body.set_angvel(omega as Real, true);
+        true
+    }
+
+    /// The exact state of one robot.
+    pub fn robot_state(&self, id: RobotId) -> Option<RobotState> {
+        self.index(id).map(|i| self.robot_state_at(i))
+    }
+
+    fn robot_state_at(&self, i: usize) -> RobotState {
+        let r = &self.robots[i];
+        let b = &self.world.bodies[r.handle];
+        let t = b.translation();
+        RobotState {
+            id: r.id,
+            pose: Pose::new(t.x as f64, t.y as f64, b.rotation().angle() as f64),
+            vel: from_v(b.linvel()),
+            omega: b.angvel() as f64,
+        }
+    }
+
+    /// The exact state of the ball.
+    pub fn ball_state(&self) -> BallState {
+        let b = &self.world.bodies[self.ball];
+        BallState {
+            pos: from_v(b.translation()),
+            vel: from_v(b.linvel()),
+        }
+    }
+
+    /// The ground truth of the whole world.
+    pub fn state(&self) -> WorldState {
+        WorldState {
+            frame: self.frame,
+            time: self.time(),
+            robots: (0..self.robots.len())
+                .map(|i| self.robot_state_at(i))
+                .collect(),
+            ball: self.ball_state(),
+        }
+    }
+
+    /// Total kinetic energy of robots and ball (J), for invariant checks.
+    pub fn kinetic_energy(&self) -> f64 {
+        let rp = &self.params.robot;
+        let mut e = 0.0;
+        for r in &self.robots {
+            let b = &self.world.bodies[r.handle];
+            e += 0.5 * rp.mass * from_v(b.linvel()).norm_sq()
+                + 0.5 * rp.inertia() * (b.angvel() as f64).powi(2);
+        }
+        let b = &self.world.bodies[self.ball];
+        e + 0.5 * self.params.ball.mass * from_v(b.linvel()).norm_sq()
+    }
+
+    /// Advances one 60 Hz frame: `substeps` × (wheel and ball forces, then a rapier step).
+    pub fn step(&mut self) {
+        let dt = FRAME_DT / self.params.substeps as f64;
+        for _ in 0..self.params.substeps {
+            self.apply_wheels(dt);
+            self.apply_rolling(dt);
+            self.world.step();
+        }
+        self.frame += 1;
+    }
+
+    /// The differential-drive wheel model, as velocity-level impulses each sub-step.
+    ///
+    /// The motors follow their commands with a first-order lag and saturate at the top rim
+    /// speed. The tyres then try to make the body move as the rims do: the forward and turning
+    /// impulses that would do it exactly are split between the two wheels and each is clipped to
+    /// its friction cone, μ·N·dt with N = m g / 2, so hard acceleration, braking and pushing
+    /// matches slip instead of producing arbitrary forces. Sideways the wheels cancel lateral
+    /// velocity up to μ_lat·m·g·dt (no lateral slip unless something shoves the robot harder).
+    fn apply_wheels(&mut self, dt: f64) {
+        let rp = &self.params.robot;
+        let alpha = if rp.motor_time_constant > 0.0 {
+            1.0 - (-dt / rp.motor_time_constant).exp()
+        } else {
+            1.0
+        };
+        let inertia = rp.inertia();
+        let wheel_limit = rp.traction_mu * rp.mass * GRAVITY / 2.0 * dt;
+        let lateral_limit = rp.lateral_mu * rp.mass * GRAVITY * dt;
+        let half_base = rp.wheel_base / 2.0;
+        for r in &mut self.robots {
+            let target = r.command.saturated(rp.max_rim_speed);
+            let target = WheelSpeeds::new(
+                finite_or_zero(target.left),
+                finite_or_zero(target.right),
+            );
+            r.rim.left += (target.left - r.rim.left) * alpha;
+            r.rim.right += (target.right - r.rim.right) * alpha;
+
+            let body = &mut self.world.bodies[r.handle];
+            let theta = body.rotation().angle() as f64;
+            let fwd = Vec2::from_angle(theta);
+            let lat = Vec2::new(-fwd.y, fwd.x);
+            let v = from_v(body.linvel());
+            let omega = body.angvel() as f64;
+            let (v_f, v_l) = (v.dot(fwd), v.dot(lat));
+
+            let v_target = (r.rim.left + r.rim.right) / 2.0;
+            let w_target = (r.rim.right - r.rim.left) / rp.wheel_base;
+            let j_fwd = rp.mass * (v_target - v_f);
+            let j_rot = inertia * (w_target - omega) / half_base;
+            let right = (j_fwd / 2.0 + j_rot / 2.0).clamp(-wheel_limit, wheel_limit);
+            let left = (j_fwd / 2.0 - j_rot / 2.0).clamp(-wheel_limit, wheel_limit);
+            let j_lat = (-rp.mass * v_l).clamp(-lateral_limit, lateral_limit);
+
+            let impulse = fwd * (left + right) + lat * j_lat;
+            body.apply_impulse(v2(impulse), true);
+            body.apply_torque_impulse(((right - left) * half_base) as Real, true);
+        }
+    }
+
+    /// Constant rolling deceleration of the ball, stopping exactly at rest.
+    fn apply_rolling(&mut self, dt: f64) {
+        let decel = self.params.ball.rolling_deceleration;
+        let body = &mut self.world.bodies[self.ball];
+        let v = from_v(body.linvel());
+        let speed = v.norm();
+        if speed > 0.0 {
+            let new_speed = (speed - decel * dt).max(0.0);
+            body.set_linvel(v2(v * (new_speed / speed)), true);
+        }
+        // The ball is a point contact on the floor: it does not keep spin from collisions.
+        body.set_angvel(0.0, true);
+    }
+}
+
+fn finite_or_zero(v: f64) -> f64 {
+    if v.is_finite() {
+        v
+    } else {
+        0.0
+    }
+}

@@ -1,0 +1,448 @@
+use robosoc_geom::{Direction, Pose, RobotId, Side, TeamFrame, Vec2};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+use crate::Simulator;
+
+/// Referee settings (a subset of the IEEE VSSS rules).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RefereeConfig {
+    /// Length of one half (s).
+    pub half_duration: f64,
+    /// Number of halves.
+    pub halves: u32,
+    /// The ball is stuck when it stays within `stuck_radius` for this long (s).
+    pub stuck_time: f64,
+    /// Radius (m) the ball must leave to count as moving.
+    pub stuck_radius: f64,
+    /// Teams change ends at half time, as in VSSS.
+    pub swap_sides_at_half: bool,
+    /// Distance (m) from the ball at which the free-ball robots are placed.
+    pub free_ball_distance: f64,
+}
+
+impl Default for RefereeConfig {
+    fn default() -> Self {
+        RefereeConfig {
+            half_duration: 300.0,
+            halves: 2,
+            stuck_time: 10.0,
+            stuck_radius: 0.05,
+            swap_sides_at_half: true,
+            free_ball_distance: 0.20,
+        }
+    }
+}
+
+impl RefereeConfig {
+    /// Rejects settings the referee cannot run with.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.half_duration.is_finite() && self.half_duration > 0.0) {
+            return Err(format!(
+                "referee.half_duration must be positive, got {}",
+                self.half_duration
+            ));
+        }
+        if self.halves == 0 {
+            return Err("referee.halves must be at least 1".into());
+        }
+        if !(self.stuck_time.is_finite() && self.stuck_time > 0.0) {
+            return Err("referee.stuck_time must be positive".into());
+        }
+        Ok(())
+    }
+}
+
+/// Goals per team.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Score {
+    /// Home goals.
+    pub home: u32,
+    /// Away goals.
+    pub away: u32,
+}
+
+impl fmt::Display for Score {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}-{}", self.home, self.away)
+    }
+}
+
+/// What happened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum RefereeEventKind {
+    /// A half begins; `home_attack` is the direction the home team attacks in it.
+    HalfStart {
+        /// 1-based half number.
+        half: u32,
+        /// Direction the home team attacks.
+        home_attack: Direction,
+    },
+    /// Robots and ball placed for a kick-off taken by `side`.
+    KickOff {
+        /// Team taking the kick-off.
+        side: Side,
+    },
+    /// `scorer` scored.
+    Goal {
+        /// Team that scored.
+        scorer: Side,
+    },
+    /// The ball was stuck and is placed on a free-ball mark.
+    FreeBall {
+        /// The mark (m).
+        mark: Vec2,
+    },
+    /// Placement for a penalty kick taken by `kicker`.
+    Penalty {
+        /// Team taking the penalty.
+        kicker: Side,
+    },
+    /// A half ended.
+    HalfEnd {
+        /// 1-based half number.
+        half: u32,
+    },
+    /// The match is over.
+    FullTime,
+}
+
+/// A timestamped referee decision.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RefereeEvent {
+    /// Frame at which it took effect.
+    pub frame: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// The decision.
+    pub kind: RefereeEventKind,
+    /// Score after the event.
+    pub score: Score,
+}
+
+impl RefereeEvent {
+    /// Short machine-friendly name of the event kind.
+    pub fn name(&self) -> &'static str {
+        match self.kind {
+            RefereeEventKind::HalfStart { .. } => "half_start",
+            RefereeEventKind::KickOff { .. } => "kick_off",
+            RefereeEventKind::Goal { .. } => "goal",
+            RefereeEventKind::FreeBall { .. } => "free_ball",
+            RefereeEventKind::Penalty { .. } => "penalty",
+            RefereeEventKind::HalfEnd { .. } => "half_end",
+            RefereeEventKind::FullTime => "full_time",
+        }
+    }
+}
+
+impl fmt::Display for RefereeEvent {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let t = self.time;
+        let clock = format!("{:02}:{:05.2}", (t / 60.0) as u64, t % 60.0);
+        match self.kind {
+            RefereeEventKind::HalfStart { half, home_attack } => write!(
+                f,
+                "{clock} half {half} starts (home attacks {})",
+                if home_attack == Direction::PositiveX { "+x" } else { "-x" }
+            ),
+            RefereeEventKind::KickOff { side } => write!(f, "{clock} kick-off {side}"),
+            RefereeEventKind::Goal { scorer } => {
+                write!(f, "{clock} GOAL {scorer}, score {}", self.score)
+            }
+            RefereeEventKind::FreeBall { mark } => {
+                write!(f, "{clock} free ball at ({:.3}, {:.3})", mark.x, mark.y)
+            }
+            RefereeEventKind::Penalty { kicker } => write!(f, "{clock} penalty to {kicker}"),
+            RefereeEventKind::HalfEnd { half } => {
+                write!(f, "{clock} end of half {half}, score {}", self.score)
+            }
+            RefereeEventKind::FullTime => write!(f, "{clock} full time, score {}", self.score),
+        }
+    }
+}
+
+/// The built-in referee. Call [`Referee::start`] once, then [`Referee::update`] after every
+/// simulator step; it reads the world and teleports robots and ball for set pieces.
+#[derive(Debug, Clone)]
+pub struct Referee {
+    cfg: RefereeConfig,
+    score: Score,
+    half: u32,
+    home_attack: Direction,
+    finished: bool,
+    stuck_anchor: Vec2,
+    stuck_since: u64,
+}
+
+impl Referee {
+    /// A referee for a new match; home attacks +x in the first half.
+    pub fn new(cfg: RefereeConfig) -> Self {
+        Referee {
+            cfg,
+            score: Score::default(),
+            half: 1,
+            home_attack: Direction::PositiveX,
+            finished: false,
+            stuck_anchor: Vec2::ZERO,
+            stuck_since: 0,
+        }
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &RefereeConfig {
+        &self.cfg
+    }
+
+    /// Current score.
+    pub fn score(&self) -> Score {
+        self.score
+    }
+
+    /// Current half, 1-based.
+    pub fn half(&self) -> u32 {
+        self.half
+    }
+
+    /// True after full time.
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The world direction `side` attacks now.
+    pub fn attack_direction(&self, side: Side) -> Direction {
+        match side {
+            Side::Home => self.home_attack,
+            Side::Away => self.home_attack.flipped(),
+        }
+    }
+
+    /// The team frame of `side` now (its own goal at -x).
+    pub fn team_frame(&self, side: Side) -> TeamFrame {
+        TeamFrame::new(self.attack_direction(side))
+    }
+
+    fn event(&self, sim: &Simulator, kind: RefereeEventKind) -> RefereeEvent {
+        RefereeEvent {
+            frame: sim.frame(),
+            time: sim.time(),
+            kind,
+            score: self.score,
+        }
+    }
+
+    /// Starts the match: first half, home kick-off.
+    pub fn start(&mut self, sim: &mut Simulator) -> Vec<RefereeEvent> {
+        let start = self.event(
+            sim,
+            RefereeEventKind::HalfStart {
+                half: 1,
+                home_attack: self.home_attack,
+            },
+        );
+        vec![start, self.kick_off(sim, Side::Home)]
+    }
+
+    /// Places robots and ball for a kick-off by `side` and returns the event.
+    pub fn kick_off(&mut self, sim: &mut Simulator, side: Side) -> RefereeEvent {
+        let robots = sim.robot_ids();
+        for (id, pose) in kickoff_placement(sim, &robots, side, self) {
+            sim.place_robot(id, pose);
+        }
+        sim.place_ball(Vec2::ZERO, Vec2::ZERO);
+        self.reset_stuck(Vec2::ZERO, sim.frame());
+        self.event(sim, RefereeEventKind::KickOff { side })
+    }
+
+    /// Places robots and ball for a penalty kick by `kicker` (for experiments and tests).
+    pub fn award_penalty(&mut self, sim: &mut Simulator, kicker: Side) -> RefereeEvent {
+        let field = sim.field().clone();
+        let kicker_frame = self.team_frame(kicker);
+        let defender_frame = self.team_frame(kicker.other());
+        // The penalty mark in front of the defenders' goal, in the kicker's frame at +x.
+        let mark_team = Vec2::new(field.half_length() - field.penalty_mark_distance, 0.0);
+        let mark = kicker_frame.point_to_world(mark_team);
+        let hl = field.half_length();
+        let robot_half = sim.params().robot.size / 2.0;
+        let gap = robot_half + sim.params().ball.radius + 0.01;
+        for id in sim.robot_ids() {
+            let (frame, pose) = if id.side == kicker {
+                let pose = if id.number == 1 || sim.robot_ids().iter().filter(|r| r.side == kicker).count() == 1 {
+                    Pose::new(mark_team.x - gap, 0.0, 0.0)
+                } else {
+                    // Everyone else waits in the kicker's own half.
+                    Pose::new(-0.10, 0.15 * (id.number as f64 - 2.5), 0.0)
+                };
+                (kicker_frame, pose)
+            } else if id.number == 0 {
+                (defender_frame, Pose::new(-hl + robot_half + 0.005, 0.0, std::f64::consts::FRAC_PI_2))
+            } else {
+                (defender_frame, Pose::new(0.15, 0.15 * (id.number as f64 - 2.5), 0.0))
+            };
+            sim.place_robot(id, frame.pose_to_world(pose));
+        }
+        sim.place_ball(mark, Vec2::ZERO);
+        self.reset_stuck(mark, sim.frame());
+        self.event(sim, RefereeEventKind::Penalty { kicker })
+    }
+
+    fn reset_stuck(&mut self, at: Vec2, frame: u64) {
+        self.stuck_anchor = at;
+        self.stuck_since = frame;
+    }
+
+    /// Applies the rules to the world after a step and returns what happened.
+    pub fn update(&mut self, sim: &mut Simulator) -> Vec<RefereeEvent> {
+        let mut events = Vec::new();
+        if self.finished {
+            return events;
+        }
+        let field = sim.field().clone();
+        let ball = sim.ball_state();
+        let r = sim.params().ball.radius;
+
+        // Goal: the whole ball past the goal line, between the posts.
+        if ball.pos.x.abs() > field.half_length() + r && ball.pos.y.abs() < field.goal_width / 2.0 {
+            let into = if ball.pos.x > 0.0 {
+                Direction::PositiveX
+            } else {
+                Direction::NegativeX
+            };
+            let scorer = if self.attack_direction(Side::Home) == into {
+                Side::Home
+            } else {
+                Side::Away
+            };
+            match scorer {
+                Side::Home => self.score.home += 1,
+                Side::Away => self.score.away += 1,
+            }
+            events.push(self.event(sim, RefereeEventKind::Goal { scorer }));
+            events.push(self.kick_off(sim, scorer.other()));
+            return events;
+        }
+
+        // Halves.
+        if sim.time() + 1e-9 >= self.half as f64 * self.cfg.half_duration {
+            events.push(self.event(sim, RefereeEventKind::HalfEnd { half: self.half }));
+            if self.half >= self.cfg.halves {
+                self.finished = true;
+                events.push(self.event(sim, RefereeEventKind::FullTime));
+                return events;
+            }
+            self.half += 1;
+            if self.cfg.swap_sides_at_half {
+                self.home_attack = self.home_attack.flipped();
+            }
+            events.push(self.event(
+                sim,
+                RefereeEventKind::HalfStart {
+                    half: self.half,
+                    home_attack: self.home_attack,
+                },
+            ));
+            let side = if self.half % 2 == 0 { Side::Away } else { Side::Home };
+            events.push(self.kick_off(sim, side));
+            return events;
+        }
+
+        // Stuck ball → free ball on the mark of its quadrant.
+        if ball.pos.distance(self.stuck_anchor) > self.cfg.stuck_radius {
+            self.reset_stuck(ball.pos, sim.frame());
+        } else if (sim.frame() - self.stuck_since) as f64 * robosoc_geom::FRAME_DT
+            >= self.cfg.stuck_time
+        {
+            events.push(self.free_ball(sim, ball.pos));
+        }
+        events
+    }
+
+    /// Places the ball on the free-ball mark of the quadrant containing `near`, one robot of each
+    /// team `free_ball_distance` away on its own side, and moves other robots clear.
+    pub fn free_ball(&mut self, sim: &mut Simulator, near: Vec2) -> RefereeEvent {
+        let field = sim.field().clone();
+        let m = field.free_ball_mark;
+        let mark = Vec2::new(m.x.copysign(near.x), m.y.copysign(near.y));
+        let d = self.cfg.free_ball_distance;
+        let ids = sim.robot_ids();
+        let states: Vec<_> = ids.iter().filter_map(|&id| sim.robot_state(id)).collect();
+        for side in [Side::Home, Side::Away] {
+            let sign = self.attack_direction(side).sign();
+            let team: Vec<_> = states.iter().filter(|s| s.id.side == side).collect();
+            // The goalkeeper (number 0) stays in goal unless it is the only robot.
+            let taker = team
+                .iter()
+                .filter(|s| s.id.number != 0 || team.len() == 1)
+                .min_by(|a, b| {
+                    let da = a.pose.position().distance(mark);
+                    let db = b.pose.position().distance(mark);
+                    da.total_cmp(&db).then(a.id.cmp(&b.id))
+                });
+            let Some(taker) = taker else { continue };
+            let facing = if sign > 0.0 { 0.0 } else { std::f64::consts::PI };
+            sim.place_robot(taker.id, Pose::new(mark.x - sign * d, mark.y, facing));
+            for s in &team {
+                if s.id == taker.id {
+                    continue;
+                }
+                let p = s.pose.position();
+                if p.distance(mark) < d + 0.05 {
+                    // Step back towards the own goal, keeping the lateral position.
+                    let x = (mark.x - sign * (d + 0.15)).clamp(
+                        -field.half_length() + 0.05,
+                        field.half_length() - 0.05,
+                    );
+                    sim.place_robot(s.id, Pose::new(x, p.y, s.pose.theta));
+                }
+            }
+        }
+        sim.place_ball(mark, Vec2::ZERO);
+        self.reset_stuck(mark, sim.frame());
+        self.event(sim, RefereeEventKind::FreeBall { mark })
+    }
+}
+
+/// Kick-off positions (world frame) for every robot, `side` taking the kick-off.
+///
+/// In each team's own frame: robot 0 keeps goal, the kicker (robot 1 of the kicking team) stands
+/// just behind the ball, everyone else waits outside the centre circle in its own half.
+pub fn kickoff_placement(
+    sim: &Simulator,
+    robots: &[RobotId],
+    side: Side,
+    referee: &Referee,
+) -> Vec<(RobotId, Pose)> {
+    let field = sim.field();
+    let hl = field.half_length();
+    let robot_half = sim.params().robot.size / 2.0;
+    let gap = robot_half + sim.params().ball.radius + 0.01;
+    let r_circle = field.centre_circle_radius.max(0.1) + robot_half + 0.02;
+    let waiting = [
+        (-r_circle, 0.0),
+        (-r_circle, 0.25),
+        (-r_circle, -0.25),
+        (-r_circle - 0.2, 0.15),
+        (-r_circle - 0.2, -0.15),
+        (-r_circle - 0.2, 0.40),
+        (-r_circle - 0.2, -0.40),
+    ];
+    let mut out = Vec::with_capacity(robots.len());
+    for t in [Side::Home, Side::Away] {
+        let frame = referee.team_frame(t);
+        let mut slot = 0;
+        for &id in robots.iter().filter(|r| r.side == t) {
+            let pose = if id.number == 0 {
+                Pose::new(-hl + robot_half + 0.02, 0.0, std::f64::consts::FRAC_PI_2)
+            } else if t == side && slot == 0 {
+                slot = 1; // the kicker takes the first slot
+                Pose::new(-gap, 0.0, 0.0)
+            } else {
+                let (x, y) = waiting[slot.min(waiting.len() - 1)];
+                slot += 1;
+                Pose::new(x.max(-hl + 0.15), y, 0.0)
+            };
+            out.push((id, frame.pose_to_world(pose)));
+        }
+    }
+    out
+}
