@@ -12,10 +12,12 @@
 #![warn(missing_docs)]
 
 mod angle;
+mod camera;
 mod field;
 mod vec2;
 mod world;
 
+pub use camera::PinholeCamera;
 pub use angle::{angle_diff, deg, normalize_angle, rad, unwrap_towards};
 pub use field::{FieldGeometry, FieldPreset, UnknownPreset};
 pub use vec2::{Pose, Vec2};

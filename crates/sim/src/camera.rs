@@ -5,7 +5,7 @@ use image::RgbImage;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use robosoc_geom::{BallState, FieldGeometry, Pose, RobotId, Side, Vec2, WorldState};
+use robosoc_geom::{BallState, FieldGeometry, PinholeCamera, Pose, RobotId, Side, Vec2, WorldState};
 use serde::{Deserialize, Serialize};
 
 /// An 8-bit RGB colour.
@@ -274,9 +274,7 @@ pub struct Camera {
     field: FieldGeometry,
     robot_size: f64,
     ball_radius: f64,
-    focal: f64,
-    cx: f64,
-    cy: f64,
+    model: PinholeCamera,
     background: Vec<u8>,
     gain: Vec<f32>,
     noise: Vec<i8>,
@@ -306,10 +304,17 @@ impl Camera {
         let extent_y = field.width + 2.0 * (field.wall_thickness + cfg.margin);
         let focal = cfg.camera_height
             * ((w as f64 - 2.0) / extent_x).min((h as f64 - 2.0) / extent_y);
-        let mut cam = Camera {
-            focal,
+        let model = PinholeCamera {
+            width: cfg.width,
+            height: cfg.height,
+            focal_px: focal,
             cx: (w as f64 - 1.0) / 2.0,
             cy: (h as f64 - 1.0) / 2.0,
+            height_m: cfg.camera_height,
+            k1: cfg.barrel_k1,
+        };
+        let mut cam = Camera {
+            model,
             field: field.clone(),
             robot_size,
             ball_radius,
@@ -335,70 +340,28 @@ impl Camera {
         &self.cfg
     }
 
-    /// Focal length in pixels.
-    pub fn focal_px(&self) -> f64 {
-        self.focal
+    /// The projection model (for calibration and ideal vision).
+    pub fn model(&self) -> &PinholeCamera {
+        &self.model
     }
 
     /// Metres per pixel on the floor at the image centre.
     pub fn floor_scale(&self) -> f64 {
-        self.cfg.camera_height / self.focal
+        self.model.floor_scale()
     }
 
-    /// Projects a world point at height `z` (m) to pixel coordinates (pixel centres at
-    /// integers, x right, y down), including lens distortion.
+    /// Projects a world point at height `z` (m) to pixel coordinates, including distortion.
     pub fn project(&self, p: Vec2, z: f64) -> [f64; 2] {
-        let u = self.project_undistorted(p, z);
-        self.distort(u)
-    }
-
-    fn project_undistorted(&self, p: Vec2, z: f64) -> [f64; 2] {
-        let s = self.focal / (self.cfg.camera_height - z);
-        [self.cx + s * p.x, self.cy - s * p.y]
-    }
-
-    fn half_diag(&self) -> f64 {
-        self.cx.hypot(self.cy)
-    }
-
-    fn distort(&self, u: [f64; 2]) -> [f64; 2] {
-        let k = self.cfg.barrel_k1;
-        if k == 0.0 {
-            return u;
-        }
-        let (dx, dy) = (u[0] - self.cx, u[1] - self.cy);
-        let r2 = (dx * dx + dy * dy) / self.half_diag().powi(2);
-        let f = 1.0 + k * r2;
-        [self.cx + dx * f, self.cy + dy * f]
-    }
-
-    fn undistort(&self, d: [f64; 2]) -> [f64; 2] {
-        let k = self.cfg.barrel_k1;
-        if k == 0.0 {
-            return d;
-        }
-        let hd = self.half_diag();
-        let (dx, dy) = ((d[0] - self.cx) / hd, (d[1] - self.cy) / hd);
-        let rd = dx.hypot(dy);
-        if rd == 0.0 {
-            return d;
-        }
-        // Newton on r (1 + k r²) = rd.
-        let mut r = rd;
-        for _ in 0..20 {
-            let f = r * (1.0 + k * r * r) - rd;
-            let df = 1.0 + 3.0 * k * r * r;
-            r -= f / df;
-        }
-        let s = r / rd;
-        [self.cx + dx * s * hd, self.cy + dy * s * hd]
+        self.model.project(p, z)
     }
 
     /// Back-projects a pixel onto the floor (z = 0), undoing the distortion.
     pub fn pixel_to_floor(&self, px: [f64; 2]) -> Vec2 {
-        let u = self.undistort(px);
-        let s = self.cfg.camera_height / self.focal;
-        Vec2::new((u[0] - self.cx) * s, -(u[1] - self.cy) * s)
+        self.model.pixel_to_plane(px, 0.0)
+    }
+
+    fn half_diag(&self) -> f64 {
+        self.model.cx.hypot(self.model.cy)
     }
 
     fn build_gain(&mut self) {
@@ -406,9 +369,9 @@ impl Camera {
         let hd2 = self.half_diag().powi(2);
         for j in 0..h {
             for i in 0..w {
-                let (dx, dy) = (i as f64 - self.cx, j as f64 - self.cy);
+                let (dx, dy) = (i as f64 - self.model.cx, j as f64 - self.model.cy);
                 let vig = 1.0 - self.cfg.vignetting * (dx * dx + dy * dy) / hd2;
-                let grad = 1.0 + self.cfg.light_gradient * dx / self.cx.max(1.0) / 2.0;
+                let grad = 1.0 + self.cfg.light_gradient * dx / self.model.cx.max(1.0) / 2.0;
                 self.gain[j * w + i] = (vig * grad) as f32;
             }
         }
@@ -512,7 +475,7 @@ impl Camera {
         let mut map = Vec::with_capacity(w * h);
         for j in 0..h {
             for i in 0..w {
-                let u = self.undistort([i as f64, j as f64]);
+                let u = self.model.undistort([i as f64, j as f64]);
                 let si = (u[0].round() as i64).clamp(0, w as i64 - 1) as usize;
                 let sj = (u[1].round() as i64).clamp(0, h as i64 - 1) as usize;
                 map.push((sj * w + si) as u32);
@@ -669,7 +632,7 @@ impl Camera {
     fn draw_ball(&self, buf: &mut [u8], pos: Vec2) {
         let centre = self.project(pos, self.ball_radius);
         // Apparent radius: the silhouette of a sphere seen from above is close to its equator.
-        let r = self.ball_radius * self.focal / (self.cfg.camera_height - self.ball_radius);
+        let r = self.ball_radius * self.model.focal_px / (self.cfg.camera_height - self.ball_radius);
         let w = self.cfg.width as i64;
         let h = self.cfg.height as i64;
         let x0 = ((centre[0] - r - 1.0).floor() as i64).max(0);

@@ -1,0 +1,182 @@
+//! The motion stage: turns what the strategy wants a robot to do ([`Intent`]) into left and
+//! right wheel speeds for one frame.
+//!
+//! Spec: `motion.md` (thesis ch. 6). This crate defines the stage interface
+//! ([`MotionController`]) and the [`ProportionalController`] baseline used by the `chaser`
+//! team: heading error times a gain for turning, distance-limited forward speed, and driving
+//! backwards when the target is behind (the robots are symmetric). The thesis's PD, TTA and PPA
+//! controllers plug in behind the same trait.
+
+#![warn(missing_docs)]
+
+use robosoc_geom::{angle_diff, normalize_angle, Vec2, WheelSpeeds};
+use robosoc_track::TrackedRobot;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// What the strategy wants one robot to do this frame, in the same frame as the robot's state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Intent {
+    /// Brake to a stop.
+    Stop,
+    /// Raw wheel speeds, passed through (saturated).
+    Wheels(WheelSpeeds),
+    /// Drive to a point at up to `speed` m/s.
+    GoTo {
+        /// Target point (m).
+        target: Vec2,
+        /// Cruise speed (m/s).
+        speed: f64,
+    },
+    /// Turn on the spot to a heading (rad).
+    Face {
+        /// Target heading (rad).
+        angle: f64,
+    },
+}
+
+impl Intent {
+    /// Short label for logs.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Intent::Stop => "stop",
+            Intent::Wheels(_) => "wheels",
+            Intent::GoTo { .. } => "go_to",
+            Intent::Face { .. } => "face",
+        }
+    }
+}
+
+/// The motion stage: one call per robot per frame.
+pub trait MotionController {
+    /// Short name for logs and reports.
+    fn name(&self) -> &str;
+    /// Wheel speeds that carry out `intent` for a robot in state `robot`.
+    fn wheels(&mut self, robot: &TrackedRobot, intent: &Intent) -> WheelSpeeds;
+}
+
+/// Gains and limits of the proportional baseline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ProportionalParams {
+    /// Turn rate per radian of heading error (1/s).
+    pub k_heading: f64,
+    /// Distance (m) inside which the forward speed ramps down linearly to zero.
+    pub slow_radius: f64,
+    /// Distance (m) at which a target counts as reached.
+    pub arrive_radius: f64,
+    /// Largest wheel speed commanded (m/s).
+    pub max_wheel_speed: f64,
+    /// Wheel base of the robots (m).
+    pub wheel_base: f64,
+    /// Drive backwards when the target is behind.
+    pub allow_reverse: bool,
+}
+
+impl Default for ProportionalParams {
+    fn default() -> Self {
+        ProportionalParams {
+            k_heading: 8.0,
+            slow_radius: 0.12,
+            arrive_radius: 0.01,
+            max_wheel_speed: 1.6,
+            wheel_base: 0.065,
+            allow_reverse: true,
+        }
+    }
+}
+
+/// The proportional go-to controller (baseline, not a thesis algorithm).
+#[derive(Debug, Clone, Default)]
+pub struct ProportionalController {
+    /// Parameters.
+    pub params: ProportionalParams,
+}
+
+impl ProportionalController {
+    /// A controller with the given parameters.
+    pub fn new(params: ProportionalParams) -> Self {
+        ProportionalController { params }
+    }
+}
+
+impl MotionController for ProportionalController {
+    fn name(&self) -> &str {
+        "proportional"
+    }
+
+    fn wheels(&mut self, robot: &TrackedRobot, intent: &Intent) -> WheelSpeeds {
+        let p = &self.params;
+        let theta = robot.pose.theta;
+        let (v, omega) = match *intent {
+            Intent::Stop => (0.0, 0.0),
+            Intent::Wheels(w) => return w.saturated(p.max_wheel_speed),
+            Intent::Face { angle } => (0.0, p.k_heading * angle_diff(angle, theta)),
+            Intent::GoTo { target, speed } => {
+                let d = target - robot.pose.position();
+                let dist = d.norm();
+                if dist < p.arrive_radius {
+                    (0.0, 0.0)
+                } else {
+                    let mut err = angle_diff(d.angle(), theta);
+                    let mut dir = 1.0;
+                    if p.allow_reverse && err.abs() > FRAC_PI_2 {
+                        err = normalize_angle(err + PI);
+                        dir = -1.0;
+                    }
+                    let ramp = (dist / p.slow_radius).min(1.0);
+                    // Drive only as fast as the heading error allows: full speed when aligned,
+                    // none when perpendicular.
+                    let v = dir * speed.max(0.0) * ramp * err.cos().max(0.0);
+                    (v, p.k_heading * err)
+                }
+            }
+        };
+        WheelSpeeds::from_unicycle(v, omega, p.wheel_base).saturated(p.max_wheel_speed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use robosoc_geom::{Pose, RobotId, Side};
+
+    fn robot(x: f64, y: f64, theta: f64) -> TrackedRobot {
+        TrackedRobot {
+            id: RobotId::new(Side::Home, 1),
+            pose: Pose::new(x, y, theta),
+            vel: Vec2::ZERO,
+            omega: 0.0,
+            visible: true,
+            missing_frames: 0,
+        }
+    }
+
+    #[test]
+    fn target_ahead_drives_forward_target_behind_reverses() {
+        let mut c = ProportionalController::default();
+        let ahead = Intent::GoTo { target: Vec2::new(1.0, 0.0), speed: 1.0 };
+        let w = c.wheels(&robot(0.0, 0.0, 0.0), &ahead);
+        assert!((w.left - 1.0).abs() < 1e-9 && (w.right - 1.0).abs() < 1e-9);
+        let behind = Intent::GoTo { target: Vec2::new(-1.0, 0.0), speed: 1.0 };
+        let w = c.wheels(&robot(0.0, 0.0, 0.0), &behind);
+        assert!((w.left + 1.0).abs() < 1e-9 && (w.right + 1.0).abs() < 1e-9);
+        // Target to the left: turn counter-clockwise (right wheel faster).
+        let left = Intent::GoTo { target: Vec2::new(0.5, 0.5), speed: 1.0 };
+        let w = c.wheels(&robot(0.0, 0.0, 0.0), &left);
+        assert!(w.right > w.left);
+    }
+
+    proptest! {
+        #[test]
+        fn output_is_bounded_by_the_wheel_limit(
+            x in -1.0f64..1.0, y in -1.0f64..1.0, th in -4.0f64..4.0,
+            tx in -1.0f64..1.0, ty in -1.0f64..1.0, speed in 0.0f64..5.0,
+        ) {
+            let mut c = ProportionalController::default();
+            let w = c.wheels(&robot(x, y, th), &Intent::GoTo { target: Vec2::new(tx, ty), speed });
+            prop_assert!(w.left.abs() <= 1.6 + 1e-9 && w.right.abs() <= 1.6 + 1e-9);
+        }
+    }
+}

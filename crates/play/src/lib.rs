@@ -1,0 +1,106 @@
+//! The strategy stage: each team's [`Strategy`] looks at the tracked world in its own team frame
+//! (own goal at -x) and decides an [`Intent`] and a behaviour state path for every robot.
+//!
+//! Spec: `behaviour.md` (thesis ch. 4, App. A). This crate defines the stage interface, the
+//! registry that picks teams by name ([`make_strategy`]) and two baselines kept for good as
+//! opponents and reference points: [`Chaser`] (keeper follows the ball on its goal line, field
+//! players drive at the ball and push it towards the opponent goal) and [`Idle`] (everyone
+//! stands still). The thesis's STBC team plugs in behind the same trait.
+
+#![warn(missing_docs)]
+
+mod chaser;
+
+pub use chaser::{Chaser, ChaserParams};
+
+use robosoc_geom::{FieldGeometry, RobotId, Side};
+use robosoc_motion::Intent;
+use robosoc_track::TrackedWorld;
+use std::fmt;
+
+/// What a strategy is given each frame.
+#[derive(Debug, Clone, Copy)]
+pub struct TeamContext<'a> {
+    /// The team this strategy plays for.
+    pub side: Side,
+    /// The tracked world in this team's frame (own goal at -x).
+    pub world: &'a TrackedWorld,
+    /// Field geometry (symmetric, so it is the same in every team frame).
+    pub field: &'a FieldGeometry,
+    /// This team's robots, goalkeeper (number 0) first.
+    pub robots: &'a [RobotId],
+    /// Robot body size (m).
+    pub robot_size: f64,
+    /// Ball radius (m).
+    pub ball_radius: f64,
+}
+
+/// One robot's decision for this frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decision {
+    /// The robot.
+    pub id: RobotId,
+    /// What it should do, in the team frame.
+    pub intent: Intent,
+    /// Behaviour state path, e.g. `Chaser/Keeper/Track`, logged every frame.
+    pub state_path: String,
+}
+
+/// A team strategy.
+pub trait Strategy {
+    /// The team's registered name.
+    fn name(&self) -> &str;
+    /// Decides every robot's intent for one frame.
+    fn decide(&mut self, ctx: &TeamContext<'_>) -> Vec<Decision>;
+    /// Forgets internal state (kick-off, half time).
+    fn reset(&mut self) {}
+}
+
+/// Error for a team name that is not registered.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownStrategy(pub String);
+
+impl fmt::Display for UnknownStrategy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "unknown team '{}' (expected one of: {})",
+            self.0,
+            STRATEGY_NAMES.join(", ")
+        )
+    }
+}
+impl std::error::Error for UnknownStrategy {}
+
+/// Every registered team name.
+pub const STRATEGY_NAMES: [&str; 2] = ["chaser", "idle"];
+
+/// Builds a registered team by name.
+pub fn make_strategy(name: &str) -> Result<Box<dyn Strategy>, UnknownStrategy> {
+    match name {
+        "chaser" => Ok(Box::new(Chaser::new(ChaserParams::default()))),
+        "idle" => Ok(Box::new(Idle)),
+        other => Err(UnknownStrategy(other.to_string())),
+    }
+}
+
+/// Everyone stops: a reference opponent for experiments.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Idle;
+
+impl Strategy for Idle {
+    fn name(&self) -> &str {
+        "idle"
+    }
+
+    fn decide(&mut self, ctx: &TeamContext<'_>) -> Vec<Decision> {
+        ctx.robots
+            .iter()
+            .map(|&id| Decision {
+                id,
+                intent: Intent::Stop,
+                state_path: "Idle".into(),
+            })
+            .collect()
+    }
+}
