@@ -1,0 +1,198 @@
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use crate::proto::{BallState, Frame, RobotState, Team};
+use crate::LogError;
+
+fn team_name(t: i32) -> &'static str {
+    match Team::try_from(t) {
+        Ok(Team::Home) => "home",
+        Ok(Team::Away) => "away",
+        _ => "",
+    }
+}
+
+/// Quotes a CSV field when it needs it (RFC 4180).
+fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
+    v.map(|v| v.to_string()).unwrap_or_default()
+}
+
+struct Csv {
+    out: BufWriter<File>,
+    path: String,
+}
+
+impl Csv {
+    fn create(dir: &Path, name: &str, header: &str) -> Result<Self, LogError> {
+        let path = dir.join(name);
+        let file = File::create(&path)
+            .map_err(|e| LogError::Io(format!("cannot write {}", path.display()), e))?;
+        let mut c = Csv {
+            out: BufWriter::new(file),
+            path: path.display().to_string(),
+        };
+        c.line(header)?;
+        Ok(c)
+    }
+
+    fn line(&mut self, s: &str) -> Result<(), LogError> {
+        writeln!(self.out, "{s}").map_err(|e| LogError::Io(format!("cannot write {}", self.path), e))
+    }
+
+    fn finish(mut self) -> Result<(), LogError> {
+        self.out
+            .flush()
+            .map_err(|e| LogError::Io(format!("cannot write {}", self.path), e))
+    }
+}
+
+fn robot_row(f: &Frame, r: &RobotState) -> String {
+    format!(
+        "{},{},robot,{},{},{},{},{},{},{},{},{},{}",
+        f.frame_number,
+        f.sim_time,
+        team_name(r.team),
+        r.id,
+        r.x,
+        r.y,
+        r.theta,
+        r.vx,
+        r.vy,
+        r.omega,
+        r.visible as u8,
+        r.missing_frames
+    )
+}
+
+fn ball_row(f: &Frame, b: &BallState) -> String {
+    format!(
+        "{},{},ball,,,{},{},,{},{},,{},{}",
+        f.frame_number, f.sim_time, b.x, b.y, b.vx, b.vy, b.visible as u8, b.missing_frames
+    )
+}
+
+/// Writes the frames as tidy CSV files in `dir` (one row per object per frame):
+/// `detections.csv`, `tracked.csv`, `truth.csv`, `commands.csv`, `events.csv`, `timings.csv`.
+/// Returns the paths written.
+pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| LogError::Io(format!("cannot create {}", dir.display()), e))?;
+    let state_header = "frame,time,object,team,id,x,y,theta,vx,vy,omega,visible,missing_frames";
+    let mut det = Csv::create(
+        dir,
+        "detections.csv",
+        "frame,t_capture,object,team,robot_id,x,y,orientation,confidence,pixel_x,pixel_y,area",
+    )?;
+    let mut tracked = Csv::create(dir, "tracked.csv", state_header)?;
+    let mut truth = Csv::create(dir, "truth.csv", state_header)?;
+    let mut cmds = Csv::create(
+        dir,
+        "commands.csv",
+        "frame,time,team,id,state_path,intent,wheel_left,wheel_right",
+    )?;
+    let mut events = Csv::create(
+        dir,
+        "events.csv",
+        "frame,time,kind,team,half,score_home,score_away,x,y,description",
+    )?;
+    let mut timings = Csv::create(
+        dir,
+        "timings.csv",
+        "frame,render,vision,tracking,strategy,motion,physics,referee,total",
+    )?;
+    for f in frames {
+        if let Some(d) = &f.detection {
+            for b in &d.balls {
+                det.line(&format!(
+                    "{},{},ball,,,{},{},,{},{},{},{}",
+                    f.frame_number, d.t_capture, b.x, b.y, b.confidence, b.pixel_x, b.pixel_y, b.area
+                ))?;
+            }
+            for (team, robots) in [("home", &d.robots_blue), ("away", &d.robots_yellow)] {
+                for r in robots {
+                    det.line(&format!(
+                        "{},{},robot,{team},{},{},{},{},{},{},{},",
+                        f.frame_number,
+                        d.t_capture,
+                        opt(r.robot_id),
+                        r.x,
+                        r.y,
+                        opt(r.orientation),
+                        r.confidence,
+                        r.pixel_x,
+                        r.pixel_y
+                    ))?;
+                }
+            }
+        }
+        for r in &f.tracked_robots {
+            tracked.line(&robot_row(f, r))?;
+        }
+        if let Some(b) = &f.tracked_ball {
+            tracked.line(&ball_row(f, b))?;
+        }
+        for r in &f.truth_robots {
+            truth.line(&robot_row(f, r))?;
+        }
+        if let Some(b) = &f.truth_ball {
+            truth.line(&ball_row(f, b))?;
+        }
+        for c in &f.commands {
+            cmds.line(&format!(
+                "{},{},{},{},{},{},{},{}",
+                f.frame_number,
+                f.sim_time,
+                team_name(c.team),
+                c.id,
+                field(&c.state_path),
+                field(&c.intent),
+                c.wheel_left,
+                c.wheel_right
+            ))?;
+        }
+        for e in &f.events {
+            events.line(&format!(
+                "{},{},{},{},{},{},{},{},{},{}",
+                e.frame,
+                e.time,
+                field(&e.kind),
+                team_name(e.team),
+                e.half,
+                e.score_home,
+                e.score_away,
+                e.x,
+                e.y,
+                field(&e.description)
+            ))?;
+        }
+        if let Some(t) = &f.timings {
+            timings.line(&format!(
+                "{},{},{},{},{},{},{},{},{}",
+                f.frame_number,
+                t.render,
+                t.vision,
+                t.tracking,
+                t.strategy,
+                t.motion,
+                t.physics,
+                t.referee,
+                t.total
+            ))?;
+        }
+    }
+    let mut written = Vec::new();
+    for c in [det, tracked, truth, cmds, events, timings] {
+        written.push(c.path.clone());
+        c.finish()?;
+    }
+    Ok(written)
+}

@@ -1,0 +1,323 @@
+use mcap::records::Record;
+use prost::Message;
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::{BufReader, Read};
+use std::path::Path;
+
+use crate::proto::{Frame, Metadata};
+use crate::{LogError, TOPIC_FRAME, TOPIC_METADATA};
+
+const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+const OP_MESSAGE: u8 = 0x05;
+const OP_FOOTER: u8 = 0x02;
+/// Larger records than this are taken as corruption (a frame is a few kB).
+const MAX_RECORD: u64 = 64 << 20;
+const KNOWN_OPS: [u8; 16] = [
+    0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07, 0x08, 0x09, 0x0A, 0x0B, 0x0C, 0x0D, 0x0E, 0x0F,
+    0x10,
+];
+
+/// What the reader had to do to get the frames out.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Recovery {
+    /// The file ended inside a record (or before the footer).
+    pub truncated: bool,
+    /// The footer was reached: the file is complete.
+    pub complete: bool,
+    /// Byte ranges (offset, length) that could not be read and were skipped.
+    pub corrupt_regions: Vec<(u64, u64)>,
+}
+
+impl Recovery {
+    /// True when the file was read without any repair.
+    pub fn clean(&self) -> bool {
+        self.complete && !self.truncated && self.corrupt_regions.is_empty()
+    }
+
+    /// One line describing the repair, for users.
+    pub fn describe(&self) -> String {
+        if self.clean() {
+            return "complete".into();
+        }
+        let mut parts = Vec::new();
+        if self.truncated || !self.complete {
+            parts.push("truncated".to_string());
+        }
+        if !self.corrupt_regions.is_empty() {
+            let bytes: u64 = self.corrupt_regions.iter().map(|r| r.1).sum();
+            parts.push(format!(
+                "{} corrupt region(s), {bytes} bytes skipped",
+                self.corrupt_regions.len()
+            ));
+        }
+        format!("recovered ({})", parts.join(", "))
+    }
+}
+
+/// Streams a match log record by record, recovering from truncation and corruption.
+///
+/// A damaged record is skipped by scanning forward for the next record that parses as a complete
+/// MCAP message on a known channel, decodes as a frame, and continues the frame numbering, so
+/// every complete frame before and after the damage is returned.
+pub struct LogReader<R: Read> {
+    src: R,
+    buf: Vec<u8>,
+    pos: usize,
+    offset: u64,
+    eof: bool,
+    topics: HashMap<u16, String>,
+    metadata: Option<Metadata>,
+    recovery: Recovery,
+    last_frame: Option<u64>,
+    done: bool,
+    pending: Option<Frame>,
+    last_record_len: u64,
+}
+
+impl LogReader<BufReader<File>> {
+    /// Opens a log file.
+    pub fn open(path: &Path) -> Result<Self, LogError> {
+        let file = File::open(path)
+            .map_err(|e| LogError::Io(format!("cannot open log {}", path.display()), e))?;
+        LogReader::new(BufReader::with_capacity(1 << 16, file)).map_err(|e| match e {
+            LogError::Format(m) => LogError::Format(format!("{}: {m}", path.display())),
+            other => other,
+        })
+    }
+}
+
+enum Step {
+    Frame(Frame),
+    Continue,
+    Corrupt,
+    End,
+}
+
+impl<R: Read> LogReader<R> {
+    /// Starts reading: checks the MCAP magic and reads up to the first frame (the metadata
+    /// message comes before it).
+    pub fn new(src: R) -> Result<Self, LogError> {
+        let mut r = LogReader {
+            src,
+            buf: Vec::with_capacity(1 << 16),
+            pos: 0,
+            offset: 0,
+            eof: false,
+            topics: HashMap::new(),
+            metadata: None,
+            recovery: Recovery::default(),
+            last_frame: None,
+            done: false,
+            pending: None,
+            last_record_len: 0,
+        };
+        if !r.ensure(MAGIC.len()) || &r.buf[..MAGIC.len()] != MAGIC {
+            return Err(LogError::Format("not an MCAP file (bad magic bytes)".into()));
+        }
+        r.pos = MAGIC.len();
+        r.pending = r.next_inner();
+        if r.metadata.is_none() && r.pending.is_none() {
+            return Err(LogError::Format(
+                "no robosoc metadata or frames found (not a robosoc match log?)".into(),
+            ));
+        }
+        Ok(r)
+    }
+
+    /// The metadata record, unless it was lost to corruption.
+    pub fn metadata(&self) -> Option<&Metadata> {
+        self.metadata.as_ref()
+    }
+
+    /// What the reader repaired so far (final once iteration has ended).
+    pub fn recovery(&self) -> &Recovery {
+        &self.recovery
+    }
+
+    fn ensure(&mut self, n: usize) -> bool {
+        while self.buf.len() - self.pos < n && !self.eof {
+            if self.pos > (1 << 20) {
+                self.buf.drain(..self.pos);
+                self.offset += self.pos as u64;
+                self.pos = 0;
+            }
+            let old = self.buf.len();
+            self.buf.resize(old + (1 << 16), 0);
+            match self.src.read(&mut self.buf[old..]) {
+                Ok(0) => {
+                    self.buf.truncate(old);
+                    self.eof = true;
+                }
+                Ok(k) => self.buf.truncate(old + k),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => self.buf.truncate(old),
+                Err(_) => {
+                    // An unreadable rest of file is treated like a truncation.
+                    self.buf.truncate(old);
+                    self.eof = true;
+                }
+            }
+        }
+        self.buf.len() - self.pos >= n
+    }
+
+    fn record_len(&self, at: usize) -> u64 {
+        u64::from_le_bytes(self.buf[at + 1..at + 9].try_into().unwrap())
+    }
+
+    /// Reads one record at `pos`.
+    fn step(&mut self, resyncing: bool) -> Step {
+        if !self.ensure(9) {
+            if self.buf.len() > self.pos {
+                self.recovery.truncated = true;
+            }
+            return Step::End;
+        }
+        let op = self.buf[self.pos];
+        let len = self.record_len(self.pos);
+        if !KNOWN_OPS.contains(&op) || len > MAX_RECORD || (resyncing && op != OP_MESSAGE) {
+            return Step::Corrupt;
+        }
+        let total = 9 + len as usize;
+        if !self.ensure(total) {
+            if resyncing {
+                return Step::Corrupt;
+            }
+            self.recovery.truncated = true;
+            return Step::End;
+        }
+        if resyncing {
+            // The byte after a genuine record starts another record (or the file ends).
+            if self.ensure(total + 1) && !KNOWN_OPS.contains(&self.buf[self.pos + total]) {
+                return Step::Corrupt;
+            }
+        }
+        let body = &self.buf[self.pos + 9..self.pos + total];
+        let parsed = match mcap::read::parse_record(op, body) {
+            Ok(r) => r,
+            Err(_) => return Step::Corrupt,
+        };
+        let result = match parsed {
+            Record::Channel(c) => {
+                self.topics.insert(c.id, c.topic.clone());
+                Step::Continue
+            }
+            Record::Message { header, data } => {
+                match self.topics.get(&header.channel_id).map(String::as_str) {
+                    Some(TOPIC_FRAME) => match Frame::decode(&data[..]) {
+                        Ok(f) if self.last_frame.is_none_or(|l| f.frame_number > l) => {
+                            Step::Frame(f)
+                        }
+                        _ => Step::Corrupt,
+                    },
+                    Some(TOPIC_METADATA) => match Metadata::decode(&data[..]) {
+                        Ok(m) if !resyncing => {
+                            self.metadata = Some(m);
+                            Step::Continue
+                        }
+                        _ => Step::Corrupt,
+                    },
+                    Some(_) if !resyncing => Step::Continue,
+                    _ => Step::Corrupt,
+                }
+            }
+            Record::Footer(_) if op == OP_FOOTER => {
+                self.recovery.complete = true;
+                self.done = true;
+                Step::End
+            }
+            _ => Step::Continue,
+        };
+        if !matches!(result, Step::Corrupt) {
+            self.pos += total;
+            self.last_record_len = total as u64;
+        }
+        result
+    }
+
+    fn next_inner(&mut self) -> Option<Frame> {
+        let mut corrupt_start: Option<u64> = None;
+        while !self.done {
+            match self.step(corrupt_start.is_some()) {
+                Step::Frame(f) => {
+                    if let Some(start) = corrupt_start.take() {
+                        self.note_corrupt(start, self.last_record_len);
+                    }
+                    self.last_frame = Some(f.frame_number);
+                    return Some(f);
+                }
+                Step::Continue => {
+                    if let Some(start) = corrupt_start.take() {
+                        self.note_corrupt(start, self.last_record_len);
+                    }
+                }
+                Step::Corrupt => {
+                    if corrupt_start.is_none() {
+                        corrupt_start = Some(self.offset + self.pos as u64);
+                    }
+                    self.pos += 1;
+                    // Skip quickly to the next candidate message opcode.
+                    loop {
+                        if !self.ensure(1) {
+                            break;
+                        }
+                        if self.buf[self.pos] == OP_MESSAGE {
+                            break;
+                        }
+                        self.pos += 1;
+                    }
+                }
+                Step::End => {
+                    if let Some(start) = corrupt_start.take() {
+                        let end = self.offset + self.buf.len() as u64;
+                        self.recovery.corrupt_regions.push((start, end - start));
+                        self.recovery.truncated = true;
+                    }
+                    self.done = true;
+                }
+            }
+        }
+        None
+    }
+
+    /// Records the corrupt region that ended where the record just read began.
+    fn note_corrupt(&mut self, start: u64, last_record_len: u64) {
+        let end = self.offset + self.pos as u64 - last_record_len;
+        if end > start {
+            self.recovery.corrupt_regions.push((start, end - start));
+        }
+    }
+}
+
+impl<R: Read> Iterator for LogReader<R> {
+    type Item = Frame;
+
+    fn next(&mut self) -> Option<Frame> {
+        if let Some(f) = self.pending.take() {
+            return Some(f);
+        }
+        self.next_inner()
+    }
+}
+
+/// A whole log in memory.
+#[derive(Debug, Clone)]
+pub struct LogContents {
+    /// The metadata record, unless it was lost.
+    pub metadata: Option<Metadata>,
+    /// Every frame that could be read, in order.
+    pub frames: Vec<Frame>,
+    /// What had to be repaired.
+    pub recovery: Recovery,
+}
+
+/// Reads a whole log, recovering what it can.
+pub fn read_log(path: &Path) -> Result<LogContents, LogError> {
+    let mut reader = LogReader::open(path)?;
+    let frames: Vec<Frame> = reader.by_ref().collect();
+    Ok(LogContents {
+        metadata: reader.metadata.take(),
+        frames,
+        recovery: reader.recovery.clone(),
+    })
+}
