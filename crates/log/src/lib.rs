@@ -58,6 +58,11 @@ impl fmt::Display for LogError {
 
 impl std::error::Error for LogError {}
 
+/// protobuf does not store a zero, so -0.0 reads back as +0.0: hash both the same.
+fn canonical_bits(v: f64) -> [u8; 8] {
+    (v + 0.0).to_bits().to_le_bytes()
+}
+
 /// Folds the ground truth of one frame into a trajectory hash.
 ///
 /// The hash covers frame numbers and the exact bit patterns of every truth pose and ball
@@ -83,12 +88,12 @@ impl TrajectoryHasher {
             h.update(r.team.to_le_bytes());
             h.update(r.id.to_le_bytes());
             for v in [r.x, r.y, r.theta] {
-                h.update(v.to_bits().to_le_bytes());
+                h.update(canonical_bits(v));
             }
         }
         if let Some(b) = &frame.truth_ball {
-            h.update(b.x.to_bits().to_le_bytes());
-            h.update(b.y.to_bits().to_le_bytes());
+            h.update(canonical_bits(b.x));
+            h.update(canonical_bits(b.y));
         }
     }
 

@@ -61,7 +61,6 @@ impl Default for ColourConfig {
                 Rgb([30, 210, 230]),
                 Rgb([130, 60, 225]),
                 Rgb([215, 25, 40]),
-                Rgb([245, 245, 245]),
             ],
             ball: Rgb([255, 125, 15]),
         }

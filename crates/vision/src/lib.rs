@@ -9,8 +9,10 @@
 
 #![warn(missing_docs)]
 
+mod colour;
 mod ideal;
 
+pub use colour::{Blob, ColourVision, ColourVisionConfig, JacketColours};
 pub use ideal::{IdealVision, IdealVisionConfig};
 
 use image::RgbImage;

@@ -1,0 +1,206 @@
+//! The complete match configuration: every parameter of every stage, loadable from TOML and
+//! logged with each match so a run can be reproduced from its log alone.
+
+use robosoc_geom::{FieldGeometry, FieldPreset};
+use robosoc_motion::ProportionalParams;
+use robosoc_play::STRATEGY_NAMES;
+use robosoc_sim::{CameraConfig, PhysicsParams, RefereeConfig};
+use robosoc_vision::IdealVisionConfig;
+use serde::{Deserialize, Serialize};
+
+/// Which vision stage runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VisionKind {
+    /// Ground truth plus noise; no image is rendered.
+    Ideal,
+    /// The synthetic camera renders every frame and the image-based vision finds the objects.
+    Camera,
+}
+
+impl VisionKind {
+    /// The name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            VisionKind::Ideal => "ideal",
+            VisionKind::Camera => "camera",
+        }
+    }
+}
+
+/// Vision settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VisionConfig {
+    /// The stage to run.
+    pub kind: VisionKind,
+    /// Settings of the ideal baseline.
+    pub ideal: IdealVisionConfig,
+    /// Settings of the image-based vision.
+    pub camera: robosoc_vision::ColourVisionConfig,
+}
+
+impl Default for VisionConfig {
+    fn default() -> Self {
+        VisionConfig {
+            kind: VisionKind::Ideal,
+            ideal: IdealVisionConfig::default(),
+            camera: robosoc_vision::ColourVisionConfig::default(),
+        }
+    }
+}
+
+/// Every setting of a match.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MatchConfig {
+    /// Seed of every random source (noise, flicker); the same seed replays the same match.
+    pub seed: u64,
+    /// Field preset name (`vsss-3v3`, `vsss-5v5`, `thesis`).
+    pub field_preset: String,
+    /// Custom geometry that replaces the preset's, when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<FieldGeometry>,
+    /// Robots per team; the preset's number when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robots_per_team: Option<usize>,
+    /// Home team strategy name.
+    pub home: String,
+    /// Away team strategy name.
+    pub away: String,
+    /// Simulated seconds to play; the full match (all halves) when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// Pace the loop at 60 Hz of wall-clock time instead of running as fast as possible.
+    pub realtime: bool,
+    /// Tracking stage name.
+    pub tracking: String,
+    /// Vision settings.
+    pub vision: VisionConfig,
+    /// Motion controller gains.
+    pub motion: ProportionalParams,
+    /// Physics.
+    pub physics: PhysicsParams,
+    /// Referee.
+    pub referee: RefereeConfig,
+    /// Synthetic camera.
+    pub camera: CameraConfig,
+}
+
+impl Default for MatchConfig {
+    fn default() -> Self {
+        MatchConfig {
+            seed: 0,
+            field_preset: "vsss-3v3".into(),
+            field: None,
+            robots_per_team: None,
+            home: "chaser".into(),
+            away: "chaser".into(),
+            duration: None,
+            realtime: false,
+            tracking: "raw".into(),
+            vision: VisionConfig::default(),
+            motion: ProportionalParams::default(),
+            physics: PhysicsParams::default(),
+            referee: RefereeConfig::default(),
+            camera: CameraConfig::default(),
+        }
+    }
+}
+
+/// Tracking stages that can be chosen by name.
+pub const TRACKING_NAMES: [&str; 1] = ["raw"];
+
+impl MatchConfig {
+    /// Parses a TOML configuration (unknown keys are errors, missing keys take defaults).
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| e.to_string().trim().replace('\n', " "))
+    }
+
+    /// The configuration as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// The field geometry in use.
+    pub fn field_geometry(&self) -> Result<FieldGeometry, String> {
+        match &self.field {
+            Some(g) => Ok(g.clone()),
+            None => FieldPreset::from_name(&self.field_preset)
+                .map(FieldPreset::geometry)
+                .map_err(|e| e.to_string()),
+        }
+    }
+
+    /// Robots per team in use.
+    pub fn team_size(&self) -> usize {
+        self.robots_per_team.unwrap_or_else(|| {
+            FieldPreset::from_name(&self.field_preset)
+                .map(FieldPreset::robots_per_team)
+                .unwrap_or(3)
+        })
+    }
+
+    /// Frames to play.
+    pub fn frames(&self) -> u64 {
+        let secs = self.duration.unwrap_or(
+            self.referee.half_duration * self.referee.halves as f64,
+        );
+        (secs * robosoc_geom::FRAME_RATE).round() as u64
+    }
+
+    /// Checks every part; the error names the offending setting.
+    pub fn validate(&self) -> Result<(), String> {
+        self.field_geometry()?.validate()?;
+        let n = self.team_size();
+        if n == 0 || n > 11 {
+            return Err(format!("robots_per_team must be 1..=11, got {n}"));
+        }
+        for name in [&self.home, &self.away] {
+            if !STRATEGY_NAMES.contains(&name.as_str()) {
+                return Err(format!(
+                    "unknown team '{name}' (expected one of: {})",
+                    STRATEGY_NAMES.join(", ")
+                ));
+            }
+        }
+        if !TRACKING_NAMES.contains(&self.tracking.as_str()) {
+            return Err(format!(
+                "unknown tracking '{}' (expected one of: {})",
+                self.tracking,
+                TRACKING_NAMES.join(", ")
+            ));
+        }
+        if let Some(d) = self.duration {
+            if !(d.is_finite() && d > 0.0 && d <= 24.0 * 3600.0) {
+                return Err(format!("duration must be between 0 and 86400 s, got {d}"));
+            }
+        }
+        self.physics.validate()?;
+        self.referee.validate()?;
+        self.camera.validate()?;
+        self.vision.ideal.validate()?;
+        self.vision.camera.validate()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_round_trip_and_errors() {
+        let mut c = MatchConfig::default();
+        c.seed = 42;
+        c.duration = Some(12.5);
+        let back = MatchConfig::from_toml(&c.to_toml()).unwrap();
+        assert_eq!(back, c);
+        let e = MatchConfig::from_toml("sed = 3").unwrap_err();
+        assert!(e.contains("unknown field"), "{e}");
+        let c = MatchConfig::from_toml("home = \"zidane\"").unwrap();
+        assert!(c.validate().unwrap_err().contains("unknown team 'zidane'"));
+        let c = MatchConfig::from_toml("[physics]\nsubsteps = 0").unwrap();
+        assert!(c.validate().unwrap_err().contains("substeps"));
+    }
+}

@@ -1,0 +1,20 @@
+//! robosoc: the strategy server of a robot-soccer team, with its simulator and match log.
+//!
+//! This crate is the glue and the CLI: [`MatchConfig`] gathers every stage's parameters,
+//! [`Match`] runs the 60 Hz pipeline of spec `system.md` §1.3 — camera → vision → tracking →
+//! strategy → motion → simulator → referee — through each stage's trait, times every stage
+//! against the 16.67 ms budget, and produces one log record per frame. The stages themselves
+//! live in their own crates (`robosoc-geom`, `-sim`, `-vision`, `-track`, `-play`, `-motion`,
+//! `-log`).
+
+#![warn(missing_docs)]
+
+pub mod bench;
+pub mod clock;
+pub mod config;
+pub mod match_loop;
+pub mod record;
+pub mod timing;
+
+pub use config::{MatchConfig, VisionKind};
+pub use match_loop::{Match, MatchSummary};

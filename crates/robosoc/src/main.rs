@@ -1,0 +1,443 @@
+//! The `robosoc` command line: play matches, take camera snapshots, inspect and export logs,
+//! and measure speed. Thin glue over the library crates.
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use robosoc::bench;
+use robosoc::config::{MatchConfig, VisionKind};
+use robosoc::match_loop::{Match, MatchSummary};
+use robosoc_log::{export_csv, read_log, LogWriter, TrajectoryHasher};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "robosoc",
+    version,
+    about = "Real-time control of collaborating mobile robots under a global camera: strategy server, simulator and match log",
+    after_help = "Examples:\n  robosoc match --seed 7 --duration 60 --log m.mcap\n  robosoc camera snapshot --time 3 --out frame.png\n  robosoc log info m.mcap\n  robosoc export m.mcap --csv out/"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Play a match on the built-in simulator.
+    #[command(after_help = "Example:\n  robosoc match --home chaser --away idle --field vsss-3v3 --seed 7 --duration 60 --log m.mcap --json")]
+    Match(MatchArgs),
+    /// Synthetic overhead camera tools.
+    #[command(subcommand)]
+    Camera(CameraCommand),
+    /// Inspect match logs.
+    #[command(subcommand)]
+    Log(LogCommand),
+    /// Export a match log as tidy CSV (one row per object per frame).
+    #[command(after_help = "Example:\n  robosoc export m.mcap --csv out/")]
+    Export(ExportArgs),
+    /// Measure simulation and rendering speed on this machine (Markdown table).
+    #[command(after_help = "Example:\n  robosoc bench --quick")]
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Clone)]
+struct SetupArgs {
+    /// Home team strategy (chaser, idle).
+    #[arg(long)]
+    home: Option<String>,
+    /// Away team strategy (chaser, idle).
+    #[arg(long)]
+    away: Option<String>,
+    /// Field preset: vsss-3v3, vsss-5v5 or thesis.
+    #[arg(long)]
+    field: Option<String>,
+    /// Seed of every random source.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Configuration file (TOML); command-line options override it.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct MatchArgs {
+    #[command(flatten)]
+    setup: SetupArgs,
+    /// Simulated seconds to play (default: the full match, 2 × 5 min).
+    #[arg(long, value_name = "SECS")]
+    duration: Option<f64>,
+    /// Vision stage: ideal (truth + noise) or camera (rendered frames, colour vision).
+    #[arg(long, value_parser = ["ideal", "camera"])]
+    vision: Option<String>,
+    /// Pace the loop at 60 Hz of wall-clock time.
+    #[arg(long)]
+    realtime: bool,
+    /// Write the match log (MCAP) here.
+    #[arg(long, value_name = "FILE")]
+    log: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Subcommand)]
+enum CameraCommand {
+    /// Render one camera frame of a match at a given time to PNG.
+    #[command(after_help = "Example:\n  robosoc camera snapshot --seed 3 --time 4.5 --out frame.png")]
+    Snapshot(SnapshotArgs),
+}
+
+#[derive(Args)]
+struct SnapshotArgs {
+    #[command(flatten)]
+    setup: SetupArgs,
+    /// Simulated time of the frame (s).
+    #[arg(long, default_value_t = 3.0, value_name = "SECS")]
+    time: f64,
+    /// Image width (px).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height (px).
+    #[arg(long)]
+    height: Option<u32>,
+    /// Switch off noise, flicker and uneven light.
+    #[arg(long)]
+    ideal: bool,
+    /// Interlaced camera (fields one frame apart).
+    #[arg(long)]
+    interlaced: bool,
+    /// Motion blur sub-exposures (0 = off).
+    #[arg(long, value_name = "N")]
+    blur: Option<u32>,
+    /// Radial distortion k1 (negative = barrel).
+    #[arg(long, allow_negative_numbers = true, value_name = "K1")]
+    barrel: Option<f64>,
+    /// Output PNG.
+    #[arg(long, value_name = "FRAME.png")]
+    out: PathBuf,
+}
+
+#[derive(Subcommand)]
+enum LogCommand {
+    /// Frames, duration, teams, score and trajectory hash of a log.
+    #[command(after_help = "Example:\n  robosoc log info m.mcap --json")]
+    Info {
+        /// The log file.
+        log: PathBuf,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Args)]
+struct ExportArgs {
+    /// The log file.
+    log: PathBuf,
+    /// Directory to write the CSV files into.
+    #[arg(long, value_name = "DIR")]
+    csv: PathBuf,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Shorter runs (seconds instead of minutes).
+    #[arg(long)]
+    quick: bool,
+    /// Print JSON instead of Markdown.
+    #[arg(long)]
+    json: bool,
+}
+
+/// An error for the user: one line, and the exit code it deserves.
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+fn usage(message: impl Into<String>) -> Failure {
+    Failure { code: 2, message: message.into() }
+}
+
+fn runtime(message: impl Into<String>) -> Failure {
+    Failure { code: 1, message: message.into() }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Match(a) => cmd_match(a),
+        Command::Camera(CameraCommand::Snapshot(a)) => cmd_snapshot(a),
+        Command::Log(LogCommand::Info { log, json }) => cmd_log_info(&log, json),
+        Command::Export(a) => cmd_export(a),
+        Command::Bench(a) => cmd_bench(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn build_config(s: &SetupArgs) -> Result<MatchConfig, Failure> {
+    let mut cfg = match &s.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| runtime(format!("cannot read config {}: {e}", p.display())))?;
+            MatchConfig::from_toml(&text)
+                .map_err(|e| usage(format!("config {}: {e}", p.display())))?
+        }
+        None => MatchConfig::default(),
+    };
+    if let Some(v) = &s.home {
+        cfg.home = v.clone();
+    }
+    if let Some(v) = &s.away {
+        cfg.away = v.clone();
+    }
+    if let Some(v) = &s.field {
+        cfg.field_preset = v.clone();
+        cfg.field = None;
+    }
+    if let Some(v) = s.seed {
+        cfg.seed = v;
+    }
+    Ok(cfg)
+}
+
+fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
+    let mut cfg = build_config(&a.setup)?;
+    if let Some(d) = a.duration {
+        cfg.duration = Some(d);
+    }
+    if let Some(v) = &a.vision {
+        cfg.vision.kind = if v == "camera" { VisionKind::Camera } else { VisionKind::Ideal };
+    }
+    cfg.realtime |= a.realtime;
+    let mut m = Match::new(cfg).map_err(usage)?;
+    let mut writer = match &a.log {
+        Some(p) => Some(LogWriter::create(p, &m.metadata()).map_err(|e| runtime(e.to_string()))?),
+        None => None,
+    };
+    let bar = ProgressBar::with_draw_target(Some(m.frames_total()), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames {msg} [{elapsed}<{eta}]")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let result = m.run(|f| {
+        if f.frame_number % 60 == 0 {
+            bar.set_position(f.frame_number);
+            bar.set_message(format!("{}-{}", f.score_home, f.score_away));
+        }
+        match writer.as_mut() {
+            Some(w) => w.write_frame(f),
+            None => Ok(()),
+        }
+    });
+    bar.finish_and_clear();
+    if let Err(e) = result {
+        return Err(runtime(format!("{e} (frames up to {} were saved)", m.frame().saturating_sub(1))));
+    }
+    if let Some(w) = writer {
+        w.finish().map_err(|e| runtime(e.to_string()))?;
+    }
+    let s = m.summary();
+    if a.json {
+        println!("{}", serde_json::to_string(&s).map_err(|e| runtime(e.to_string()))?);
+    } else {
+        print_summary(&s, a.log.as_deref());
+    }
+    Ok(())
+}
+
+fn print_summary(s: &MatchSummary, log: Option<&Path>) {
+    println!(
+        "{} (home) vs {} (away) on {}, seed {}, {} vision",
+        s.home, s.away, s.field, s.seed, s.vision
+    );
+    for e in &s.events {
+        println!("  {}", e.description);
+    }
+    println!(
+        "final score {}-{} after {} frames ({:.1} s)",
+        s.score.home, s.score.away, s.frames, s.duration_s
+    );
+    println!("trajectory hash {}", s.trajectory_hash);
+    if let Some(p) = log {
+        println!("log written to {}", p.display());
+    }
+    let t = &s.timing;
+    println!(
+        "stage timing per frame (budget {:.2} ms; {} of {} frames over; {:.0}× real time):",
+        t.budget_ms, t.over_budget, t.frames, t.speed
+    );
+    println!("  {:<9} {:>9} {:>9} {:>9}", "stage", "mean ms", "p99 ms", "max ms");
+    for st in &t.stages {
+        println!(
+            "  {:<9} {:>9.4} {:>9.4} {:>9.4}",
+            st.stage, st.mean_ms, st.p99_ms, st.max_ms
+        );
+    }
+}
+
+fn cmd_snapshot(a: SnapshotArgs) -> Result<(), Failure> {
+    let mut cfg = build_config(&a.setup)?;
+    if !(a.time.is_finite() && a.time >= 0.0) {
+        return Err(usage(format!("--time must be a non-negative number of seconds, got {}", a.time)));
+    }
+    if a.out.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("png")) != Some(true) {
+        return Err(usage(format!("--out must name a .png file, got {}", a.out.display())));
+    }
+    if a.ideal {
+        let keep = cfg.camera.clone();
+        cfg.camera = robosoc_sim::CameraConfig {
+            width: keep.width,
+            height: keep.height,
+            colours: keep.colours,
+            jacket: keep.jacket,
+            ..robosoc_sim::CameraConfig::ideal()
+        };
+    }
+    if let Some(w) = a.width {
+        cfg.camera.width = w;
+    }
+    if let Some(h) = a.height {
+        cfg.camera.height = h;
+    }
+    cfg.camera.interlaced |= a.interlaced;
+    if let Some(n) = a.blur {
+        cfg.camera.motion_blur_samples = n;
+    }
+    if let Some(k) = a.barrel {
+        cfg.camera.barrel_k1 = k;
+    }
+    cfg.duration = Some((a.time + 1.0 / 60.0).max(1.0 / 60.0));
+    let frames = (a.time * 60.0).round() as u64;
+    let mut m = Match::new(cfg).map_err(usage)?;
+    let mut previous = None;
+    while m.frame() < frames && !m.finished() {
+        previous = Some(m.simulator().state());
+        m.step();
+    }
+    let state = m.simulator().state();
+    let frame = m.camera().render(&state, previous.as_ref());
+    frame
+        .image
+        .save(&a.out)
+        .map_err(|e| runtime(format!("cannot write {}: {e}", a.out.display())))?;
+    println!(
+        "wrote {} ({}x{}, frame {}, t = {:.3} s, {} robots, ball at ({:.3}, {:.3}) m)",
+        a.out.display(),
+        frame.image.width(),
+        frame.image.height(),
+        state.frame,
+        state.time,
+        state.robots.len(),
+        state.ball.pos.x,
+        state.ball.pos.y
+    );
+    Ok(())
+}
+
+fn cmd_log_info(path: &Path, json: bool) -> Result<(), Failure> {
+    let log = read_log(path).map_err(|e| runtime(e.to_string()))?;
+    let mut hasher = TrajectoryHasher::new();
+    for f in &log.frames {
+        hasher.add(f);
+    }
+    let last = log.frames.last();
+    let (home, away, seed, field, vision) = match &log.metadata {
+        Some(m) => (
+            m.home_team.clone(),
+            m.away_team.clone(),
+            Some(m.seed),
+            m.field.as_ref().map(|f| f.name.clone()).unwrap_or_default(),
+            m.vision.clone(),
+        ),
+        None => ("?".into(), "?".into(), None, String::new(), String::new()),
+    };
+    let frames = log.frames.len();
+    let rate = log.metadata.as_ref().map(|m| m.frame_rate).filter(|&r| r > 0.0).unwrap_or(60.0);
+    let duration = match (log.frames.first(), last) {
+        (Some(a), Some(b)) => (b.frame_number - a.frame_number + 1) as f64 / rate,
+        _ => 0.0,
+    };
+    let gaps = log
+        .frames
+        .windows(2)
+        .filter(|w| w[1].frame_number != w[0].frame_number + 1)
+        .count();
+    let events: usize = log.frames.iter().map(|f| f.events.len()).sum();
+    let goals: usize = log
+        .frames
+        .iter()
+        .flat_map(|f| &f.events)
+        .filter(|e| e.kind == "goal")
+        .count();
+    let score = last.map(|f| (f.score_home, f.score_away)).unwrap_or((0, 0));
+    if json {
+        let v = serde_json::json!({
+            "file": path.display().to_string(),
+            "frames": frames,
+            "duration_s": duration,
+            "home": home,
+            "away": away,
+            "seed": seed,
+            "field": field,
+            "vision": vision,
+            "score": {"home": score.0, "away": score.1},
+            "goals": goals,
+            "events": events,
+            "frame_gaps": gaps,
+            "trajectory_hash": hasher.hex(),
+            "integrity": log.recovery.describe(),
+            "metadata_present": log.metadata.is_some(),
+        });
+        println!("{v}");
+    } else {
+        println!("file       {}", path.display());
+        println!("integrity  {}", log.recovery.describe());
+        println!("teams      {home} (home) vs {away} (away)");
+        if let Some(s) = seed {
+            println!("seed       {s}");
+        }
+        println!("field      {field}");
+        println!("vision     {vision}");
+        println!("frames     {frames} ({gaps} gaps)");
+        println!("duration   {duration:.2} s");
+        println!("score      {}-{} ({goals} goals, {events} referee events)", score.0, score.1);
+        println!("trajectory {}", hasher.hex());
+    }
+    Ok(())
+}
+
+fn cmd_export(a: ExportArgs) -> Result<(), Failure> {
+    let log = read_log(&a.log).map_err(|e| runtime(e.to_string()))?;
+    let files = export_csv(&log.frames, &a.csv).map_err(|e| runtime(e.to_string()))?;
+    println!(
+        "exported {} frames ({}) to:",
+        log.frames.len(),
+        log.recovery.describe()
+    );
+    for f in files {
+        println!("  {f}");
+    }
+    Ok(())
+}
+
+fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
+    let rows = bench::run_all(a.quick).map_err(runtime)?;
+    if a.json {
+        println!("{}", serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?);
+    } else {
+        println!("| case | value | unit | note |");
+        println!("|---|---:|---|---|");
+        for r in rows {
+            println!("| {} | {:.1} | {} | {} |", r.case, r.value, r.unit, r.note);
+        }
+    }
+    Ok(())
+}

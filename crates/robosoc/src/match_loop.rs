@@ -1,0 +1,443 @@
+//! The 60 Hz match loop: camera frame → vision → tracking → strategy → motion → wheel commands
+//! → simulator → referee, every stage behind its trait (spec `system.md` §1.3).
+
+use image::RgbImage;
+use robosoc_geom::{RobotId, Side, WorldState, FRAME_DT};
+use robosoc_log::{proto, TrajectoryHasher};
+use robosoc_motion::{MotionController, ProportionalController};
+use robosoc_play::{make_strategy, Strategy, TeamContext};
+use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
+use robosoc_track::{RawTracker, Tracker, TrackedWorld};
+use robosoc_vision::{ColourVision, IdealVision, JacketColours, Vision, VisionInput};
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+use crate::config::{MatchConfig, VisionKind};
+use crate::record;
+use crate::timing::{FrameTimings, TimingStats, TimingSummary};
+
+struct TeamSlot {
+    side: Side,
+    strategy: Box<dyn Strategy>,
+    motion: Box<dyn MotionController>,
+    robots: Vec<RobotId>,
+}
+
+/// A match in progress.
+pub struct Match {
+    cfg: MatchConfig,
+    sim: Simulator,
+    referee: Referee,
+    camera: Camera,
+    image: RgbImage,
+    vision: Box<dyn Vision>,
+    tracker: Box<dyn Tracker>,
+    teams: [TeamSlot; 2],
+    previous_truth: Option<WorldState>,
+    events: Vec<RefereeEvent>,
+    pending_events: Vec<RefereeEvent>,
+    timings: TimingStats,
+    hasher: TrajectoryHasher,
+    frames_total: u64,
+    started: Option<Instant>,
+    wall: Duration,
+}
+
+/// What a finished (or stopped) match reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct MatchSummary {
+    /// Home team name.
+    pub home: String,
+    /// Away team name.
+    pub away: String,
+    /// Field preset.
+    pub field: String,
+    /// Seed.
+    pub seed: u64,
+    /// Vision stage.
+    pub vision: String,
+    /// Frames played.
+    pub frames: u64,
+    /// Simulated seconds played.
+    pub duration_s: f64,
+    /// Final score.
+    pub score: ScoreJson,
+    /// Hash of the ground-truth trajectories (same seed → same hash).
+    pub trajectory_hash: String,
+    /// Every referee event, in order.
+    pub events: Vec<EventJson>,
+    /// Stage timings.
+    pub timing: TimingSummary,
+}
+
+/// Score in reports.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+pub struct ScoreJson {
+    /// Home goals.
+    pub home: u32,
+    /// Away goals.
+    pub away: u32,
+}
+
+impl From<Score> for ScoreJson {
+    fn from(s: Score) -> Self {
+        ScoreJson { home: s.home, away: s.away }
+    }
+}
+
+/// A referee event in reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct EventJson {
+    /// Frame.
+    pub frame: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Kind.
+    pub kind: String,
+    /// Human-readable line.
+    pub description: String,
+}
+
+impl Match {
+    /// Builds every stage from the configuration.
+    pub fn new(cfg: MatchConfig) -> Result<Self, String> {
+        cfg.validate()?;
+        let field = cfg.field_geometry()?;
+        let n = cfg.team_size();
+        let robots: Vec<RobotId> = [Side::Home, Side::Away]
+            .iter()
+            .flat_map(|&s| (0..n as u8).map(move |k| RobotId::new(s, k)))
+            .collect();
+        let sim = Simulator::new(field.clone(), cfg.physics.clone(), &robots);
+        let camera = Camera::new(
+            cfg.camera.clone(),
+            &field,
+            cfg.physics.robot.size,
+            cfg.physics.ball.radius,
+            cfg.seed,
+        )?;
+        let vision: Box<dyn Vision> = match cfg.vision.kind {
+            VisionKind::Ideal => Box::new(IdealVision::new(cfg.vision.ideal.clone(), cfg.seed)?),
+            VisionKind::Camera => {
+                let c = &cfg.camera.colours;
+                let j = &cfg.camera.jacket;
+                let mut vc = cfg.vision.camera.clone();
+                vc.robot_height = cfg.camera.robot_height;
+                vc.ball_radius = cfg.physics.ball.radius;
+                Box::new(ColourVision::new(
+                    vc,
+                    JacketColours {
+                        home_team: c.home_team.0,
+                        away_team: c.away_team.0,
+                        ids: c.ids.iter().map(|x| x.0).collect(),
+                        ball: c.ball.0,
+                        patch_area: j.team.size.x * j.team.size.y,
+                        heading_offset: j.heading_offset(),
+                    },
+                )?)
+            }
+        };
+        let tracker: Box<dyn Tracker> = Box::new(RawTracker::new());
+        let slot = |side: Side, name: &str| -> Result<TeamSlot, String> {
+            Ok(TeamSlot {
+                side,
+                strategy: make_strategy(name).map_err(|e| e.to_string())?,
+                motion: Box::new(ProportionalController::new(cfg.motion.clone())),
+                robots: robots.iter().copied().filter(|r| r.side == side).collect(),
+            })
+        };
+        let teams = [slot(Side::Home, &cfg.home)?, slot(Side::Away, &cfg.away)?];
+        let image = RgbImage::new(cfg.camera.width, cfg.camera.height);
+        let mut m = Match {
+            frames_total: cfg.frames(),
+            sim,
+            referee: Referee::new(cfg.referee.clone()),
+            camera,
+            image,
+            vision,
+            tracker,
+            teams,
+            previous_truth: None,
+            events: Vec::new(),
+            pending_events: Vec::new(),
+            timings: TimingStats::new(),
+            hasher: TrajectoryHasher::new(),
+            started: None,
+            wall: Duration::ZERO,
+            cfg,
+        };
+        let start = m.referee.start(&mut m.sim);
+        m.pending_events = start.clone();
+        m.events = start;
+        Ok(m)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MatchConfig {
+        &self.cfg
+    }
+
+    /// Frames the match will play.
+    pub fn frames_total(&self) -> u64 {
+        self.frames_total
+    }
+
+    /// Frames played so far.
+    pub fn frame(&self) -> u64 {
+        self.sim.frame()
+    }
+
+    /// True when every frame has been played or the referee blew full time.
+    pub fn finished(&self) -> bool {
+        self.sim.frame() >= self.frames_total || self.referee.finished()
+    }
+
+    /// Current score.
+    pub fn score(&self) -> Score {
+        self.referee.score()
+    }
+
+    /// The simulator (for experiments and tests).
+    pub fn simulator(&mut self) -> &mut Simulator {
+        &mut self.sim
+    }
+
+    /// The synthetic camera.
+    pub fn camera(&mut self) -> &mut Camera {
+        &mut self.camera
+    }
+
+    /// The log's metadata record for this match.
+    pub fn metadata(&self) -> proto::Metadata {
+        let rp = &self.cfg.physics.robot;
+        proto::Metadata {
+            format_version: robosoc_log::FORMAT_VERSION,
+            robosoc_version: env!("CARGO_PKG_VERSION").to_string(),
+            seed: self.cfg.seed,
+            frame_rate: robosoc_geom::FRAME_RATE,
+            field: Some(record::field(self.sim.field())),
+            home_team: self.cfg.home.clone(),
+            away_team: self.cfg.away.clone(),
+            robots: self
+                .sim
+                .robot_ids()
+                .iter()
+                .map(|id| proto::RobotInfo {
+                    team: record::team(id.side),
+                    id: id.number as u32,
+                    mass: rp.mass,
+                    size: rp.size,
+                    inertia: rp.inertia(),
+                    wheel_base: rp.wheel_base,
+                })
+                .collect(),
+            camera: Some(record::camera(self.camera.model())),
+            vision: self.vision.name().to_string(),
+            tracking: self.tracker.name().to_string(),
+            motion: self.teams[0].motion.name().to_string(),
+            config_toml: self.cfg.to_toml(),
+            start_time: crate::clock::now_rfc3339(),
+            home_colour: "blue".into(),
+            away_colour: "yellow".into(),
+            ball_radius: self.cfg.physics.ball.radius,
+            ball_mass: self.cfg.physics.ball.mass,
+        }
+    }
+
+    /// Plays one frame and returns its log record.
+    pub fn step(&mut self) -> proto::Frame {
+        let frame_start = Instant::now();
+        if self.started.is_none() {
+            self.started = Some(frame_start);
+        }
+        let mut t = FrameTimings::default();
+        let truth = self.sim.state();
+        let frame = truth.frame;
+
+        // 1. Camera.
+        let mut clock = Instant::now();
+        let capture_time = if self.vision.needs_image() {
+            self.camera
+                .render_into(&truth, self.previous_truth.as_ref(), &mut self.image);
+            if self.cfg.camera.interlaced && frame > 0 {
+                truth.time - FRAME_DT / 2.0
+            } else {
+                truth.time
+            }
+        } else {
+            truth.time
+        };
+        t.stages[0] = lap(&mut clock);
+
+        // 2. Vision.
+        let input = VisionInput {
+            frame,
+            time: capture_time,
+            image: self.vision.needs_image().then_some(&self.image),
+            camera: self.camera.model(),
+            truth: &truth,
+        };
+        let detections = self.vision.process(&input);
+        t.stages[1] = lap(&mut clock);
+
+        // 3. Tracking.
+        let tracked = self.tracker.update(&detections);
+        t.stages[2] = lap(&mut clock);
+
+        // 4–5. Strategy and motion, per team in its own frame.
+        let mut commands = Vec::new();
+        let (mut strategy_s, mut motion_s) = (0.0, 0.0);
+        for slot in &mut self.teams {
+            let frame_of_team = self.referee.team_frame(slot.side);
+            let view: TrackedWorld = tracked.to_team_frame(frame_of_team);
+            let ctx = TeamContext {
+                side: slot.side,
+                world: &view,
+                field: self.sim.field(),
+                robots: &slot.robots,
+                robot_size: self.cfg.physics.robot.size,
+                ball_radius: self.cfg.physics.ball.radius,
+            };
+            let decisions = slot.strategy.decide(&ctx);
+            strategy_s += lap(&mut clock);
+            for d in decisions {
+                let wheels = match view.robot(d.id) {
+                    Some(r) => slot.motion.wheels(r, &d.intent),
+                    None => robosoc_geom::WheelSpeeds::STOP,
+                };
+                self.sim.set_command(d.id, wheels);
+                commands.push(proto::RobotCommand {
+                    team: record::team(d.id.side),
+                    id: d.id.number as u32,
+                    state_path: d.state_path,
+                    intent: d.intent.label().to_string(),
+                    wheel_left: wheels.left,
+                    wheel_right: wheels.right,
+                });
+            }
+            motion_s += lap(&mut clock);
+        }
+        t.stages[3] = strategy_s;
+        t.stages[4] = motion_s;
+
+        // 6. Physics.
+        self.sim.step();
+        t.stages[5] = lap(&mut clock);
+
+        // 7. Referee.
+        let new_events = self.referee.update(&mut self.sim);
+        if new_events.iter().any(|e| {
+            matches!(
+                e.kind,
+                RefereeEventKind::KickOff { .. }
+                    | RefereeEventKind::FreeBall { .. }
+                    | RefereeEventKind::Penalty { .. }
+            )
+        }) {
+            // Teleported robots must not look like impossible jumps to the tracker.
+            self.tracker.reset();
+            for slot in &mut self.teams {
+                slot.strategy.reset();
+            }
+        }
+        t.stages[6] = lap(&mut clock);
+
+        let mut events = std::mem::take(&mut self.pending_events);
+        events.extend(new_events.iter().copied());
+        self.events.extend(new_events);
+
+        let (tr_robots, tr_ball) = record::tracked(&tracked);
+        let (truth_robots, truth_ball) = record::truth(&truth);
+        let score = self.referee.score();
+        let half = self.referee.half();
+        t.total = frame_start.elapsed().as_secs_f64();
+        self.timings.add(&t);
+        let out = proto::Frame {
+            frame_number: frame,
+            sim_time: truth.time,
+            capture_time,
+            parity: (frame % 2) as u32,
+            detection: Some(record::detection(&detections)),
+            tracked_robots: tr_robots,
+            tracked_ball: tr_ball,
+            commands,
+            timings: Some(proto::StageTimings {
+                render: t.stages[0],
+                vision: t.stages[1],
+                tracking: t.stages[2],
+                strategy: t.stages[3],
+                motion: t.stages[4],
+                physics: t.stages[5],
+                referee: t.stages[6],
+                total: t.total,
+            }),
+            events: events.iter().map(|e| record::event(e, half)).collect(),
+            truth_robots,
+            truth_ball: Some(truth_ball),
+            score_home: score.home,
+            score_away: score.away,
+            half,
+        };
+        self.hasher.add(&out);
+        self.previous_truth = Some(truth);
+        self.wall = self.started.map(|s| s.elapsed()).unwrap_or_default();
+        out
+    }
+
+    /// Plays until the end, handing every frame to `sink`; in real-time mode each frame starts
+    /// on its 60 Hz tick of the wall clock. Stops at the first sink error.
+    pub fn run<E>(
+        &mut self,
+        mut sink: impl FnMut(&proto::Frame) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let start = Instant::now();
+        while !self.finished() {
+            if self.cfg.realtime {
+                let due = start + Duration::from_secs_f64(self.sim.frame() as f64 * FRAME_DT);
+                let now = Instant::now();
+                if due > now {
+                    std::thread::sleep(due - now);
+                }
+            }
+            let f = self.step();
+            sink(&f)?;
+        }
+        Ok(())
+    }
+
+    /// The report so far.
+    pub fn summary(&self) -> MatchSummary {
+        let frames = self.hasher.frames();
+        MatchSummary {
+            home: self.cfg.home.clone(),
+            away: self.cfg.away.clone(),
+            field: self.sim.field().name.clone(),
+            seed: self.cfg.seed,
+            vision: self.vision.name().to_string(),
+            frames,
+            duration_s: frames as f64 * FRAME_DT,
+            score: self.referee.score().into(),
+            trajectory_hash: self.hasher.hex(),
+            events: self
+                .events
+                .iter()
+                .map(|e| EventJson {
+                    frame: e.frame,
+                    time: e.time,
+                    kind: e.name().to_string(),
+                    description: e.to_string(),
+                })
+                .collect(),
+            timing: self
+                .timings
+                .summary(self.wall.as_secs_f64(), frames as f64 * FRAME_DT),
+        }
+    }
+}
+
+fn lap(clock: &mut Instant) -> f64 {
+    let now = Instant::now();
+    let d = now.duration_since(*clock).as_secs_f64();
+    *clock = now;
+    d
+}

@@ -1,0 +1,177 @@
+//! Conversions from the stages' plain data types to the log's protobuf messages.
+
+use robosoc_geom::{Direction, FieldGeometry, PinholeCamera, RobotState, Side, WorldState};
+use robosoc_log::proto;
+use robosoc_sim::{RefereeEvent, RefereeEventKind};
+use robosoc_track::TrackedWorld;
+use robosoc_vision::{DetectionFrame, DetectionRobot};
+
+/// Protobuf team of a side.
+pub fn team(side: Side) -> i32 {
+    match side {
+        Side::Home => proto::Team::Home as i32,
+        Side::Away => proto::Team::Away as i32,
+    }
+}
+
+fn det_robot(r: &DetectionRobot) -> proto::DetectionRobot {
+    proto::DetectionRobot {
+        confidence: r.confidence,
+        robot_id: r.robot_id,
+        x: r.x,
+        y: r.y,
+        orientation: r.orientation,
+        pixel_x: r.pixel_x,
+        pixel_y: r.pixel_y,
+        height: r.height,
+    }
+}
+
+/// A detection frame as protobuf.
+pub fn detection(d: &DetectionFrame) -> proto::DetectionFrame {
+    proto::DetectionFrame {
+        frame_number: d.frame_number,
+        t_capture: d.t_capture,
+        t_sent: d.t_sent,
+        camera_id: d.camera_id,
+        balls: d
+            .balls
+            .iter()
+            .map(|b| proto::DetectionBall {
+                confidence: b.confidence,
+                area: b.area,
+                x: b.x,
+                y: b.y,
+                z: b.z,
+                pixel_x: b.pixel_x,
+                pixel_y: b.pixel_y,
+            })
+            .collect(),
+        robots_blue: d.robots_home.iter().map(det_robot).collect(),
+        robots_yellow: d.robots_away.iter().map(det_robot).collect(),
+    }
+}
+
+/// Tracked robots and ball as protobuf.
+pub fn tracked(t: &TrackedWorld) -> (Vec<proto::RobotState>, Option<proto::BallState>) {
+    let robots = t
+        .robots
+        .iter()
+        .map(|r| proto::RobotState {
+            team: team(r.id.side),
+            id: r.id.number as u32,
+            x: r.pose.x,
+            y: r.pose.y,
+            theta: r.pose.theta,
+            vx: r.vel.x,
+            vy: r.vel.y,
+            omega: r.omega,
+            visible: r.visible,
+            missing_frames: r.missing_frames,
+        })
+        .collect();
+    let ball = t.ball.map(|b| proto::BallState {
+        x: b.pos.x,
+        y: b.pos.y,
+        vx: b.vel.x,
+        vy: b.vel.y,
+        visible: b.visible,
+        missing_frames: b.missing_frames,
+    });
+    (robots, ball)
+}
+
+fn truth_robot(r: &RobotState) -> proto::RobotState {
+    proto::RobotState {
+        team: team(r.id.side),
+        id: r.id.number as u32,
+        x: r.pose.x,
+        y: r.pose.y,
+        theta: r.pose.theta,
+        vx: r.vel.x,
+        vy: r.vel.y,
+        omega: r.omega,
+        visible: true,
+        missing_frames: 0,
+    }
+}
+
+/// Ground truth as protobuf.
+pub fn truth(w: &WorldState) -> (Vec<proto::RobotState>, proto::BallState) {
+    (
+        w.robots.iter().map(truth_robot).collect(),
+        proto::BallState {
+            x: w.ball.pos.x,
+            y: w.ball.pos.y,
+            vx: w.ball.vel.x,
+            vy: w.ball.vel.y,
+            visible: true,
+            missing_frames: 0,
+        },
+    )
+}
+
+/// A referee event as protobuf.
+pub fn event(e: &RefereeEvent, half: u32) -> proto::RefereeEvent {
+    let mut p = proto::RefereeEvent {
+        frame: e.frame,
+        time: e.time,
+        kind: e.name().to_string(),
+        half,
+        score_home: e.score.home,
+        score_away: e.score.away,
+        description: e.to_string(),
+        ..Default::default()
+    };
+    match e.kind {
+        RefereeEventKind::HalfStart { half, home_attack } => {
+            p.half = half;
+            p.home_attack = if home_attack == Direction::PositiveX { 1 } else { -1 };
+        }
+        RefereeEventKind::KickOff { side } => p.team = team(side),
+        RefereeEventKind::Goal { scorer } => p.team = team(scorer),
+        RefereeEventKind::FreeBall { mark } => {
+            p.x = mark.x;
+            p.y = mark.y;
+        }
+        RefereeEventKind::Penalty { kicker } => p.team = team(kicker),
+        RefereeEventKind::HalfEnd { half } => p.half = half,
+        RefereeEventKind::FullTime => {}
+    }
+    p
+}
+
+/// Field geometry as protobuf.
+pub fn field(f: &FieldGeometry) -> proto::FieldGeometry {
+    proto::FieldGeometry {
+        name: f.name.clone(),
+        length: f.length,
+        width: f.width,
+        goal_width: f.goal_width,
+        goal_depth: f.goal_depth,
+        corner: f.corner,
+        goal_area_depth: f.goal_area_depth,
+        goal_area_width: f.goal_area_width,
+        penalty_area_depth: f.penalty_area_depth,
+        penalty_area_width: f.penalty_area_width,
+        penalty_mark_distance: f.penalty_mark_distance,
+        centre_circle_radius: f.centre_circle_radius,
+        free_ball_mark_x: f.free_ball_mark.x,
+        free_ball_mark_y: f.free_ball_mark.y,
+        line_width: f.line_width,
+        wall_thickness: f.wall_thickness,
+    }
+}
+
+/// Camera model as protobuf.
+pub fn camera(c: &PinholeCamera) -> proto::CameraModel {
+    proto::CameraModel {
+        width: c.width,
+        height: c.height,
+        focal_px: c.focal_px,
+        cx: c.cx,
+        cy: c.cy,
+        height_m: c.height_m,
+        k1: c.k1,
+    }
+}
