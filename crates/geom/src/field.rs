@@ -248,7 +248,11 @@ impl FieldGeometry {
 
     /// Centre of the goal on the +x (`positive = true`) or -x end, on the goal line.
     pub fn goal_centre(&self, positive: bool) -> Vec2 {
-        let x = if positive { self.half_length() } else { -self.half_length() };
+        let x = if positive {
+            self.half_length()
+        } else {
+            -self.half_length()
+        };
         Vec2::new(x, 0.0)
     }
 
@@ -277,7 +281,10 @@ mod tests {
     #[test]
     fn vsss_dimensions() {
         let g = FieldPreset::Vsss3v3.geometry();
-        assert_eq!((g.length, g.width, g.goal_width, g.goal_depth), (1.5, 1.3, 0.4, 0.1));
+        assert_eq!(
+            (g.length, g.width, g.goal_width, g.goal_depth),
+            (1.5, 1.3, 0.4, 0.1)
+        );
         assert_eq!(g.corner, 0.07);
         let g5 = FieldPreset::Vsss5v5.geometry();
         assert_eq!((g5.length, g5.width), (2.2, 1.8));
@@ -291,7 +298,10 @@ mod tests {
         assert!(g.contains(Vec2::new(0.0, 0.0)));
         assert!(g.contains(Vec2::new(0.80, 0.0)), "inside the goal");
         assert!(!g.contains(Vec2::new(0.80, 0.3)), "behind the end wall");
-        assert!(!g.contains(Vec2::new(0.74, 0.64)), "cut off by the corner triangle");
+        assert!(
+            !g.contains(Vec2::new(0.74, 0.64)),
+            "cut off by the corner triangle"
+        );
         assert!(g.contains(Vec2::new(0.60, 0.60)));
         assert!(!g.contains(Vec2::new(0.0, 0.66)));
     }

@@ -17,8 +17,8 @@ mod field;
 mod vec2;
 mod world;
 
-pub use camera::PinholeCamera;
 pub use angle::{angle_diff, deg, normalize_angle, rad, unwrap_towards};
+pub use camera::PinholeCamera;
 pub use field::{FieldGeometry, FieldPreset, UnknownPreset};
 pub use vec2::{Pose, Vec2};
 pub use world::{

@@ -45,7 +45,8 @@ impl Csv {
     }
 
     fn line(&mut self, s: &str) -> Result<(), LogError> {
-        writeln!(self.out, "{s}").map_err(|e| LogError::Io(format!("cannot write {}", self.path), e))
+        writeln!(self.out, "{s}")
+            .map_err(|e| LogError::Io(format!("cannot write {}", self.path), e))
     }
 
     fn finish(mut self) -> Result<(), LogError> {
@@ -114,7 +115,14 @@ pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError>
             for b in &d.balls {
                 det.line(&format!(
                     "{},{},ball,,,{},{},,{},{},{},{}",
-                    f.frame_number, d.t_capture, b.x, b.y, b.confidence, b.pixel_x, b.pixel_y, b.area
+                    f.frame_number,
+                    d.t_capture,
+                    b.x,
+                    b.y,
+                    b.confidence,
+                    b.pixel_x,
+                    b.pixel_y,
+                    b.area
                 ))?;
             }
             for (team, robots) in [("home", &d.robots_blue), ("away", &d.robots_yellow)] {

@@ -25,7 +25,8 @@ pub mod proto {
 }
 
 /// The encoded `FileDescriptorSet` of `log.proto`, stored as the MCAP schema.
-pub const DESCRIPTOR_SET: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/robosoc_log_descriptor.bin"));
+pub const DESCRIPTOR_SET: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/robosoc_log_descriptor.bin"));
 
 /// Version of the log layout written by this build.
 pub const FORMAT_VERSION: u32 = 1;

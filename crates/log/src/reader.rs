@@ -14,8 +14,7 @@ const OP_FOOTER: u8 = 0x02;
 /// Larger records than this are taken as corruption (a frame is a few kB).
 const MAX_RECORD: u64 = 64 << 20;
 const KNOWN_OPS: [u8; 16] = [
-    0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07, 0x08, 0x09, 0x0A, 0x0B, 0x0C, 0x0D, 0x0E, 0x0F,
-    0x10,
+    0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07, 0x08, 0x09, 0x0A, 0x0B, 0x0C, 0x0D, 0x0E, 0x0F, 0x10,
 ];
 
 /// What the reader had to do to get the frames out.
@@ -113,7 +112,9 @@ impl<R: Read> LogReader<R> {
             last_record_len: 0,
         };
         if !r.ensure(MAGIC.len()) || &r.buf[..MAGIC.len()] != MAGIC {
-            return Err(LogError::Format("not an MCAP file (bad magic bytes)".into()));
+            return Err(LogError::Format(
+                "not an MCAP file (bad magic bytes)".into(),
+            ));
         }
         r.pos = MAGIC.len();
         r.pending = r.next_inner();

@@ -23,7 +23,9 @@ impl LogWriter {
     pub fn create(path: &Path, metadata: &Metadata) -> Result<Self, LogError> {
         let io = |e| LogError::Io(format!("cannot write log {}", path.display()), e);
         let file = File::create(path).map_err(io)?;
-        let mcap_err = |e: mcap::McapError| LogError::Format(format!("cannot write log {}: {e}", path.display()));
+        let mcap_err = |e: mcap::McapError| {
+            LogError::Format(format!("cannot write log {}: {e}", path.display()))
+        };
         let options = WriteOptions::new()
             .profile("robosoc")
             .library(concat!("robosoc-log ", env!("CARGO_PKG_VERSION")))
@@ -76,7 +78,9 @@ impl LogWriter {
         let t = (frame.sim_time * 1e9).round().max(0.0) as u64;
         self.sequence = self.sequence.wrapping_add(1);
         let path = &self.path;
-        let err = |e: mcap::McapError| LogError::Format(format!("cannot write log {}: {e}", path.display()));
+        let err = |e: mcap::McapError| {
+            LogError::Format(format!("cannot write log {}: {e}", path.display()))
+        };
         writer
             .write_to_known_channel(
                 &MessageHeader {
@@ -99,8 +103,9 @@ impl LogWriter {
     fn close(&mut self) -> Result<(), LogError> {
         if let Some(mut w) = self.writer.take() {
             let path = &self.path;
-            w.finish()
-                .map_err(|e| LogError::Format(format!("cannot finish log {}: {e}", path.display())))?;
+            w.finish().map_err(|e| {
+                LogError::Format(format!("cannot finish log {}: {e}", path.display()))
+            })?;
         }
         Ok(())
     }

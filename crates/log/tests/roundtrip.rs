@@ -13,7 +13,11 @@ fn frame(n: u64) -> Frame {
         parity: (n % 2) as u32,
         truth_robots: (0..6)
             .map(|k| RobotState {
-                team: if k < 3 { Team::Home as i32 } else { Team::Away as i32 },
+                team: if k < 3 {
+                    Team::Home as i32
+                } else {
+                    Team::Away as i32
+                },
                 id: k % 3,
                 x: (n as f64 * 0.01 + k as f64).sin(),
                 y: (n as f64 * 0.02).cos(),
@@ -21,14 +25,23 @@ fn frame(n: u64) -> Frame {
                 ..Default::default()
             })
             .collect(),
-        truth_ball: Some(BallState { x: n as f64 * 1e-3, y: -0.2, ..Default::default() }),
+        truth_ball: Some(BallState {
+            x: n as f64 * 1e-3,
+            y: -0.2,
+            ..Default::default()
+        }),
         score_home: (n / 100) as u32,
         ..Default::default()
     }
 }
 
 fn write(path: &Path, n: u64) -> Vec<Frame> {
-    let meta = Metadata { seed: 7, home_team: "chaser".into(), frame_rate: 60.0, ..Default::default() };
+    let meta = Metadata {
+        seed: 7,
+        home_team: "chaser".into(),
+        frame_rate: 60.0,
+        ..Default::default()
+    };
     let mut w = LogWriter::create(path, &meta).unwrap();
     let frames: Vec<_> = (0..n).map(frame).collect();
     for f in &frames {
@@ -78,7 +91,10 @@ fn garbage_and_empty_files_are_clear_errors() {
     assert!(e.contains("not an MCAP file"), "{e}");
     std::fs::write(&p, b"").unwrap();
     assert!(LogReader::open(&p).is_err());
-    let e = LogReader::open(&dir.path().join("missing.mcap")).err().unwrap().to_string();
+    let e = LogReader::open(&dir.path().join("missing.mcap"))
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("cannot open log"), "{e}");
 }
 
@@ -114,12 +130,18 @@ fn check_truncated(bytes: &[u8], cut: usize, frames: &[Frame], dir: &Path) -> Op
             for (i, f) in log.frames.iter().enumerate() {
                 assert_eq!(f, &frames[i]);
             }
-            assert_eq!(log.frames.len(), ends.iter().filter(|&&end| end <= cut).count());
+            assert_eq!(
+                log.frames.len(),
+                ends.iter().filter(|&&end| end <= cut).count()
+            );
             Some(log.frames.len())
         }
         Err(e) => {
             // Only a cut inside the header or the metadata may leave nothing to read.
-            assert!(cut < meta_end, "cut at {cut} (metadata ends at {meta_end}) gave error {e}");
+            assert!(
+                cut < meta_end,
+                "cut at {cut} (metadata ends at {meta_end}) gave error {e}"
+            );
             None
         }
     }

@@ -156,14 +156,23 @@ mod tests {
     #[test]
     fn target_ahead_drives_forward_target_behind_reverses() {
         let mut c = ProportionalController::default();
-        let ahead = Intent::GoTo { target: Vec2::new(1.0, 0.0), speed: 1.0 };
+        let ahead = Intent::GoTo {
+            target: Vec2::new(1.0, 0.0),
+            speed: 1.0,
+        };
         let w = c.wheels(&robot(0.0, 0.0, 0.0), &ahead);
         assert!((w.left - 1.0).abs() < 1e-9 && (w.right - 1.0).abs() < 1e-9);
-        let behind = Intent::GoTo { target: Vec2::new(-1.0, 0.0), speed: 1.0 };
+        let behind = Intent::GoTo {
+            target: Vec2::new(-1.0, 0.0),
+            speed: 1.0,
+        };
         let w = c.wheels(&robot(0.0, 0.0, 0.0), &behind);
         assert!((w.left + 1.0).abs() < 1e-9 && (w.right + 1.0).abs() < 1e-9);
         // Target to the left: turn counter-clockwise (right wheel faster).
-        let left = Intent::GoTo { target: Vec2::new(0.5, 0.5), speed: 1.0 };
+        let left = Intent::GoTo {
+            target: Vec2::new(0.5, 0.5),
+            speed: 1.0,
+        };
         let w = c.wheels(&robot(0.0, 0.0, 0.0), &left);
         assert!(w.right > w.left);
     }

@@ -84,7 +84,13 @@ impl Chaser {
                 "Chaser/Field/GoAround",
             );
         }
-        (Intent::GoTo { target: behind, speed }, "Chaser/Field/Approach")
+        (
+            Intent::GoTo {
+                target: behind,
+                speed,
+            },
+            "Chaser/Field/Approach",
+        )
     }
 }
 
@@ -133,7 +139,12 @@ mod tests {
             frame: 0,
             time: 0.0,
             robots: vec![mk(0, Vec2::new(-0.7, 0.0)), mk(1, robot)],
-            ball: Some(TrackedBall { pos: ball, vel: Vec2::ZERO, visible: true, missing_frames: 0 }),
+            ball: Some(TrackedBall {
+                pos: ball,
+                vel: Vec2::ZERO,
+                visible: true,
+                missing_frames: 0,
+            }),
         }
     }
 
@@ -141,14 +152,23 @@ mod tests {
         let field = FieldPreset::Vsss3v3.geometry();
         let w = world(robot, ball);
         let ids = [RobotId::new(Side::Home, 0), RobotId::new(Side::Home, 1)];
-        let ctx = TeamContext { side: Side::Home, world: &w, field: &field, robots: &ids, robot_size: 0.075, ball_radius: 0.021 };
+        let ctx = TeamContext {
+            side: Side::Home,
+            world: &w,
+            field: &field,
+            robots: &ids,
+            robot_size: 0.075,
+            ball_radius: 0.021,
+        };
         Chaser::default().decide(&ctx)
     }
 
     #[test]
     fn keeper_tracks_ball_y_within_the_goal_mouth() {
         let d = decide(Vec2::new(0.0, 0.0), Vec2::new(0.2, 0.5));
-        let Intent::GoTo { target, .. } = d[0].intent else { panic!() };
+        let Intent::GoTo { target, .. } = d[0].intent else {
+            panic!()
+        };
         assert!(target.x < -0.7 && target.y > 0.15 && target.y < 0.2);
         assert_eq!(d[0].state_path, "Chaser/Keeper/Track");
     }

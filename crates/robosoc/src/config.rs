@@ -143,9 +143,9 @@ impl MatchConfig {
 
     /// Frames to play.
     pub fn frames(&self) -> u64 {
-        let secs = self.duration.unwrap_or(
-            self.referee.half_duration * self.referee.halves as f64,
-        );
+        let secs = self
+            .duration
+            .unwrap_or(self.referee.half_duration * self.referee.halves as f64);
         (secs * robosoc_geom::FRAME_RATE).round() as u64
     }
 

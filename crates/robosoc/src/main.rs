@@ -25,7 +25,9 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Play a match on the built-in simulator.
-    #[command(after_help = "Example:\n  robosoc match --home chaser --away idle --field vsss-3v3 --seed 7 --duration 60 --log m.mcap --json")]
+    #[command(
+        after_help = "Example:\n  robosoc match --home chaser --away idle --field vsss-3v3 --seed 7 --duration 60 --log m.mcap --json"
+    )]
     Match(MatchArgs),
     /// Synthetic overhead camera tools.
     #[command(subcommand)]
@@ -84,7 +86,9 @@ struct MatchArgs {
 #[derive(Subcommand)]
 enum CameraCommand {
     /// Render one camera frame of a match at a given time to PNG.
-    #[command(after_help = "Example:\n  robosoc camera snapshot --seed 3 --time 4.5 --out frame.png")]
+    #[command(
+        after_help = "Example:\n  robosoc camera snapshot --seed 3 --time 4.5 --out frame.png"
+    )]
     Snapshot(SnapshotArgs),
 }
 
@@ -157,11 +161,17 @@ struct Failure {
 }
 
 fn usage(message: impl Into<String>) -> Failure {
-    Failure { code: 2, message: message.into() }
+    Failure {
+        code: 2,
+        message: message.into(),
+    }
 }
 
 fn runtime(message: impl Into<String>) -> Failure {
-    Failure { code: 1, message: message.into() }
+    Failure {
+        code: 1,
+        message: message.into(),
+    }
 }
 
 fn main() -> ExitCode {
@@ -214,7 +224,11 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         cfg.duration = Some(d);
     }
     if let Some(v) = &a.vision {
-        cfg.vision.kind = if v == "camera" { VisionKind::Camera } else { VisionKind::Ideal };
+        cfg.vision.kind = if v == "camera" {
+            VisionKind::Camera
+        } else {
+            VisionKind::Ideal
+        };
     }
     cfg.realtime |= a.realtime;
     let mut m = Match::new(cfg).map_err(usage)?;
@@ -239,14 +253,20 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     });
     bar.finish_and_clear();
     if let Err(e) = result {
-        return Err(runtime(format!("{e} (frames up to {} were saved)", m.frame().saturating_sub(1))));
+        return Err(runtime(format!(
+            "{e} (frames up to {} were saved)",
+            m.frame().saturating_sub(1)
+        )));
     }
     if let Some(w) = writer {
         w.finish().map_err(|e| runtime(e.to_string()))?;
     }
     let s = m.summary();
     if a.json {
-        println!("{}", serde_json::to_string(&s).map_err(|e| runtime(e.to_string()))?);
+        println!(
+            "{}",
+            serde_json::to_string(&s).map_err(|e| runtime(e.to_string()))?
+        );
     } else {
         print_summary(&s, a.log.as_deref());
     }
@@ -274,7 +294,10 @@ fn print_summary(s: &MatchSummary, log: Option<&Path>) {
         "stage timing per frame (budget {:.2} ms; {} of {} frames over; {:.0}× real time):",
         t.budget_ms, t.over_budget, t.frames, t.speed
     );
-    println!("  {:<9} {:>9} {:>9} {:>9}", "stage", "mean ms", "p99 ms", "max ms");
+    println!(
+        "  {:<9} {:>9} {:>9} {:>9}",
+        "stage", "mean ms", "p99 ms", "max ms"
+    );
     for st in &t.stages {
         println!(
             "  {:<9} {:>9.4} {:>9.4} {:>9.4}",
@@ -286,10 +309,21 @@ fn print_summary(s: &MatchSummary, log: Option<&Path>) {
 fn cmd_snapshot(a: SnapshotArgs) -> Result<(), Failure> {
     let mut cfg = build_config(&a.setup)?;
     if !(a.time.is_finite() && a.time >= 0.0) {
-        return Err(usage(format!("--time must be a non-negative number of seconds, got {}", a.time)));
+        return Err(usage(format!(
+            "--time must be a non-negative number of seconds, got {}",
+            a.time
+        )));
     }
-    if a.out.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("png")) != Some(true) {
-        return Err(usage(format!("--out must name a .png file, got {}", a.out.display())));
+    if a.out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.eq_ignore_ascii_case("png"))
+        != Some(true)
+    {
+        return Err(usage(format!(
+            "--out must name a .png file, got {}",
+            a.out.display()
+        )));
     }
     if a.ideal {
         let keep = cfg.camera.clone();
@@ -360,7 +394,12 @@ fn cmd_log_info(path: &Path, json: bool) -> Result<(), Failure> {
         None => ("?".into(), "?".into(), None, String::new(), String::new()),
     };
     let frames = log.frames.len();
-    let rate = log.metadata.as_ref().map(|m| m.frame_rate).filter(|&r| r > 0.0).unwrap_or(60.0);
+    let rate = log
+        .metadata
+        .as_ref()
+        .map(|m| m.frame_rate)
+        .filter(|&r| r > 0.0)
+        .unwrap_or(60.0);
     let duration = match (log.frames.first(), last) {
         (Some(a), Some(b)) => (b.frame_number - a.frame_number + 1) as f64 / rate,
         _ => 0.0,
@@ -408,7 +447,10 @@ fn cmd_log_info(path: &Path, json: bool) -> Result<(), Failure> {
         println!("vision     {vision}");
         println!("frames     {frames} ({gaps} gaps)");
         println!("duration   {duration:.2} s");
-        println!("score      {}-{} ({goals} goals, {events} referee events)", score.0, score.1);
+        println!(
+            "score      {}-{} ({goals} goals, {events} referee events)",
+            score.0, score.1
+        );
         println!("trajectory {}", hasher.hex());
     }
     Ok(())
@@ -431,7 +473,10 @@ fn cmd_export(a: ExportArgs) -> Result<(), Failure> {
 fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
     let rows = bench::run_all(a.quick).map_err(runtime)?;
     if a.json {
-        println!("{}", serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?);
+        println!(
+            "{}",
+            serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?
+        );
     } else {
         println!("| case | value | unit | note |");
         println!("|---|---:|---|---|");

@@ -7,7 +7,7 @@ use robosoc_log::{proto, TrajectoryHasher};
 use robosoc_motion::{MotionController, ProportionalController};
 use robosoc_play::{make_strategy, Strategy, TeamContext};
 use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
-use robosoc_track::{RawTracker, Tracker, TrackedWorld};
+use robosoc_track::{RawTracker, TrackedWorld, Tracker};
 use robosoc_vision::{ColourVision, IdealVision, JacketColours, Vision, VisionInput};
 use serde::Serialize;
 use std::time::{Duration, Instant};
@@ -81,7 +81,10 @@ pub struct ScoreJson {
 
 impl From<Score> for ScoreJson {
     fn from(s: Score) -> Self {
-        ScoreJson { home: s.home, away: s.away }
+        ScoreJson {
+            home: s.home,
+            away: s.away,
+        }
     }
 }
 

@@ -126,7 +126,11 @@ pub fn event(e: &RefereeEvent, half: u32) -> proto::RefereeEvent {
     match e.kind {
         RefereeEventKind::HalfStart { half, home_attack } => {
             p.half = half;
-            p.home_attack = if home_attack == Direction::PositiveX { 1 } else { -1 };
+            p.home_attack = if home_attack == Direction::PositiveX {
+                1
+            } else {
+                -1
+            };
         }
         RefereeEventKind::KickOff { side } => p.team = team(side),
         RefereeEventKind::Goal { scorer } => p.team = team(scorer),

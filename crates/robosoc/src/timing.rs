@@ -78,7 +78,10 @@ impl TimingStats {
             v.sort_by(|a, b| a.total_cmp(b));
             let n = v.len().max(1);
             let mean = v.iter().map(|&x| x as f64).sum::<f64>() / n as f64;
-            let p99 = v.get(((v.len() as f64 * 0.99) as usize).min(v.len().saturating_sub(1))).copied().unwrap_or(0.0);
+            let p99 = v
+                .get(((v.len() as f64 * 0.99) as usize).min(v.len().saturating_sub(1)))
+                .copied()
+                .unwrap_or(0.0);
             stages.push(StageSummary {
                 stage: name.to_string(),
                 mean_ms: mean * 1e3,
@@ -96,7 +99,11 @@ impl TimingStats {
             budget_ms: budget,
             over_budget: over,
             wall_s,
-            speed: if wall_s > 0.0 { simulated_s / wall_s } else { 0.0 },
+            speed: if wall_s > 0.0 {
+                simulated_s / wall_s
+            } else {
+                0.0
+            },
         }
     }
 }

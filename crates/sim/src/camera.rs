@@ -5,7 +5,9 @@ use image::RgbImage;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use robosoc_geom::{BallState, FieldGeometry, PinholeCamera, Pose, RobotId, Side, Vec2, WorldState};
+use robosoc_geom::{
+    BallState, FieldGeometry, PinholeCamera, Pose, RobotId, Side, Vec2, WorldState,
+};
 use serde::{Deserialize, Serialize};
 
 /// An 8-bit RGB colour.
@@ -299,10 +301,11 @@ impl Camera {
     ) -> Result<Self, String> {
         cfg.validate()?;
         let (w, h) = (cfg.width as usize, cfg.height as usize);
-        let extent_x = field.length + 2.0 * (field.goal_depth.max(field.wall_thickness) + cfg.margin);
+        let extent_x =
+            field.length + 2.0 * (field.goal_depth.max(field.wall_thickness) + cfg.margin);
         let extent_y = field.width + 2.0 * (field.wall_thickness + cfg.margin);
-        let focal = cfg.camera_height
-            * ((w as f64 - 2.0) / extent_x).min((h as f64 - 2.0) / extent_y);
+        let focal =
+            cfg.camera_height * ((w as f64 - 2.0) / extent_x).min((h as f64 - 2.0) / extent_y);
         let model = PinholeCamera {
             width: cfg.width,
             height: cfg.height,
@@ -425,7 +428,12 @@ impl Camera {
         let half_line = f.line_width / 2.0;
         for j in 0..h {
             for i in 0..w {
-                let p = self.pixel_to_floor([i as f64, j as f64]);
+                // The scene is drawn undistorted; distortion is a remap at the end.
+                let sc = self.model.floor_scale();
+                let p = Vec2::new(
+                    (i as f64 - self.model.cx) * sc,
+                    -(j as f64 - self.model.cy) * sc,
+                );
                 let (base, line_cov) = if f.contains(p) {
                     let mut d = f64::INFINITY;
                     for &(a, b) in &segs {
@@ -438,7 +446,11 @@ impl Camera {
                     (c.floor.f(), cov as f32)
                 } else {
                     let d = outline_distance(&outline, p);
-                    let base = if d <= f.wall_thickness { c.wall } else { c.outside };
+                    let base = if d <= f.wall_thickness {
+                        c.wall
+                    } else {
+                        c.outside
+                    };
                     (base.f(), 0.0)
                 };
                 let g = self.gain[j * w + i];
@@ -599,13 +611,16 @@ impl Camera {
             let mut pts: Vec<[f64; 2]> = Vec::with_capacity(8);
             for &k in &corners {
                 let p = r.pose.transform_point(k);
-                pts.push(self.project(p, 0.0));
-                pts.push(self.project(p, hz));
+                pts.push(self.model.project_undistorted(p, 0.0));
+                pts.push(self.model.project_undistorted(p, hz));
             }
             self.fill_convex(buf, &convex_hull(pts), c.robot_body, 1.0);
             let top: Vec<[f64; 2]> = corners
                 .iter()
-                .map(|&k| self.project(r.pose.transform_point(k), hz))
+                .map(|&k| {
+                    self.model
+                        .project_undistorted(r.pose.transform_point(k), hz)
+                })
                 .collect();
             self.fill_convex(buf, &top, c.jacket, 1.0);
             let team = match r.id.side {
@@ -619,7 +634,8 @@ impl Camera {
                     .iter()
                     .map(|&(x, y)| {
                         let local = patch.centre + Vec2::new(x, y);
-                        self.project(r.pose.transform_point(local), hz)
+                        self.model
+                            .project_undistorted(r.pose.transform_point(local), hz)
                     })
                     .collect();
                 self.fill_convex(buf, &quad, col, 1.0);
@@ -629,9 +645,10 @@ impl Camera {
     }
 
     fn draw_ball(&self, buf: &mut [u8], pos: Vec2) {
-        let centre = self.project(pos, self.ball_radius);
+        let centre = self.model.project_undistorted(pos, self.ball_radius);
         // Apparent radius: the silhouette of a sphere seen from above is close to its equator.
-        let r = self.ball_radius * self.model.focal_px / (self.cfg.camera_height - self.ball_radius);
+        let r =
+            self.ball_radius * self.model.focal_px / (self.cfg.camera_height - self.ball_radius);
         let w = self.cfg.width as i64;
         let h = self.cfg.height as i64;
         let x0 = ((centre[0] - r - 1.0).floor() as i64).max(0);
@@ -649,7 +666,13 @@ impl Camera {
                 // Lit from above: brightest in the middle, darker towards the rim.
                 let q = (d / r).min(1.0) as f32;
                 let shade = 1.0 - 0.45 * q * q;
-                self.blend(buf, i as usize, j as usize, [col[0] * shade, col[1] * shade, col[2] * shade], a);
+                self.blend(
+                    buf,
+                    i as usize,
+                    j as usize,
+                    [col[0] * shade, col[1] * shade, col[2] * shade],
+                    a,
+                );
             }
         }
     }
@@ -725,9 +748,12 @@ impl Camera {
         if self.cfg.flicker == 0.0 && self.noise.is_empty() {
             return;
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ frame);
+        let mut rng =
+            ChaCha8Rng::seed_from_u64(self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ frame);
         let g = if self.cfg.flicker > 0.0 {
-            let n: f64 = Normal::new(0.0, self.cfg.flicker).expect("validated").sample(&mut rng);
+            let n: f64 = Normal::new(0.0, self.cfg.flicker)
+                .expect("validated")
+                .sample(&mut rng);
             (1.0 + n).clamp(0.5, 1.5)
         } else {
             1.0

@@ -18,8 +18,8 @@ mod physics;
 mod referee;
 
 pub use camera::{
-    Camera, CameraConfig, CameraFrame, ColourConfig, FrameTruth, JacketLayout, Patch,
-    RobotTruth, Rgb,
+    Camera, CameraConfig, CameraFrame, ColourConfig, FrameTruth, JacketLayout, Patch, Rgb,
+    RobotTruth,
 };
 pub use physics::{BallParams, PhysicsParams, RobotParams, Simulator};
 pub use referee::{Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score};

@@ -1,7 +1,6 @@
 use rapier2d::prelude::*;
 use robosoc_geom::{
-    BallState, FieldGeometry, Pose, RobotId, RobotState, Vec2, WheelSpeeds,
-    WorldState, FRAME_DT,
+    BallState, FieldGeometry, Pose, RobotId, RobotState, Vec2, WheelSpeeds, WorldState, FRAME_DT,
 };
 use serde::{Deserialize, Serialize};
 
@@ -310,10 +309,7 @@ impl Simulator {
         r.command = WheelSpeeds::STOP;
         r.rim = WheelSpeeds::STOP;
         let body = &mut self.world.bodies[r.handle];
-        body.set_position(
-            Pose2::new(v2(pose.position()), pose.theta as Real),
-            true,
-        );
+        body.set_position(Pose2::new(v2(pose.position()), pose.theta as Real), true);
         body.set_linvel(Vector::ZERO, true);
         body.set_angvel(0.0, true);
         true
@@ -421,10 +417,8 @@ impl Simulator {
         let half_base = rp.wheel_base / 2.0;
         for r in &mut self.robots {
             let target = r.command.saturated(rp.max_rim_speed);
-            let target = WheelSpeeds::new(
-                finite_or_zero(target.left),
-                finite_or_zero(target.right),
-            );
+            let target =
+                WheelSpeeds::new(finite_or_zero(target.left), finite_or_zero(target.right));
             r.rim.left += (target.left - r.rim.left) * alpha;
             r.rim.right += (target.right - r.rim.right) * alpha;
 

@@ -144,7 +144,11 @@ impl fmt::Display for RefereeEvent {
             RefereeEventKind::HalfStart { half, home_attack } => write!(
                 f,
                 "{clock} half {half} starts (home attacks {})",
-                if home_attack == Direction::PositiveX { "+x" } else { "-x" }
+                if home_attack == Direction::PositiveX {
+                    "+x"
+                } else {
+                    "-x"
+                }
             ),
             RefereeEventKind::KickOff { side } => write!(f, "{clock} kick-off {side}"),
             RefereeEventKind::Goal { scorer } => {
@@ -267,7 +271,9 @@ impl Referee {
         let gap = robot_half + sim.params().ball.radius + 0.01;
         for id in sim.robot_ids() {
             let (frame, pose) = if id.side == kicker {
-                let pose = if id.number == 1 || sim.robot_ids().iter().filter(|r| r.side == kicker).count() == 1 {
+                let pose = if id.number == 1
+                    || sim.robot_ids().iter().filter(|r| r.side == kicker).count() == 1
+                {
                     Pose::new(mark_team.x - gap, 0.0, 0.0)
                 } else {
                     // Everyone else waits in the kicker's own half.
@@ -275,9 +281,15 @@ impl Referee {
                 };
                 (kicker_frame, pose)
             } else if id.number == 0 {
-                (defender_frame, Pose::new(-hl + robot_half + 0.005, 0.0, std::f64::consts::FRAC_PI_2))
+                (
+                    defender_frame,
+                    Pose::new(-hl + robot_half + 0.005, 0.0, std::f64::consts::FRAC_PI_2),
+                )
             } else {
-                (defender_frame, Pose::new(0.15, 0.15 * (id.number as f64 - 2.5), 0.0))
+                (
+                    defender_frame,
+                    Pose::new(0.30, 0.15 * (id.number as f64 - 2.5), 0.0),
+                )
             };
             sim.place_robot(id, frame.pose_to_world(pose));
         }
@@ -341,7 +353,11 @@ impl Referee {
                     home_attack: self.home_attack,
                 },
             ));
-            let side = if self.half % 2 == 0 { Side::Away } else { Side::Home };
+            let side = if self.half % 2 == 0 {
+                Side::Away
+            } else {
+                Side::Home
+            };
             events.push(self.kick_off(sim, side));
             return events;
         }
@@ -379,7 +395,11 @@ impl Referee {
                     da.total_cmp(&db).then(a.id.cmp(&b.id))
                 });
             let Some(taker) = taker else { continue };
-            let facing = if sign > 0.0 { 0.0 } else { std::f64::consts::PI };
+            let facing = if sign > 0.0 {
+                0.0
+            } else {
+                std::f64::consts::PI
+            };
             sim.place_robot(taker.id, Pose::new(mark.x - sign * d, mark.y, facing));
             for s in &team {
                 if s.id == taker.id {
@@ -388,10 +408,8 @@ impl Referee {
                 let p = s.pose.position();
                 if p.distance(mark) < d + 0.05 {
                     // Step back towards the own goal, keeping the lateral position.
-                    let x = (mark.x - sign * (d + 0.15)).clamp(
-                        -field.half_length() + 0.05,
-                        field.half_length() - 0.05,
-                    );
+                    let x = (mark.x - sign * (d + 0.15))
+                        .clamp(-field.half_length() + 0.05, field.half_length() - 0.05);
                     sim.place_robot(s.id, Pose::new(x, p.y, s.pose.theta));
                 }
             }

@@ -40,7 +40,11 @@ fn opposite_wheel_speeds_turn_on_the_spot() {
     let s = sim.robot_state(id).unwrap();
     assert!(max_offset < 1e-3, "centre moved {max_offset} m");
     let expected = 0.6 / PhysicsParams::default().robot.wheel_base;
-    assert!((s.omega - expected).abs() / expected < 0.01, "ω = {}", s.omega);
+    assert!(
+        (s.omega - expected).abs() / expected < 0.01,
+        "ω = {}",
+        s.omega
+    );
 }
 
 #[test]
@@ -63,7 +67,10 @@ fn traction_limits_acceleration() {
     sim.step();
     let v = sim.robot_state(id).unwrap().vel.x;
     let limit = params.robot.traction_mu * 9.81 / 60.0;
-    assert!((v - limit).abs() < 1e-3, "v after one frame {v}, traction limit {limit}");
+    assert!(
+        (v - limit).abs() < 1e-3,
+        "v after one frame {v}, traction limit {limit}"
+    );
 }
 
 #[test]
@@ -74,7 +81,11 @@ fn free_ball_decelerates_at_configured_rate() {
         sim.step();
     }
     let b = sim.ball_state();
-    assert!((b.vel.norm() - 0.7).abs() < 2e-3, "speed after 1 s {}", b.vel.norm());
+    assert!(
+        (b.vel.norm() - 0.7).abs() < 2e-3,
+        "speed after 1 s {}",
+        b.vel.norm()
+    );
     // s = v t − a t²/2 = 0.85 m.
     assert!((b.pos.x - (-0.3 + 0.85)).abs() < 5e-3, "x = {}", b.pos.x);
     assert!((b.pos.y - 0.3).abs() < 1e-4);
@@ -113,9 +124,16 @@ fn energy_does_not_grow_without_commands() {
     let ids: Vec<_> = (0..3)
         .flat_map(|n| [RobotId::new(Side::Home, n), RobotId::new(Side::Away, n)])
         .collect();
-    let mut sim = Simulator::new(FieldPreset::Vsss3v3.geometry(), PhysicsParams::default(), &ids);
+    let mut sim = Simulator::new(
+        FieldPreset::Vsss3v3.geometry(),
+        PhysicsParams::default(),
+        &ids,
+    );
     for (k, &id) in ids.iter().enumerate() {
-        sim.place_robot(id, Pose::new(-0.5 + 0.2 * k as f64, 0.1 * k as f64 - 0.2, k as f64));
+        sim.place_robot(
+            id,
+            Pose::new(-0.5 + 0.2 * k as f64, 0.1 * k as f64 - 0.2, k as f64),
+        );
         sim.set_robot_velocity(id, Vec2::new(0.8 - 0.3 * k as f64, 0.2), 3.0);
     }
     sim.place_ball(Vec2::new(0.0, 0.0), Vec2::new(2.0, 1.3));
@@ -134,8 +152,11 @@ fn same_inputs_give_identical_trajectories() {
         let ids: Vec<_> = (0..3)
             .flat_map(|n| [RobotId::new(Side::Home, n), RobotId::new(Side::Away, n)])
             .collect();
-        let mut sim =
-            Simulator::new(FieldPreset::Vsss3v3.geometry(), PhysicsParams::default(), &ids);
+        let mut sim = Simulator::new(
+            FieldPreset::Vsss3v3.geometry(),
+            PhysicsParams::default(),
+            &ids,
+        );
         sim.place_ball(Vec2::new(0.1, 0.05), Vec2::new(-1.0, 0.4));
         let mut out = Vec::new();
         for f in 0..300u32 {

@@ -8,9 +8,7 @@
 
 #![warn(missing_docs)]
 
-use robosoc_geom::{
-    angle_diff, Pose, RobotId, Side, TeamFrame, Vec2, FRAME_DT,
-};
+use robosoc_geom::{angle_diff, Pose, RobotId, Side, TeamFrame, Vec2, FRAME_DT};
 use robosoc_vision::DetectionFrame;
 use serde::{Deserialize, Serialize};
 

@@ -47,7 +47,9 @@ impl ColourVisionConfig {
         }
         let [lo, hi] = self.brightness_range;
         if !(lo >= 0.0 && hi > lo) {
-            return Err("vision.camera.brightness_range must be [low, high] with low < high".into());
+            return Err(
+                "vision.camera.brightness_range must be [low, high] with low < high".into(),
+            );
         }
         if self.max_patch_separation <= 0.0 {
             return Err("vision.camera.max_patch_separation must be positive".into());
@@ -181,7 +183,9 @@ impl ColourVision {
             let mut x = 0usize;
             while x < w {
                 let p = &line[x * 3..x * 3 + 3];
-                let c = self.lut[((p[0] as usize >> 3) << 10) | ((p[1] as usize >> 3) << 5) | (p[2] as usize >> 3)];
+                let c = self.lut[((p[0] as usize >> 3) << 10)
+                    | ((p[1] as usize >> 3) << 5)
+                    | (p[2] as usize >> 3)];
                 if c == NONE {
                     x += 1;
                     continue;
@@ -190,14 +194,22 @@ impl ColourVision {
                 x += 1;
                 while x < w {
                     let p = &line[x * 3..x * 3 + 3];
-                    let c2 = self.lut[((p[0] as usize >> 3) << 10) | ((p[1] as usize >> 3) << 5) | (p[2] as usize >> 3)];
+                    let c2 = self.lut[((p[0] as usize >> 3) << 10)
+                        | ((p[1] as usize >> 3) << 5)
+                        | (p[2] as usize >> 3)];
                     if c2 != c {
                         break;
                     }
                     x += 1;
                 }
                 let id = self.runs.len() as u32;
-                self.runs.push(Run { row, x0: x0 as u32, x1: x as u32 - 1, class: c, parent: id });
+                self.runs.push(Run {
+                    row,
+                    x0: x0 as u32,
+                    x1: x as u32 - 1,
+                    class: c,
+                    parent: id,
+                });
             }
             // Union with 4-connected runs of the same class on the previous row.
             let end = self.runs.len();
@@ -249,7 +261,8 @@ impl ColourVision {
         let h = self.cfg.robot_height;
         let px_per_m = camera.focal_px / (camera.height_m - h);
         let expected = (self.colours.patch_area * px_per_m * px_per_m).max(1.0);
-        let ball_px = camera.focal_px / (camera.height_m - self.cfg.ball_radius) * self.cfg.ball_radius;
+        let ball_px =
+            camera.focal_px / (camera.height_m - self.cfg.ball_radius) * self.cfg.ball_radius;
         let ball_expected = std::f64::consts::PI * ball_px * ball_px;
         let mut balls: Vec<&Blob> = self.blobs.iter().filter(|b| b.class == BALL).collect();
         balls.sort_by(|a, b| b.area.cmp(&a.area));
@@ -268,8 +281,18 @@ impl ColourVision {
         let max_sep = self.cfg.max_patch_separation * px_per_m;
         for (team, list) in [(HOME, &mut out.robots_home), (AWAY, &mut out.robots_away)] {
             let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-            for (ti, t) in self.blobs.iter().enumerate().filter(|(_, b)| b.class == team) {
-                for (ii, id) in self.blobs.iter().enumerate().filter(|(_, b)| b.class >= FIRST_ID) {
+            for (ti, t) in self
+                .blobs
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.class == team)
+            {
+                for (ii, id) in self
+                    .blobs
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, b)| b.class >= FIRST_ID)
+                {
                     let d = (t.cx - id.cx).hypot(t.cy - id.cy);
                     if d <= max_sep {
                         pairs.push((d, ti, ii));
@@ -290,7 +313,8 @@ impl ColourVision {
                 let pi = camera.pixel_to_plane([id.cx, id.cy], h);
                 let mid = (pt + pi) * 0.5;
                 let heading = normalize_angle((pi - pt).angle() + self.colours.heading_offset);
-                let conf = (t.area as f64 / expected).min(1.0) * (id.area as f64 / expected).min(1.0);
+                let conf =
+                    (t.area as f64 / expected).min(1.0) * (id.area as f64 / expected).min(1.0);
                 let px = camera.project(Vec2::new(mid.x, mid.y), h);
                 list.push(DetectionRobot {
                     confidence: conf as f32,

@@ -177,7 +177,13 @@ mod tests {
     fn noise_has_the_configured_spread() {
         let mut v = IdealVision::new(IdealVisionConfig::default(), 1).unwrap();
         let w = world();
-        let input = VisionInput { frame: 3, time: 0.05, image: None, camera: &CAM, truth: &w };
+        let input = VisionInput {
+            frame: 3,
+            time: 0.05,
+            image: None,
+            camera: &CAM,
+            truth: &w,
+        };
         let n = 4000;
         let (mut sx, mut sa) = (0.0, 0.0);
         for _ in 0..n {
@@ -189,17 +195,37 @@ mod tests {
         }
         let (sx, sa) = ((sx / n as f64).sqrt(), (sa / n as f64).sqrt());
         assert!((sx - 0.0015).abs() < 0.0001, "σx = {sx}");
-        assert!((sa.to_degrees() - 1.5).abs() < 0.1, "σθ = {}°", sa.to_degrees());
+        assert!(
+            (sa.to_degrees() - 1.5).abs() < 0.1,
+            "σθ = {}°",
+            sa.to_degrees()
+        );
     }
 
     #[test]
     fn drop_outs_happen_at_the_configured_rate() {
-        let cfg = IdealVisionConfig { drop_probability: 0.25, ..Default::default() };
+        let cfg = IdealVisionConfig {
+            drop_probability: 0.25,
+            ..Default::default()
+        };
         let mut v = IdealVision::new(cfg, 2).unwrap();
         let w = world();
-        let input = VisionInput { frame: 3, time: 0.05, image: None, camera: &CAM, truth: &w };
+        let input = VisionInput {
+            frame: 3,
+            time: 0.05,
+            image: None,
+            camera: &CAM,
+            truth: &w,
+        };
         let seen: usize = (0..4000).map(|_| v.process(&input).balls.len()).sum();
         assert!((seen as f64 / 4000.0 - 0.75).abs() < 0.03);
-        assert!(IdealVision::new(IdealVisionConfig { drop_probability: 2.0, ..Default::default() }, 0).is_err());
+        assert!(IdealVision::new(
+            IdealVisionConfig {
+                drop_probability: 2.0,
+                ..Default::default()
+            },
+            0
+        )
+        .is_err());
     }
 }

@@ -1,0 +1,195 @@
+//! The command line: the README's commands, error paths and exit codes.
+
+use std::process::Command;
+
+fn robosoc(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_robosoc"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn match_json_twice_is_identical_and_log_info_agrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("m.mcap");
+    let log_s = log.to_str().unwrap();
+    let (code, out1, err) = robosoc(&[
+        "match",
+        "--seed",
+        "7",
+        "--duration",
+        "10",
+        "--json",
+        "--log",
+        log_s,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (_, out2, _) = robosoc(&["match", "--seed", "7", "--duration", "10", "--json"]);
+    let a: serde_json::Value = serde_json::from_str(&out1).unwrap();
+    let b: serde_json::Value = serde_json::from_str(&out2).unwrap();
+    assert_eq!(a["trajectory_hash"], b["trajectory_hash"]);
+    assert_eq!(a["score"], b["score"]);
+    assert_eq!(a["frames"], 600);
+    let (code, info, err) = robosoc(&["log", "info", log_s, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let i: serde_json::Value = serde_json::from_str(&info).unwrap();
+    assert_eq!(i["frames"], 600);
+    assert_eq!(i["trajectory_hash"], a["trajectory_hash"]);
+    assert_eq!(i["score"], a["score"]);
+    assert_eq!(i["integrity"], "complete");
+    // Text output carries the same facts.
+    let (_, text, _) = robosoc(&["log", "info", log_s]);
+    assert!(text.contains("frames     600"), "{text}");
+    // Export writes tidy CSV with one row per robot per frame.
+    let csv_dir = dir.path().join("csv");
+    let (code, _, err) = robosoc(&["export", log_s, "--csv", csv_dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let truth = std::fs::read_to_string(csv_dir.join("truth.csv")).unwrap();
+    assert_eq!(truth.lines().count(), 1 + 600 * 7);
+}
+
+#[test]
+fn truncated_log_is_reported_and_still_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("m.mcap");
+    let (code, _, _) = robosoc(&[
+        "match",
+        "--seed",
+        "1",
+        "--duration",
+        "5",
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    let bytes = std::fs::read(&log).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let (code, out, _) = robosoc(&["log", "info", cut.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["integrity"].as_str().unwrap().contains("truncated"));
+    let frames = v["frames"].as_u64().unwrap();
+    assert!(frames > 100 && frames < 300, "{frames}");
+}
+
+#[test]
+fn snapshot_writes_a_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("f.png");
+    let (code, out, err) = robosoc(&[
+        "camera",
+        "snapshot",
+        "--seed",
+        "3",
+        "--time",
+        "1",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("6 robots"));
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (640, 480));
+}
+
+#[test]
+fn errors_are_one_clear_line_with_the_right_exit_code() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<(Vec<String>, i32, &str)> = vec![
+        (
+            vec!["match".into(), "--field".into(), "moon".into()],
+            2,
+            "unknown field preset 'moon'",
+        ),
+        (
+            vec!["match".into(), "--home".into(), "zidane".into()],
+            2,
+            "unknown team 'zidane'",
+        ),
+        (
+            vec!["match".into(), "--duration".into(), "abc".into()],
+            2,
+            "invalid value",
+        ),
+        (
+            vec!["match".into(), "--vision".into(), "sonar".into()],
+            2,
+            "invalid value",
+        ),
+        (
+            vec!["log".into(), "info".into(), "/nonexistent/x.mcap".into()],
+            1,
+            "cannot open log",
+        ),
+        (
+            vec![
+                "camera".into(),
+                "snapshot".into(),
+                "--out".into(),
+                "x.jpg".into(),
+            ],
+            2,
+            ".png",
+        ),
+        (
+            vec![
+                "match".into(),
+                "--config".into(),
+                "/nonexistent.toml".into(),
+            ],
+            1,
+            "cannot read config",
+        ),
+        (vec!["frobnicate".into()], 2, "unrecognized subcommand"),
+    ];
+    for (args, code, needle) in cases {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (c, _, err) = robosoc(&a);
+        assert_eq!(c, code, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    // A corrupt file and a bad config file.
+    let junk = dir.path().join("junk.mcap");
+    std::fs::write(&junk, b"\x89MCAP0\r\n garbage garbage").unwrap();
+    let (c, _, err) = robosoc(&["log", "info", junk.to_str().unwrap()]);
+    assert_eq!(c, 1);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let cfg = dir.path().join("bad.toml");
+    std::fs::write(&cfg, "seed = \"seven\"").unwrap();
+    let (c, _, err) = robosoc(&["match", "--config", cfg.to_str().unwrap()]);
+    assert_eq!(c, 2, "{err}");
+    assert!(err.starts_with("error: config"), "{err}");
+    // An unwritable log path fails before playing.
+    let (c, _, err) = robosoc(&[
+        "match",
+        "--duration",
+        "1",
+        "--log",
+        "/nonexistent/dir/m.mcap",
+    ]);
+    assert_eq!(c, 1);
+    assert!(err.contains("cannot write log"), "{err}");
+}
+
+#[test]
+fn every_command_has_help_with_an_example() {
+    for args in [
+        vec!["match", "--help"],
+        vec!["camera", "snapshot", "--help"],
+        vec!["log", "info", "--help"],
+        vec!["export", "--help"],
+        vec!["bench", "--help"],
+    ] {
+        let (c, out, _) = robosoc(&args);
+        assert_eq!(c, 0);
+        assert!(out.contains("Example"), "{args:?}");
+    }
+}

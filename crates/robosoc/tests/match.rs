@@ -1,0 +1,127 @@
+//! Whole-match behaviour: frame count, score, determinism, log round trip.
+
+use robosoc::{Match, MatchConfig, VisionKind};
+use robosoc_log::{read_log, LogWriter};
+
+fn config(seed: u64, secs: f64) -> MatchConfig {
+    MatchConfig {
+        seed,
+        duration: Some(secs),
+        ..MatchConfig::default()
+    }
+}
+
+#[test]
+fn sixty_second_chaser_match_logs_3600_frames_and_its_score() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.mcap");
+    let mut m = Match::new(config(3, 60.0)).unwrap();
+    let mut w = LogWriter::create(&path, &m.metadata()).unwrap();
+    m.run(|f| w.write_frame(f)).unwrap();
+    w.finish().unwrap();
+    let s = m.summary();
+    let log = read_log(&path).unwrap();
+    assert!(log.recovery.clean());
+    assert_eq!(log.frames.len(), 3600);
+    assert_eq!(s.frames, 3600);
+    let last = log.frames.last().unwrap();
+    assert_eq!(
+        (last.score_home, last.score_away),
+        (s.score.home, s.score.away)
+    );
+    // Every goal event in the log adds up to the final score.
+    let goals = log
+        .frames
+        .iter()
+        .flat_map(|f| &f.events)
+        .filter(|e| e.kind == "goal")
+        .count() as u32;
+    assert_eq!(goals, s.score.home + s.score.away);
+    // Frame numbers are consecutive and time comes from them.
+    for (i, f) in log.frames.iter().enumerate() {
+        assert_eq!(f.frame_number, i as u64);
+        assert!((f.sim_time - i as f64 / 60.0).abs() < 1e-9);
+        assert_eq!(f.commands.len(), 6);
+        assert!(f
+            .commands
+            .iter()
+            .all(|c| c.state_path.starts_with("Chaser/")));
+        assert_eq!(f.truth_robots.len(), 6);
+    }
+    let meta = log.metadata.unwrap();
+    assert_eq!(meta.seed, 3);
+    assert_eq!(meta.robots.len(), 6);
+    assert!((meta.robots[0].mass - 0.5).abs() < 1e-12);
+    assert!(MatchConfig::from_toml(&meta.config_toml).unwrap() == *m.config());
+}
+
+#[test]
+fn same_seed_same_trajectory_different_seed_different() {
+    let run = |seed| {
+        let mut m = Match::new(config(seed, 20.0)).unwrap();
+        m.run(|_| Ok::<(), ()>(())).unwrap();
+        m.summary()
+    };
+    let (a, b, c) = (run(7), run(7), run(8));
+    assert_eq!(a.trajectory_hash, b.trajectory_hash);
+    assert_eq!(a.score, b.score);
+    assert_ne!(a.trajectory_hash, c.trajectory_hash);
+}
+
+#[test]
+fn camera_vision_plays_a_match_and_sees_every_robot() {
+    let mut cfg = config(2, 3.0);
+    cfg.vision.kind = VisionKind::Camera;
+    let mut m = Match::new(cfg).unwrap();
+    let mut seen = 0;
+    let mut err_sum = 0.0;
+    m.run(|f| {
+        let d = f.detection.as_ref().unwrap();
+        for (team, list) in [(1, &d.robots_blue), (2, &d.robots_yellow)] {
+            for r in list {
+                let t = f
+                    .truth_robots
+                    .iter()
+                    .find(|t| t.team == team && Some(t.id) == r.robot_id)
+                    .unwrap();
+                err_sum += (r.x - t.x).hypot(r.y - t.y);
+                seen += 1;
+            }
+        }
+        assert!(!d.balls.is_empty() || f.frame_number > 0);
+        Ok::<(), ()>(())
+    })
+    .unwrap();
+    assert!(
+        seen >= 180 * 6 * 99 / 100,
+        "robots detected {seen} of {}",
+        180 * 6
+    );
+    let mean = err_sum / seen as f64;
+    assert!(mean < 0.004, "mean position error {mean} m");
+}
+
+#[test]
+fn five_a_side_and_thesis_fields_play() {
+    for preset in ["vsss-5v5", "thesis"] {
+        let mut cfg = config(1, 2.0);
+        cfg.field_preset = preset.into();
+        let mut m = Match::new(cfg).unwrap();
+        let f = m.step();
+        let n = if preset == "vsss-5v5" { 10 } else { 6 };
+        assert_eq!(f.truth_robots.len(), n, "{preset}");
+    }
+}
+
+#[test]
+fn invalid_configs_are_refused() {
+    let mut cfg = config(1, 1.0);
+    cfg.field_preset = "moon".into();
+    assert!(Match::new(cfg)
+        .err()
+        .unwrap()
+        .contains("unknown field preset 'moon'"));
+    let mut cfg = config(1, 1.0);
+    cfg.duration = Some(-3.0);
+    assert!(Match::new(cfg).err().unwrap().contains("duration"));
+}

@@ -1,0 +1,191 @@
+//! The built-in referee: goals, kick-offs, halves, free ball and penalties.
+
+use robosoc_geom::{Direction, FieldPreset, RobotId, Side, Vec2, FRAME_DT};
+use robosoc_sim::{PhysicsParams, Referee, RefereeConfig, RefereeEventKind, Simulator};
+
+fn setup(cfg: RefereeConfig) -> (Simulator, Referee) {
+    let ids: Vec<_> = [Side::Home, Side::Away]
+        .iter()
+        .flat_map(|&s| (0..3).map(move |n| RobotId::new(s, n)))
+        .collect();
+    let mut sim = Simulator::new(
+        FieldPreset::Vsss3v3.geometry(),
+        PhysicsParams::default(),
+        &ids,
+    );
+    let mut r = Referee::new(cfg);
+    let ev = r.start(&mut sim);
+    assert!(matches!(
+        ev[0].kind,
+        RefereeEventKind::HalfStart {
+            half: 1,
+            home_attack: Direction::PositiveX
+        }
+    ));
+    assert!(matches!(
+        ev[1].kind,
+        RefereeEventKind::KickOff { side: Side::Home }
+    ));
+    (sim, r)
+}
+
+#[test]
+fn kickoff_places_everyone_in_their_own_half() {
+    let (sim, _) = setup(RefereeConfig::default());
+    let s = sim.state();
+    assert_eq!(s.ball.pos, Vec2::ZERO);
+    for r in &s.robots {
+        match r.id.side {
+            Side::Home => assert!(r.pose.x < 0.0, "{:?}", r),
+            Side::Away => assert!(r.pose.x > 0.0, "{:?}", r),
+        }
+        if r.id.side == Side::Away {
+            assert!(
+                r.pose.position().norm() > 0.2,
+                "defenders wait outside the centre circle"
+            );
+        }
+    }
+}
+
+#[test]
+fn goal_counts_and_restarts_with_the_other_team() {
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    sim.place_ball(Vec2::new(0.70, 0.05), Vec2::new(1.0, 0.0));
+    let mut goal = None;
+    for _ in 0..60 {
+        sim.step();
+        let ev = r.update(&mut sim);
+        if let Some(e) = ev
+            .iter()
+            .find(|e| matches!(e.kind, RefereeEventKind::Goal { .. }))
+        {
+            goal = Some((*e, ev.clone()));
+            break;
+        }
+    }
+    let (e, all) = goal.expect("the ball went in");
+    assert!(matches!(
+        e.kind,
+        RefereeEventKind::Goal { scorer: Side::Home }
+    ));
+    assert_eq!((r.score().home, r.score().away), (1, 0));
+    assert!(e.time > 0.0 && e.frame > 0);
+    assert!(all
+        .iter()
+        .any(|e| matches!(e.kind, RefereeEventKind::KickOff { side: Side::Away })));
+    assert_eq!(sim.ball_state().pos, Vec2::ZERO);
+    // A shot wide of the posts is not a goal.
+    sim.place_ball(Vec2::new(0.70, 0.35), Vec2::new(1.0, 0.0));
+    for _ in 0..60 {
+        sim.step();
+        assert!(r
+            .update(&mut sim)
+            .iter()
+            .all(|e| !matches!(e.kind, RefereeEventKind::Goal { .. })));
+    }
+}
+
+#[test]
+fn halves_end_swap_sides_and_finish() {
+    let (mut sim, mut r) = setup(RefereeConfig {
+        half_duration: 2.0,
+        ..Default::default()
+    });
+    let mut kinds = Vec::new();
+    for _ in 0..300 {
+        sim.step();
+        for e in r.update(&mut sim) {
+            kinds.push((e.frame, e.kind));
+        }
+        if r.finished() {
+            break;
+        }
+    }
+    assert!(r.finished());
+    assert!(kinds.contains(&(120, RefereeEventKind::HalfEnd { half: 1 })));
+    assert!(kinds.contains(&(
+        120,
+        RefereeEventKind::HalfStart {
+            half: 2,
+            home_attack: Direction::NegativeX
+        }
+    )));
+    assert!(kinds.contains(&(120, RefereeEventKind::KickOff { side: Side::Away })));
+    assert!(kinds.contains(&(240, RefereeEventKind::FullTime)));
+    assert_eq!(r.attack_direction(Side::Home), Direction::NegativeX);
+    // A goal into the +x goal now counts for the away team.
+    let (mut sim2, mut r2) = setup(RefereeConfig {
+        half_duration: 1.0,
+        ..Default::default()
+    });
+    for _ in 0..61 {
+        sim2.step();
+        r2.update(&mut sim2);
+    }
+    sim2.place_ball(Vec2::new(0.74, 0.0), Vec2::new(1.0, 0.0));
+    let mut scored = false;
+    for _ in 0..30 {
+        sim2.step();
+        scored |= r2
+            .update(&mut sim2)
+            .iter()
+            .any(|e| e.kind == RefereeEventKind::Goal { scorer: Side::Away });
+    }
+    assert!(scored);
+}
+
+#[test]
+fn stuck_ball_becomes_a_free_ball_after_ten_seconds() {
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    sim.place_ball(Vec2::new(0.5, 0.3), Vec2::ZERO);
+    let mut at = None;
+    for _ in 0..700 {
+        sim.step();
+        if let Some(e) = r
+            .update(&mut sim)
+            .into_iter()
+            .find(|e| matches!(e.kind, RefereeEventKind::FreeBall { .. }))
+        {
+            at = Some(e);
+            break;
+        }
+    }
+    let e = at.expect("free ball");
+    assert!(
+        (e.time - (10.0 + 1.0 * FRAME_DT)).abs() < 2.0 * FRAME_DT,
+        "after {} s",
+        e.time
+    );
+    let RefereeEventKind::FreeBall { mark } = e.kind else {
+        unreachable!()
+    };
+    assert_eq!(mark, Vec2::new(0.375, 0.40));
+    assert!(sim.ball_state().pos.distance(mark) < 1e-6);
+    // One robot of each team 20 cm away on its own side, facing the ball.
+    let s = sim.state();
+    let home_taker = s.robots.iter().find(|r| {
+        r.id.side == Side::Home && (r.pose.position() - Vec2::new(0.175, 0.40)).norm() < 1e-6
+    });
+    let away_taker = s.robots.iter().find(|r| {
+        r.id.side == Side::Away && (r.pose.position() - Vec2::new(0.575, 0.40)).norm() < 1e-6
+    });
+    assert!(home_taker.is_some() && away_taker.is_some());
+}
+
+#[test]
+fn penalty_placement() {
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    let e = r.award_penalty(&mut sim, Side::Away);
+    assert!(matches!(
+        e.kind,
+        RefereeEventKind::Penalty { kicker: Side::Away }
+    ));
+    let s = sim.state();
+    // Away attacks -x in the first half: the mark is in front of the home goal.
+    assert!((s.ball.pos.x + 0.375).abs() < 1e-6 && s.ball.pos.y.abs() < 1e-9);
+    let keeper = s.robot(RobotId::new(Side::Home, 0)).unwrap();
+    assert!(keeper.pose.x < -0.7);
+    let kicker = s.robot(RobotId::new(Side::Away, 1)).unwrap();
+    assert!(kicker.pose.x > s.ball.pos.x && kicker.pose.x < s.ball.pos.x + 0.08);
+}
