@@ -87,7 +87,7 @@ impl LogReader<BufReader<File>> {
 }
 
 enum Step {
-    Frame(Frame),
+    Frame(Box<Frame>),
     Continue,
     Corrupt,
     End,
@@ -207,7 +207,7 @@ impl<R: Read> LogReader<R> {
                 match self.topics.get(&header.channel_id).map(String::as_str) {
                     Some(TOPIC_FRAME) => match Frame::decode(&data[..]) {
                         Ok(f) if self.last_frame.is_none_or(|l| f.frame_number > l) => {
-                            Step::Frame(f)
+                            Step::Frame(Box::new(f))
                         }
                         _ => Step::Corrupt,
                     },
@@ -245,7 +245,7 @@ impl<R: Read> LogReader<R> {
                         self.note_corrupt(start, self.last_record_len);
                     }
                     self.last_frame = Some(f.frame_number);
-                    return Some(f);
+                    return Some(*f);
                 }
                 Step::Continue => {
                     if let Some(start) = corrupt_start.take() {

@@ -191,9 +191,11 @@ mod tests {
 
     #[test]
     fn toml_round_trip_and_errors() {
-        let mut c = MatchConfig::default();
-        c.seed = 42;
-        c.duration = Some(12.5);
+        let c = MatchConfig {
+            seed: 42,
+            duration: Some(12.5),
+            ..Default::default()
+        };
         let back = MatchConfig::from_toml(&c.to_toml()).unwrap();
         assert_eq!(back, c);
         let e = MatchConfig::from_toml("sed = 3").unwrap_err();

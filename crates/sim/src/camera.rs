@@ -467,7 +467,7 @@ impl Camera {
         if self.cfg.noise_sigma <= 0.0 {
             return;
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x6e6f_6973_65);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x006e_6f69_7365);
         let normal = Normal::new(0.0, self.cfg.noise_sigma).expect("sigma validated");
         let len = NOISE_TABLE + self.cfg.width as usize * 3;
         self.noise = (0..len)
@@ -568,7 +568,7 @@ impl Camera {
     }
 
     /// One exposure: with motion blur, the average of sub-exposures from `prev` to `state`.
-    fn render_exposure(&mut self, state: &WorldState, prev: &WorldState, target: &mut Vec<u8>) {
+    fn render_exposure(&mut self, state: &WorldState, prev: &WorldState, target: &mut [u8]) {
         let n = self.cfg.motion_blur_samples;
         if n <= 1 || std::ptr::eq(state, prev) {
             target.copy_from_slice(&self.background);

@@ -353,7 +353,7 @@ impl Referee {
                     home_attack: self.home_attack,
                 },
             ));
-            let side = if self.half % 2 == 0 {
+            let side = if self.half.is_multiple_of(2) {
                 Side::Away
             } else {
                 Side::Home

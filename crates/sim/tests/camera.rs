@@ -148,7 +148,11 @@ fn interlacing_scatters_moving_objects_between_fields() {
         p.0[0] > 150 && p.0[2] < 80
     };
     let r = new_px[1].round() as u32;
-    let (even, odd) = if r % 2 == 0 { (r, r + 1) } else { (r - 1, r) };
+    let (even, odd) = if r.is_multiple_of(2) {
+        (r, r + 1)
+    } else {
+        (r - 1, r)
+    };
     // Even rows (odd lines) still show the ball where it was; odd rows where it is now.
     assert!(row_has_ball(even, old_px[0]) && !row_has_ball(even, new_px[0]));
     assert!(row_has_ball(odd, new_px[0]) && !row_has_ball(odd, old_px[0]));

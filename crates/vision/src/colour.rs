@@ -265,7 +265,7 @@ impl ColourVision {
             camera.focal_px / (camera.height_m - self.cfg.ball_radius) * self.cfg.ball_radius;
         let ball_expected = std::f64::consts::PI * ball_px * ball_px;
         let mut balls: Vec<&Blob> = self.blobs.iter().filter(|b| b.class == BALL).collect();
-        balls.sort_by(|a, b| b.area.cmp(&a.area));
+        balls.sort_by_key(|b| std::cmp::Reverse(b.area));
         for b in balls {
             let p = camera.pixel_to_plane([b.cx, b.cy], self.cfg.ball_radius);
             out.balls.push(DetectionBall {

@@ -63,7 +63,7 @@ impl IdealVision {
         Ok(IdealVision {
             pos: Normal::new(0.0, cfg.position_sigma).map_err(|e| e.to_string())?,
             ang: Normal::new(0.0, cfg.angle_sigma).map_err(|e| e.to_string())?,
-            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x1dea_1),
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x0001_dea1),
             cfg,
         })
     }
