@@ -1,6 +1,8 @@
 //! Conversions from the stages' plain data types to the log's protobuf messages.
 
-use robosoc_geom::{Direction, FieldGeometry, PinholeCamera, RobotState, Side, WorldState};
+use robosoc_geom::{
+    Direction, FieldGeometry, PinholeCamera, Pose, RobotId, RobotState, Side, Vec2, WorldState,
+};
 use robosoc_log::proto;
 use robosoc_sim::{RefereeEvent, RefereeEventKind};
 use robosoc_track::TrackedWorld;
@@ -57,18 +59,7 @@ pub fn tracked(t: &TrackedWorld) -> (Vec<proto::RobotState>, Option<proto::BallS
     let robots = t
         .robots
         .iter()
-        .map(|r| proto::RobotState {
-            team: team(r.id.side),
-            id: r.id.number as u32,
-            x: r.pose.x,
-            y: r.pose.y,
-            theta: r.pose.theta,
-            vx: r.vel.x,
-            vy: r.vel.y,
-            omega: r.omega,
-            visible: r.visible,
-            missing_frames: r.missing_frames,
-        })
+        .map(|r| robot_state(r.id, r.pose, r.vel, r.omega, r.visible, r.missing_frames))
         .collect();
     let ball = t.ball.map(|b| proto::BallState {
         x: b.pos.x,
@@ -81,19 +72,30 @@ pub fn tracked(t: &TrackedWorld) -> (Vec<proto::RobotState>, Option<proto::BallS
     (robots, ball)
 }
 
-fn truth_robot(r: &RobotState) -> proto::RobotState {
+fn robot_state(
+    id: RobotId,
+    pose: Pose,
+    vel: Vec2,
+    omega: f64,
+    visible: bool,
+    missing_frames: u32,
+) -> proto::RobotState {
     proto::RobotState {
-        team: team(r.id.side),
-        id: r.id.number as u32,
-        x: r.pose.x,
-        y: r.pose.y,
-        theta: r.pose.theta,
-        vx: r.vel.x,
-        vy: r.vel.y,
-        omega: r.omega,
-        visible: true,
-        missing_frames: 0,
+        team: team(id.side),
+        id: id.number as u32,
+        x: pose.x,
+        y: pose.y,
+        theta: pose.theta,
+        vx: vel.x,
+        vy: vel.y,
+        omega,
+        visible,
+        missing_frames,
     }
+}
+
+fn truth_robot(r: &RobotState) -> proto::RobotState {
+    robot_state(r.id, r.pose, r.vel, r.omega, true, 0)
 }
 
 /// Ground truth as protobuf.

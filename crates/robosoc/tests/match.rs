@@ -125,3 +125,26 @@ fn invalid_configs_are_refused() {
     cfg.duration = Some(-3.0);
     assert!(Match::new(cfg).err().unwrap().contains("duration"));
 }
+
+#[test]
+fn example_config_loads_and_plays() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/match.toml");
+    let cfg = MatchConfig::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    cfg.validate().unwrap();
+    assert_eq!(cfg.seed, 11);
+    assert_eq!(cfg.vision.kind, VisionKind::Camera);
+    assert!(cfg.camera.interlaced);
+    let mut short = cfg.clone();
+    short.duration = Some(1.0);
+    let mut m = Match::new(short).unwrap();
+    let mut robots = 0;
+    m.run(|f| {
+        robots += f.detection.as_ref().unwrap().robots_blue.len();
+        Ok::<(), ()>(())
+    })
+    .unwrap();
+    assert!(
+        robots > 150,
+        "320x240 interlaced camera still finds the home robots ({robots})"
+    );
+}

@@ -16,6 +16,8 @@ pub struct IdealVisionConfig {
     pub angle_sigma: f64,
     /// Probability that an object is missing from a frame.
     pub drop_probability: f64,
+    /// Probability that a whole frame is lost (no detections at all, as a missed field).
+    pub frame_drop_probability: f64,
     /// Processing latency added to `t_sent` (s).
     pub latency: f64,
 }
@@ -26,6 +28,7 @@ impl Default for IdealVisionConfig {
             position_sigma: 0.0015,
             angle_sigma: 1.5f64.to_radians(),
             drop_probability: 0.0,
+            frame_drop_probability: 0.0,
             latency: 0.0,
         }
     }
@@ -42,6 +45,9 @@ impl IdealVisionConfig {
         }
         if !(0.0..=1.0).contains(&self.drop_probability) {
             return Err("vision.ideal.drop_probability must be within 0..=1".into());
+        }
+        if !(0.0..=1.0).contains(&self.frame_drop_probability) {
+            return Err("vision.ideal.frame_drop_probability must be within 0..=1".into());
         }
         Ok(())
     }
@@ -98,10 +104,12 @@ impl Vision for IdealVision {
             ..DetectionFrame::default()
         };
         let truth = input.truth;
+        let frame_lost = self.cfg.frame_drop_probability > 0.0
+            && self.rng.random::<f64>() < self.cfg.frame_drop_probability;
         // Draw the noise for every object even when it is dropped, so switching drop-outs on
         // does not change the noise the other objects get.
         let ball = self.noisy(truth.ball.pos);
-        if !self.dropped() {
+        if !self.dropped() && !frame_lost {
             let z = 0.0427 / 2.0;
             let px = input.camera.project(ball, z);
             out.balls.push(DetectionBall {
@@ -117,7 +125,7 @@ impl Vision for IdealVision {
         for r in &truth.robots {
             let p = self.noisy(r.pose.position());
             let theta = normalize_angle(r.pose.theta + self.ang.sample(&mut self.rng));
-            if self.dropped() {
+            if self.dropped() || frame_lost {
                 continue;
             }
             let height = 0.075;
