@@ -153,8 +153,11 @@ impl MatchConfig {
     pub fn validate(&self) -> Result<(), String> {
         self.field_geometry()?.validate()?;
         let n = self.team_size();
-        if n == 0 || n > 11 {
-            return Err(format!("robots_per_team must be 1..=11, got {n}"));
+        let ids = self.camera.colours.ids.len();
+        if n == 0 || n > ids {
+            return Err(format!(
+                "robots_per_team must be 1..={ids} (one id colour per robot in camera.colours.ids), got {n}"
+            ));
         }
         for name in [&self.home, &self.away] {
             if !STRATEGY_NAMES.contains(&name.as_str()) {

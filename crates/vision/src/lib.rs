@@ -10,6 +10,8 @@
 #![warn(missing_docs)]
 
 mod colour;
+pub mod colour_space;
+pub mod lut;
 mod ideal;
 
 pub use colour::{Blob, ColourVision, ColourVisionConfig, JacketColours};
