@@ -11,6 +11,7 @@
 
 mod colour;
 pub mod colour_space;
+pub mod label;
 pub mod lut;
 mod ideal;
 
