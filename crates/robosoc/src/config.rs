@@ -37,7 +37,7 @@ pub struct VisionConfig {
     /// Settings of the ideal baseline.
     pub ideal: IdealVisionConfig,
     /// Settings of the image-based vision.
-    pub camera: robosoc_vision::ColourVisionConfig,
+    pub camera: robosoc_vision::CameraVisionConfig,
 }
 
 impl Default for VisionConfig {
@@ -45,7 +45,7 @@ impl Default for VisionConfig {
         VisionConfig {
             kind: VisionKind::Ideal,
             ideal: IdealVisionConfig::default(),
-            camera: robosoc_vision::ColourVisionConfig::default(),
+            camera: robosoc_vision::CameraVisionConfig::default(),
         }
     }
 }

@@ -8,7 +8,7 @@ use robosoc_motion::{MotionController, ProportionalController};
 use robosoc_play::{make_strategy, Strategy, TeamContext};
 use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
 use robosoc_track::{RawTracker, TrackedWorld, Tracker};
-use robosoc_vision::{ColourVision, IdealVision, JacketColours, Vision, VisionInput};
+use robosoc_vision::{CameraVision, IdealVision, JacketColours, Prediction, Vision, VisionInput};
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
@@ -34,6 +34,7 @@ pub struct Match {
     tracker: Box<dyn Tracker>,
     teams: [TeamSlot; 2],
     previous_truth: Option<WorldState>,
+    predictions: Vec<Prediction>,
     events: Vec<RefereeEvent>,
     pending_events: Vec<RefereeEvent>,
     timings: TimingStats,
@@ -127,7 +128,7 @@ impl Match {
                 let mut vc = cfg.vision.camera.clone();
                 vc.robot_height = cfg.camera.robot_height;
                 vc.ball_radius = cfg.physics.ball.radius;
-                Box::new(ColourVision::new(
+                Box::new(CameraVision::new(
                     vc,
                     JacketColours {
                         home_team: c.home_team.0,
@@ -136,6 +137,7 @@ impl Match {
                         ball: c.ball.0,
                         patch_area: j.team.size.x * j.team.size.y,
                         heading_offset: j.heading_offset(),
+                        patch_separation: (j.id.centre - j.team.centre).norm(),
                     },
                 )?)
             }
@@ -161,6 +163,7 @@ impl Match {
             tracker,
             teams,
             previous_truth: None,
+            predictions: Vec::new(),
             events: Vec::new(),
             pending_events: Vec::new(),
             timings: TimingStats::new(),
@@ -279,12 +282,14 @@ impl Match {
             image: self.vision.needs_image().then_some(&self.image),
             camera: self.camera.model(),
             truth: &truth,
+            predictions: &self.predictions,
         };
         let detections = self.vision.process(&input);
         t.stages[1] = lap(&mut clock);
 
         // 3. Tracking.
         let tracked = self.tracker.update(&detections);
+        self.predict_next(&tracked);
         t.stages[2] = lap(&mut clock);
 
         // 4–5. Strategy and motion, per team in its own frame.
@@ -339,6 +344,7 @@ impl Match {
         }) {
             // Teleported robots must not look like impossible jumps to the tracker.
             self.tracker.reset();
+            self.predictions.clear();
             for slot in &mut self.teams {
                 slot.strategy.reset();
             }
@@ -385,6 +391,26 @@ impl Match {
         self.previous_truth = Some(truth);
         self.wall = self.started.map(|s| s.elapsed()).unwrap_or_default();
         out
+    }
+
+    /// Where each tracked object will be at the next capture: the centres of the vision
+    /// stage's incremental-tracking windows [§3.5, Fig 3.11].
+    fn predict_next(&mut self, tracked: &TrackedWorld) {
+        self.predictions.clear();
+        if let Some(b) = tracked.ball {
+            self.predictions.push(Prediction {
+                robot: None,
+                pos: b.pos + b.vel * FRAME_DT,
+                speed: b.vel.norm(),
+            });
+        }
+        for r in &tracked.robots {
+            self.predictions.push(Prediction {
+                robot: Some((r.id.side, r.id.number as u32)),
+                pos: r.pose.position() + r.vel * FRAME_DT,
+                speed: r.vel.norm(),
+            });
+        }
     }
 
     /// Plays until the end, handing every frame to `sink`; in real-time mode each frame starts

@@ -51,6 +51,7 @@ pub fn detection(d: &DetectionFrame) -> proto::DetectionFrame {
             .collect(),
         robots_blue: d.robots_home.iter().map(det_robot).collect(),
         robots_yellow: d.robots_away.iter().map(det_robot).collect(),
+        pixels_processed: d.pixels_processed,
     }
 }
 

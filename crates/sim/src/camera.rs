@@ -606,8 +606,9 @@ impl Camera {
             Vec2::new(-s, -s),
             Vec2::new(s, -s),
         ];
+        // Sides first, for every robot: a top face (all at the same height, nearest the camera)
+        // is never hidden by a neighbour's side faces, however closely they crowd.
         for r in &state.robots {
-            // Body: the silhouette of the cube (its sides show away from the image centre).
             let mut pts: Vec<[f64; 2]> = Vec::with_capacity(8);
             for &k in &corners {
                 let p = r.pose.transform_point(k);
@@ -615,6 +616,8 @@ impl Camera {
                 pts.push(self.model.project_undistorted(p, hz));
             }
             self.fill_convex(buf, &convex_hull(pts), c.robot_body, 1.0);
+        }
+        for r in &state.robots {
             let top: Vec<[f64; 2]> = corners
                 .iter()
                 .map(|&k| {

@@ -191,6 +191,7 @@ mod tests {
             image: None,
             camera: &CAM,
             truth: &w,
+            predictions: &[],
         };
         let n = 4000;
         let (mut sx, mut sa) = (0.0, 0.0);
@@ -224,6 +225,7 @@ mod tests {
             image: None,
             camera: &CAM,
             truth: &w,
+            predictions: &[],
         };
         let seen: usize = (0..4000).map(|_| v.process(&input).balls.len()).sum();
         assert!((seen as f64 / 4000.0 - 0.75).abs() < 0.03);

@@ -81,8 +81,14 @@ impl Blob {
 
     /// Gap between two bounding boxes (px; 0 when they touch or overlap), Chebyshev.
     pub fn gap(&self, o: &Blob) -> u32 {
-        let gx = o.min_x.saturating_sub(self.max_x).max(self.min_x.saturating_sub(o.max_x));
-        let gy = o.min_y.saturating_sub(self.max_y).max(self.min_y.saturating_sub(o.max_y));
+        let gx = o
+            .min_x
+            .saturating_sub(self.max_x)
+            .max(self.min_x.saturating_sub(o.max_x));
+        let gy = o
+            .min_y
+            .saturating_sub(self.max_y)
+            .max(self.min_y.saturating_sub(o.max_y));
         gx.max(gy).saturating_sub(1)
     }
 }
@@ -103,7 +109,12 @@ pub struct Window {
 impl Window {
     /// The whole image.
     pub fn full(width: u32, height: u32) -> Self {
-        Window { x: 0, y: 0, w: width, h: height }
+        Window {
+            x: 0,
+            y: 0,
+            w: width,
+            h: height,
+        }
     }
 
     /// A window of `w` × `h` centred on (cx, cy), clipped to the image.
@@ -112,7 +123,12 @@ impl Window {
         let y0 = (cy - h as f64 / 2.0).round().clamp(0.0, height as f64) as u32;
         let x1 = (x0 + w).min(width);
         let y1 = (y0 + h).min(height);
-        Window { x: x0, y: y0, w: x1 - x0, h: y1 - y0 }
+        Window {
+            x: x0,
+            y: y0,
+            w: x1 - x0,
+            h: y1 - y0,
+        }
     }
 
     /// Pixels covered.
@@ -217,7 +233,8 @@ pub fn pass_one(classes: &[u8], width: u32, win: Window, s: &mut LabelScratch, f
     s.labels.clear();
     s.labels.resize(w * h, 0);
     s.eq.clear();
-    let class_at = |r: usize, c: usize| classes[(win.y as usize + r) * width as usize + win.x as usize + c];
+    let class_at =
+        |r: usize, c: usize| classes[(win.y as usize + r) * width as usize + win.x as usize + c];
     for r in 0..h {
         for c in 0..w {
             let k = class_at(r, c);
@@ -225,8 +242,16 @@ pub fn pass_one(classes: &[u8], width: u32, win: Window, s: &mut LabelScratch, f
                 continue;
             }
             let i = r * w + c;
-            let up = if r > 0 && class_at(r - 1, c) == k { s.labels[i - w] } else { 0 };
-            let left = if c > 0 && class_at(r, c - 1) == k { s.labels[i - 1] } else { 0 };
+            let up = if r > 0 && class_at(r - 1, c) == k {
+                s.labels[i - w]
+            } else {
+                0
+            };
+            let left = if c > 0 && class_at(r, c - 1) == k {
+                s.labels[i - 1]
+            } else {
+                0
+            };
             let mut l = if up != 0 && left != 0 && up != left {
                 s.eq.union(up, left); // rule (c): take the upper label, record the equivalence
                 up
@@ -321,7 +346,10 @@ fn runs(classes: &[u8], width: u32, win: Window, s: &mut LabelScratch, out: &mut
         while i < prev.end && j < stop {
             let (a, b) = (s.runs[i], s.runs[j]);
             if a.1 <= b.2 && b.1 <= a.2 && a.3 == b.3 {
-                let (ra, rb) = (find(&mut s.run_parent, i as u32), find(&mut s.run_parent, j as u32));
+                let (ra, rb) = (
+                    find(&mut s.run_parent, i as u32),
+                    find(&mut s.run_parent, j as u32),
+                );
                 if ra != rb {
                     let (lo, hi) = (ra.min(rb), ra.max(rb));
                     s.run_parent[hi as usize] = lo;
@@ -420,7 +448,9 @@ mod tests {
     ];
 
     fn grid(rows: &[&str]) -> Vec<u32> {
-        rows.iter().flat_map(|r| r.split(' ').map(|v| v.parse::<u32>().unwrap())).collect()
+        rows.iter()
+            .flat_map(|r| r.split(' ').map(|v| v.parse::<u32>().unwrap()))
+            .collect()
     }
 
     /// Spec §15.1: both output grids exactly, and the blob statistics.
@@ -452,7 +482,7 @@ mod tests {
         for alg in [Labeller::FourNeighbour, Labeller::Runs] {
             let mut other = Vec::new();
             label(alg, &input, 14, win, &mut s, &mut other);
-            other.sort_by(|x, y| x.min_x.cmp(&y.min_x));
+            other.sort_by_key(|x| x.min_x);
             assert_eq!(other, blobs, "{alg:?}");
         }
     }
@@ -474,9 +504,20 @@ mod tests {
                 .flat_map(|r| img[r * 16..(r + 1) * 16].iter().copied())
                 .collect();
             let mut b = Vec::new();
-            label(Labeller::TwoPass, &field, 16, Window::full(16, 8), s, &mut b);
+            label(
+                Labeller::TwoPass,
+                &field,
+                16,
+                Window::full(16, 8),
+                s,
+                &mut b,
+            );
             assert_eq!(b.len(), 1);
-            (b[0].area, b[0].cx() + 1.0, 2.0 * b[0].cy() + 1.0 + first as f64)
+            (
+                b[0].area,
+                b[0].cx() + 1.0,
+                2.0 * b[0].cy() + 1.0 + first as f64,
+            )
         };
         assert_eq!(centroid(0, &mut s), (8, 7.5, 8.0), "odd field");
         assert_eq!(centroid(1, &mut s), (8, 7.5, 9.0), "even field");
@@ -494,13 +535,30 @@ mod tests {
         for _ in 0..50 {
             let (w, h) = (23u32, 17u32);
             let img: Vec<u8> = (0..w * h).map(|_| (rnd() % 4) as u8).collect();
-            let win = Window { x: 2, y: 1, w: 19, h: 14 };
+            let win = Window {
+                x: 2,
+                y: 1,
+                w: 19,
+                h: 14,
+            };
             let mut s = LabelScratch::default();
             let mut sets = Vec::new();
             for alg in [Labeller::TwoPass, Labeller::FourNeighbour, Labeller::Runs] {
                 let mut b = Vec::new();
                 label(alg, &img, w, win, &mut s, &mut b);
-                let mut key: Vec<_> = b.iter().map(|b| (b.class, b.area, b.min_x, b.min_y, b.sum_x as u64, b.sum_y as u64)).collect();
+                let mut key: Vec<_> = b
+                    .iter()
+                    .map(|b| {
+                        (
+                            b.class,
+                            b.area,
+                            b.min_x,
+                            b.min_y,
+                            b.sum_x as u64,
+                            b.sum_y as u64,
+                        )
+                    })
+                    .collect();
                 key.sort();
                 sets.push(key);
             }
@@ -511,7 +569,12 @@ mod tests {
 
     #[test]
     fn merging_joins_close_fragments_only() {
-        let mut blobs = vec![Blob::empty(1), Blob::empty(1), Blob::empty(1), Blob::empty(2)];
+        let mut blobs = vec![
+            Blob::empty(1),
+            Blob::empty(1),
+            Blob::empty(1),
+            Blob::empty(2),
+        ];
         blobs[0].add_run(10, 10, 14);
         blobs[1].add_run(10, 17, 19); // gap of 2 columns
         blobs[2].add_run(40, 10, 14); // far away

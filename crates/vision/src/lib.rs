@@ -1,22 +1,26 @@
 //! The vision stage: turns what the camera saw into [`DetectionFrame`]s, one per 60 Hz field.
 //!
-//! Spec: `vision.md` (thesis ch. 3). This crate defines the stage's interface — the
-//! [`Vision`] trait and the detection types, whose fields are named after SSL-Vision's
-//! `SSL_DetectionRobot` / `SSL_DetectionBall` so they map one to one (robosoc keeps SI units:
-//! metres and radians, not millimetres) — and the [`IdealVision`] baseline: ground truth plus
-//! Gaussian noise and optional drop-outs, kept for good as a reference point. The thesis's
-//! colour-segmentation pipeline plugs in behind the same trait.
+//! Spec: `vision.md` (thesis ch. 3). The stage's interface is the [`Vision`] trait and the
+//! detection types, whose fields are named after SSL-Vision's `SSL_DetectionRobot` /
+//! `SSL_DetectionBall` so they map one to one (robosoc keeps SI units: metres and radians).
+//! Two implementations:
+//!
+//! * [`IdealVision`]: ground truth plus Gaussian noise and drop-outs, the reference point;
+//! * [`CameraVision`]: the thesis's pipeline on camera images — [`colour_space`] conversions
+//!   (eqs 3.7, 3.11–3.13), the four classifiers of Table 3.1 ([`lut`]), connected components
+//!   ([`label`], §3.3), jackets → poses (§3.3, Figs 3.4–3.5), incremental tracking windows
+//!   (§3.5) and per-field processing of interlaced frames (§3.1.1).
 
 #![warn(missing_docs)]
 
-mod colour;
 pub mod colour_space;
+mod ideal;
 pub mod label;
 pub mod lut;
-mod ideal;
+mod pipeline;
 
-pub use colour::{Blob, ColourVision, ColourVisionConfig, JacketColours};
 pub use ideal::{IdealVision, IdealVisionConfig};
+pub use pipeline::{CameraVision, CameraVisionConfig, FieldMode, JacketColours, Prediction};
 
 use image::RgbImage;
 use robosoc_geom::{PinholeCamera, Side, WorldState};
@@ -79,6 +83,8 @@ pub struct DetectionFrame {
     pub robots_home: Vec<DetectionRobot>,
     /// Away team robots (yellow jackets).
     pub robots_away: Vec<DetectionRobot>,
+    /// Pixels the stage classified for this frame (incremental tracking shows here).
+    pub pixels_processed: u64,
 }
 
 impl DetectionFrame {
@@ -104,6 +110,8 @@ pub struct VisionInput<'a> {
     pub camera: &'a PinholeCamera,
     /// Ground truth (only ideal vision may read it).
     pub truth: &'a WorldState,
+    /// Where the tracker expects each object at this capture (for incremental tracking).
+    pub predictions: &'a [Prediction],
 }
 
 /// The vision stage: one call per frame.

@@ -63,7 +63,12 @@ pub enum System {
 
 impl System {
     /// All four, in Table 3.1 order.
-    pub const ALL: [System; 4] = [System::Composite, System::YuvDiv, System::YuvShift, System::YuvPrime];
+    pub const ALL: [System; 4] = [
+        System::Composite,
+        System::YuvDiv,
+        System::YuvShift,
+        System::YuvPrime,
+    ];
 
     /// The thesis's number (#1…#4).
     pub fn number(self) -> u32 {
@@ -188,7 +193,10 @@ impl<C: Cell> ColourTable<C> {
         self.v.fill(C::default());
         for (k, c) in classes.iter().enumerate() {
             let bit = C::bit(k as u32);
-            for (ch, table) in [&mut self.y, &mut self.u, &mut self.v].into_iter().enumerate() {
+            for (ch, table) in [&mut self.y, &mut self.u, &mut self.v]
+                .into_iter()
+                .enumerate()
+            {
                 let (lo, hi) = ranges[ch];
                 let a = c.min[ch].max(lo);
                 let b = c.max[ch].min(hi);
@@ -315,9 +323,21 @@ mod tests {
         // Spec §15.4: class 1 (0x01) Y 50–200, U 90–110, V 150–175; class 2 unused (0x02);
         // class 3 (0x04) Y 0–255, U 200–255, V 0–255.
         vec![
-            ClassThresholds { name: "c1".into(), min: [50, 90, 150], max: [200, 110, 175] },
-            ClassThresholds { name: "c2".into(), min: [0, 0, 0], max: [-1, -1, -1] },
-            ClassThresholds { name: "c3".into(), min: [0, 200, 0], max: [255, 255, 255] },
+            ClassThresholds {
+                name: "c1".into(),
+                min: [50, 90, 150],
+                max: [200, 110, 175],
+            },
+            ClassThresholds {
+                name: "c2".into(),
+                min: [0, 0, 0],
+                max: [-1, -1, -1],
+            },
+            ClassThresholds {
+                name: "c3".into(),
+                min: [0, 200, 0],
+                max: [255, 255, 255],
+            },
         ]
     }
 
@@ -332,7 +352,10 @@ mod tests {
         assert_eq!(t.mask(0, 0, 255), 0x04);
         assert_eq!(t.discrete_len(), 768);
         let p = ColourTable::<u8>::new(System::YuvPrime);
-        assert_eq!((p.y.len(), p.u.len(), p.v.len(), p.discrete_len()), (766, 1021, 511, 2298));
+        assert_eq!(
+            (p.y.len(), p.u.len(), p.v.len(), p.discrete_len()),
+            (766, 1021, 511, 2298)
+        );
         assert_eq!(((128usize) << 16) | (64 << 8) | 32, 8_405_024);
     }
 
@@ -362,14 +385,20 @@ mod tests {
     #[test]
     fn reposting_clears_old_bits_and_wide_cells_hold_more_classes() {
         let mut t = ColourTable::<u8>::new(System::YuvPrime);
-        let red = thresholds_from_samples("red", System::YuvPrime, [[220, 30, 30]], 0.0, 0.0).unwrap();
+        let red =
+            thresholds_from_samples("red", System::YuvPrime, [[220, 30, 30]], 0.0, 0.0).unwrap();
         t.post(std::slice::from_ref(&red)).unwrap();
         assert_eq!(t.mask(220, 30, 30), 1);
-        let blue = thresholds_from_samples("blue", System::YuvPrime, [[30, 30, 220]], 0.0, 0.0).unwrap();
+        let blue =
+            thresholds_from_samples("blue", System::YuvPrime, [[30, 30, 220]], 0.0, 0.0).unwrap();
         t.post(&[blue]).unwrap();
         assert_eq!(t.mask(220, 30, 30), 0, "bits of the old thresholds survive");
         let many: Vec<_> = (0..12)
-            .map(|k| ClassThresholds { name: format!("c{k}"), min: [0, -510, -255], max: [765, 510, 255] })
+            .map(|k| ClassThresholds {
+                name: format!("c{k}"),
+                min: [0, -510, -255],
+                max: [765, 510, 255],
+            })
             .collect();
         assert!(t.post(&many).is_err());
         let mut wide = ColourTable::<u16>::new(System::YuvPrime);

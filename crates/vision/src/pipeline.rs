@@ -1,0 +1,567 @@
+//! The thesis's vision pipeline as one [`Vision`] stage (spec `vision.md` §4–9):
+//! colour classification with one of the four systems of Table 3.1 → connected components →
+//! area thresholding and merging → ball and jackets → field coordinates, with full or
+//! incremental tracking [§3.5] and per-field processing of interlaced frames [§3.1.1].
+
+use robosoc_geom::{normalize_angle, PinholeCamera, Side, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::label::{self, filter_area, merge, Blob, LabelScratch, Labeller, Window};
+use crate::lut::{thresholds_from_samples, ClassThresholds, ColourTable, System};
+use crate::{DetectionBall, DetectionFrame, DetectionRobot, Vision, VisionInput};
+
+/// How an interlaced frame is read [§3.1.1].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FieldMode {
+    /// Process every row (a progressive camera, or accept the scattering).
+    Frame,
+    /// Process only the latest field (odd image rows 1, 3, …), mapping field rows back to frame
+    /// rows: the thesis's 60 Hz per-field processing.
+    LatestField,
+}
+
+/// Settings of the camera vision pipeline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraVisionConfig {
+    /// Colour classifier (Table 3.1 system).
+    pub system: System,
+    /// Connected-component labeller.
+    pub labeller: Labeller,
+    /// Smallest blob kept (px) [Fig 3.47].
+    pub min_area: u32,
+    /// Same-class blobs whose bounding boxes are this close (px) are merged [§5.4]; off by
+    /// default, because the boxes of rotated patches on touching robots overlap.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub merge_tolerance: Option<u32>,
+    /// Largest distance between a team patch and its id patch (m).
+    pub max_patch_separation: f64,
+    /// Height of the jacket plane above the floor (m).
+    pub robot_height: f64,
+    /// Ball radius (m), the height of the ball centre.
+    pub ball_radius: f64,
+    /// Incremental tracking: search windows around predicted positions [§3.5].
+    pub incremental: bool,
+    /// Robot window side at 320 px image width (px). The thesis uses 20; with robots that fill
+    /// 13 px and turn, 32 keeps a rotated jacket and a frame of motion inside.
+    pub robot_window: u32,
+    /// Ball window side at 320 px image width (px); the thesis uses 40.
+    pub ball_window: u32,
+    /// Extra window side per m/s of object speed (px at 320 px width).
+    pub window_speed_gain: f64,
+    /// Interlaced frame handling.
+    pub field_mode: FieldMode,
+    /// Explicit thresholds (class order: ball, home, away, id0, id1, …); derived from the jacket
+    /// colours when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thresholds: Option<Vec<ClassThresholds>>,
+    /// Relative widening of derived thresholds.
+    pub threshold_margin: f64,
+}
+
+impl Default for CameraVisionConfig {
+    fn default() -> Self {
+        CameraVisionConfig {
+            system: System::YuvPrime,
+            labeller: Labeller::Runs,
+            min_area: 8,
+            merge_tolerance: None,
+            max_patch_separation: 0.06,
+            robot_height: 0.075,
+            ball_radius: 0.0427 / 2.0,
+            incremental: true,
+            robot_window: 32,
+            ball_window: 40,
+            window_speed_gain: 12.0,
+            field_mode: FieldMode::Frame,
+            thresholds: None,
+            threshold_margin: 0.15,
+        }
+    }
+}
+
+impl CameraVisionConfig {
+    /// Rejects unusable settings.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.max_patch_separation <= 0.0 {
+            return Err("vision.camera.max_patch_separation must be positive".into());
+        }
+        if self.robot_window < 4 || self.ball_window < 4 {
+            return Err("vision.camera window sides must be at least 4 px".into());
+        }
+        if !(self.threshold_margin >= 0.0 && self.threshold_margin < 5.0) {
+            return Err("vision.camera.threshold_margin must be within 0..5".into());
+        }
+        Ok(())
+    }
+}
+
+/// The colours the vision looks for, as the camera renders them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JacketColours {
+    /// Home team patch.
+    pub home_team: [u8; 3],
+    /// Away team patch.
+    pub away_team: [u8; 3],
+    /// Id patch colour of robot number k.
+    pub ids: Vec<[u8; 3]>,
+    /// Ball.
+    pub ball: [u8; 3],
+    /// Area of one jacket patch (m²), for confidences.
+    pub patch_area: f64,
+    /// Angle added to atan2(C_id − C_team) to get the heading (rad).
+    pub heading_offset: f64,
+    /// Distance between the team-patch and id-patch centres (m).
+    pub patch_separation: f64,
+}
+
+/// Class ids as produced by the classifier (1-based).
+const BALL: u8 = 1;
+const HOME: u8 = 2;
+const AWAY: u8 = 3;
+const FIRST_ID: u8 = 4;
+
+impl JacketColours {
+    /// Thresholds covering each colour from 45 % to 130 % brightness (shading, vignetting,
+    /// flicker) with ±12 grey levels of noise, in the system's colour space.
+    pub fn derive_thresholds(&self, system: System, margin: f64) -> Vec<ClassThresholds> {
+        let mut named = vec![
+            ("ball".to_string(), self.ball),
+            ("home".into(), self.home_team),
+            ("away".into(), self.away_team),
+        ];
+        for (k, c) in self.ids.iter().enumerate() {
+            named.push((format!("id{k}"), *c));
+        }
+        named
+            .into_iter()
+            .map(|(name, c)| {
+                let mut samples = Vec::new();
+                for step in 0..=17 {
+                    let s = 0.45 + 0.05 * step as f64;
+                    for n in [-12.0, 0.0, 12.0] {
+                        for ch in 0..3 {
+                            let mut p = [0u8; 3];
+                            for k in 0..3 {
+                                let v = c[k] as f64 * s + if k == ch { n } else { 0.0 };
+                                p[k] = v.round().clamp(0.0, 255.0) as u8;
+                            }
+                            samples.push(p);
+                        }
+                    }
+                }
+                thresholds_from_samples(&name, system, samples, margin, 0.0).expect("samples")
+            })
+            .collect()
+    }
+}
+
+/// A predicted object position for incremental tracking (from the tracker, in field metres).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction {
+    /// `None` for the ball, else the robot's team and number.
+    pub robot: Option<(Side, u32)>,
+    /// Predicted position at the capture time (m).
+    pub pos: Vec2,
+    /// Speed (m/s), to size the window.
+    pub speed: f64,
+}
+
+/// The camera vision pipeline.
+pub struct CameraVision {
+    cfg: CameraVisionConfig,
+    colours: JacketColours,
+    table: ColourTable<u16>,
+    classes: Vec<u8>,
+    field: Vec<u8>,
+    scratch: LabelScratch,
+    blobs: Vec<Blob>,
+    last: Vec<Prediction>,
+    /// Pixels classified in the last frame.
+    pub pixels_processed: u64,
+    /// Frames that needed a full scan (start-up or a lost object).
+    pub full_scans: u64,
+}
+
+impl CameraVision {
+    /// Builds the pipeline and posts its colour tables.
+    pub fn new(cfg: CameraVisionConfig, colours: JacketColours) -> Result<Self, String> {
+        cfg.validate()?;
+        if colours.ids.is_empty() || colours.ids.len() > 13 {
+            return Err("camera vision needs 1..=13 id colours".into());
+        }
+        let thresholds = match &cfg.thresholds {
+            Some(t) => t.clone(),
+            None => colours.derive_thresholds(cfg.system, cfg.threshold_margin),
+        };
+        let mut table = ColourTable::new(cfg.system);
+        table.post(&thresholds)?;
+        Ok(CameraVision {
+            cfg,
+            colours,
+            table,
+            classes: Vec::new(),
+            field: Vec::new(),
+            scratch: LabelScratch::default(),
+            blobs: Vec::new(),
+            last: Vec::new(),
+            pixels_processed: 0,
+            full_scans: 0,
+        })
+    }
+
+    /// Re-posts the colour tables with new thresholds (cheap enough to do every frame).
+    pub fn set_thresholds(&mut self, t: &[ClassThresholds]) -> Result<(), String> {
+        self.table.post(t)
+    }
+
+    /// The blobs found in the last frame (after area thresholding and merging).
+    pub fn blobs(&self) -> &[Blob] {
+        &self.blobs
+    }
+
+    fn classify(&mut self, rgb: &[u8], width: u32, win: Window) {
+        for row in win.y..win.y + win.h {
+            let start = (row * width + win.x) as usize;
+            let end = start + win.w as usize;
+            self.table
+                .classify_row(&rgb[start * 3..end * 3], &mut self.classes[start..end]);
+        }
+        self.pixels_processed += win.area();
+    }
+
+    fn windows(&self, camera: &PinholeCamera, width: u32, height: u32) -> Vec<Window> {
+        let scale = width as f64 / 320.0;
+        let mut wins: Vec<Window> = self
+            .last
+            .iter()
+            .map(|p| {
+                let (base, z) = match p.robot {
+                    None => (self.cfg.ball_window, self.cfg.ball_radius),
+                    Some(_) => (self.cfg.robot_window, self.cfg.robot_height),
+                };
+                let side = (base as f64 + self.cfg.window_speed_gain * p.speed) * scale;
+                let c = camera.project(p.pos, z);
+                Window::centred(
+                    c[0],
+                    c[1],
+                    side.round() as u32,
+                    side.round() as u32,
+                    width,
+                    height,
+                )
+            })
+            .collect();
+        // Overlapping windows become one, so no pixel is labelled twice.
+        let mut merged = true;
+        while merged {
+            merged = false;
+            'outer: for i in 0..wins.len() {
+                for j in i + 1..wins.len() {
+                    let (a, b) = (wins[i], wins[j]);
+                    if a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h {
+                        let x0 = a.x.min(b.x);
+                        let y0 = a.y.min(b.y);
+                        let x1 = (a.x + a.w).max(b.x + b.w);
+                        let y1 = (a.y + a.h).max(b.y + b.h);
+                        wins[i] = Window {
+                            x: x0,
+                            y: y0,
+                            w: x1 - x0,
+                            h: y1 - y0,
+                        };
+                        wins.swap_remove(j);
+                        merged = true;
+                        break 'outer;
+                    }
+                }
+            }
+        }
+        wins
+    }
+
+    /// Runs classification and labelling over an RGB8 image; returns the blobs.
+    pub fn segment(
+        &mut self,
+        rgb: &[u8],
+        width: u32,
+        height: u32,
+        windows: Option<&[Window]>,
+    ) -> &[Blob] {
+        let n = (width * height) as usize;
+        if self.classes.len() != n {
+            self.classes = vec![0; n];
+        }
+        self.pixels_processed = 0;
+        self.blobs.clear();
+        let full = [Window::full(width, height)];
+        let wins = windows.unwrap_or(&full);
+        for &w in wins {
+            self.classify(rgb, width, w);
+            label::label(
+                self.cfg.labeller,
+                &self.classes,
+                width,
+                w,
+                &mut self.scratch,
+                &mut self.blobs,
+            );
+        }
+        filter_area(&mut self.blobs, &[self.cfg.min_area]);
+        if let Some(tol) = self.cfg.merge_tolerance {
+            merge(&mut self.blobs, tol);
+        }
+        &self.blobs
+    }
+
+    /// Turns the current blobs into detections.
+    fn objects(
+        &self,
+        camera: &PinholeCamera,
+        out: &mut DetectionFrame,
+        row_scale: f64,
+        row_offset: f64,
+    ) {
+        let to_px = |b: &Blob| [b.cx(), b.cy() * row_scale + row_offset];
+        let h = self.cfg.robot_height;
+        let px_per_m = camera.focal_px / (camera.height_m - h);
+        let area_scale = 1.0 / row_scale;
+        let expected = (self.colours.patch_area * px_per_m * px_per_m * area_scale).max(1.0);
+        let ball_px =
+            camera.focal_px / (camera.height_m - self.cfg.ball_radius) * self.cfg.ball_radius;
+        let ball_expected = std::f64::consts::PI * ball_px * ball_px * area_scale;
+        let mut balls: Vec<&Blob> = self.blobs.iter().filter(|b| b.class == BALL).collect();
+        balls.sort_by_key(|b| std::cmp::Reverse(b.area));
+        for b in balls {
+            let px = to_px(b);
+            let p = camera.pixel_to_plane(px, self.cfg.ball_radius);
+            out.balls.push(DetectionBall {
+                confidence: (b.area as f64 / ball_expected).min(1.0) as f32,
+                area: b.area,
+                x: p.x,
+                y: p.y,
+                z: self.cfg.ball_radius,
+                pixel_x: px[0] as f32,
+                pixel_y: px[1] as f32,
+            });
+        }
+        let max_sep = self.cfg.max_patch_separation * px_per_m;
+        let sep_px = self.colours.patch_separation * px_per_m;
+        // Both teams wear the same id colours, so pair globally: every id patch belongs to at
+        // most one robot of either team. In a scrum a neighbour's patch can be nearer than the
+        // robot's own: only pairs spaced like a jacket's patches count, nearest first.
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (ti, t) in self
+            .blobs
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.class == HOME || b.class == AWAY)
+        {
+            for (ii, id) in self
+                .blobs
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.class >= FIRST_ID)
+            {
+                let (a, b) = (to_px(t), to_px(id));
+                let d = (a[0] - b[0]).hypot(a[1] - b[1]);
+                if d <= max_sep && (d - sep_px).abs() <= 0.5 * sep_px {
+                    pairs.push((d, ti, ii));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut used_t = vec![false; self.blobs.len()];
+        let mut used_i = vec![false; self.blobs.len()];
+        for (_, ti, ii) in pairs {
+            if used_t[ti] || used_i[ii] {
+                continue;
+            }
+            used_t[ti] = true;
+            used_i[ii] = true;
+            let (t, id) = (&self.blobs[ti], &self.blobs[ii]);
+            let pt = camera.pixel_to_plane(to_px(t), h);
+            let pi = camera.pixel_to_plane(to_px(id), h);
+            let mid = (pt + pi) * 0.5;
+            let heading = normalize_angle((pi - pt).angle() + self.colours.heading_offset);
+            let conf = (t.area as f64 / expected).min(1.0) * (id.area as f64 / expected).min(1.0);
+            let px = camera.project(mid, h);
+            let det = DetectionRobot {
+                confidence: conf as f32,
+                robot_id: Some((id.class - FIRST_ID) as u32),
+                x: mid.x,
+                y: mid.y,
+                orientation: Some(heading),
+                pixel_x: px[0] as f32,
+                pixel_y: px[1] as f32,
+                height: h,
+            };
+            if t.class == HOME {
+                out.robots_home.push(det);
+            } else {
+                out.robots_away.push(det);
+            }
+        }
+        out.robots_home.sort_by_key(|r| r.robot_id);
+        out.robots_away.sort_by_key(|r| r.robot_id);
+    }
+
+    /// Processes one image: classification, labelling, objects.
+    pub fn detect(
+        &mut self,
+        rgb: &[u8],
+        width: u32,
+        height: u32,
+        camera: &PinholeCamera,
+        predictions: &[Prediction],
+        out: &mut DetectionFrame,
+    ) {
+        match self.cfg.field_mode {
+            FieldMode::Frame => {
+                self.detect_in(rgb, width, height, camera, predictions, out, 1.0, 0.0)
+            }
+            FieldMode::LatestField => {
+                // The latest field is the odd image rows; field row k is frame row 2k + 1.
+                let row = width as usize * 3;
+                let mut field = std::mem::take(&mut self.field);
+                field.clear();
+                for r in (1..height as usize).step_by(2) {
+                    field.extend_from_slice(&rgb[r * row..(r + 1) * row]);
+                }
+                self.detect_in(
+                    &field,
+                    width,
+                    height / 2,
+                    camera,
+                    predictions,
+                    out,
+                    2.0,
+                    1.0,
+                );
+                self.field = field;
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn detect_in(
+        &mut self,
+        img: &[u8],
+        width: u32,
+        height: u32,
+        camera: &PinholeCamera,
+        predictions: &[Prediction],
+        out: &mut DetectionFrame,
+        row_scale: f64,
+        row_offset: f64,
+    ) {
+        if !predictions.is_empty() {
+            self.last = predictions.to_vec();
+        }
+        let incremental = self.cfg.incremental && !self.last.is_empty() && row_scale == 1.0;
+        if incremental {
+            let wins = self.windows(camera, width, height);
+            self.segment(img, width, height, Some(&wins));
+            // A blob cut by a window edge has a wrong centroid: look at the whole image instead.
+            let cut = self.blobs.iter().any(|b| {
+                wins.iter().any(|w| {
+                    let inside = b.min_x >= w.x
+                        && b.max_x < w.x + w.w
+                        && b.min_y >= w.y
+                        && b.max_y < w.y + w.h;
+                    inside
+                        && ((b.min_x == w.x && w.x > 0)
+                            || (b.max_x + 1 == w.x + w.w && w.x + w.w < width)
+                            || (b.min_y == w.y && w.y > 0)
+                            || (b.max_y + 1 == w.y + w.h && w.y + w.h < height))
+                })
+            });
+            self.objects(camera, out, row_scale, row_offset);
+            let found = out.balls.len().min(1) + out.robots_home.len() + out.robots_away.len();
+            if !cut && found >= self.last.len() {
+                self.remember(out);
+                return;
+            }
+            out.balls.clear();
+            out.robots_home.clear();
+            out.robots_away.clear();
+        }
+        // Full tracking: start-up, lost object, or incremental tracking off.
+        let processed = if incremental {
+            self.pixels_processed
+        } else {
+            0
+        };
+        self.segment(img, width, height, None);
+        self.pixels_processed += processed;
+        self.full_scans += 1;
+        self.objects(camera, out, row_scale, row_offset);
+        self.remember(out);
+    }
+
+    /// Keeps this frame's detections as the centres of the next frame's windows.
+    fn remember(&mut self, out: &DetectionFrame) {
+        let mut next: Vec<Prediction> = Vec::new();
+        if let Some(b) = out.balls.first() {
+            next.push(Prediction {
+                robot: None,
+                pos: Vec2::new(b.x, b.y),
+                speed: 0.0,
+            });
+        }
+        for (side, list) in [
+            (Side::Home, &out.robots_home),
+            (Side::Away, &out.robots_away),
+        ] {
+            for r in list {
+                let speed = self
+                    .last
+                    .iter()
+                    .find(|p| p.robot == r.robot_id.map(|i| (side, i)))
+                    .map_or(0.0, |p| p.speed);
+                next.push(Prediction {
+                    robot: r.robot_id.map(|i| (side, i)),
+                    pos: Vec2::new(r.x, r.y),
+                    speed,
+                });
+            }
+        }
+        self.last = next;
+    }
+}
+
+impl Vision for CameraVision {
+    fn name(&self) -> &str {
+        "camera"
+    }
+
+    fn needs_image(&self) -> bool {
+        true
+    }
+
+    fn process(&mut self, input: &VisionInput<'_>) -> DetectionFrame {
+        let mut out = DetectionFrame {
+            frame_number: input.frame,
+            t_capture: input.time,
+            t_sent: input.time,
+            camera_id: 0,
+            ..DetectionFrame::default()
+        };
+        if let Some(img) = input.image {
+            let (w, h) = img.dimensions();
+            if w == input.camera.width && h == input.camera.height {
+                self.detect(
+                    img.as_raw(),
+                    w,
+                    h,
+                    input.camera,
+                    input.predictions,
+                    &mut out,
+                );
+            }
+        }
+        out.pixels_processed = self.pixels_processed;
+        out
+    }
+}
