@@ -15,6 +15,7 @@ pub mod config;
 pub mod match_loop;
 pub mod record;
 pub mod timing;
+pub mod vision_tools;
 
 pub use config::{MatchConfig, VisionKind};
 pub use match_loop::{Match, MatchSummary};

@@ -38,6 +38,9 @@ enum Command {
     /// Export a match log as tidy CSV (one row per object per frame).
     #[command(after_help = "Example:\n  robosoc export m.mcap --csv out/")]
     Export(ExportArgs),
+    /// The vision stage: benchmarks and accuracy against ground truth.
+    #[command(subcommand)]
+    Vision(VisionCommand),
     /// Measure simulation and rendering speed on this machine (Markdown table).
     #[command(after_help = "Example:\n  robosoc bench --quick")]
     Bench(BenchArgs),
@@ -135,6 +138,58 @@ enum LogCommand {
     },
 }
 
+#[derive(Subcommand)]
+enum VisionCommand {
+    /// Table 3.1 reproduced: the four colour systems (and the run-length labeller) × 4, 7 and 11
+    /// objects × incremental and full tracking, on rendered frames.
+    #[command(after_help = "Example:\n  robosoc vision bench --frames 200 --resolution 320x240")]
+    Bench {
+        /// Frames per measurement (the thesis averages 1000).
+        #[arg(long, default_value_t = 1000)]
+        frames: usize,
+        /// Image sizes, e.g. 320x240 (repeatable; default 320x240 and 640x480).
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Vec<(u32, u32)>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Position, heading and detection accuracy of camera vision against ground truth.
+    #[command(after_help = "Example:\n  robosoc vision accuracy --frames 600 --json")]
+    Accuracy {
+        /// Frames per configuration.
+        #[arg(long, default_value_t = 1200)]
+        frames: usize,
+        /// Image sizes (repeatable; default 320x240 and 640x480).
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Vec<(u32, u32)>,
+        /// Sensor noise levels σ in grey levels (repeatable; default 0, 3, 6).
+        #[arg(long)]
+        noise: Vec<f64>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got '{s}'"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in '{s}'"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in '{s}'"))?;
+    if !(16..=4096).contains(&w) || !(16..=4096).contains(&h) {
+        return Err(format!("resolution {w}x{h} out of range (16..=4096)"));
+    }
+    Ok((w, h))
+}
+
 #[derive(Args)]
 struct ExportArgs {
     /// The log file.
@@ -182,6 +237,7 @@ fn main() -> ExitCode {
         Command::Log(LogCommand::Info { log, json }) => cmd_log_info(&log, json),
         Command::Export(a) => cmd_export(a),
         Command::Bench(a) => cmd_bench(a),
+        Command::Vision(v) => cmd_vision(v),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -482,6 +538,68 @@ fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
         println!("|---|---:|---|---|");
         for r in rows {
             println!("| {} | {:.1} | {} | {} |", r.case, r.value, r.unit, r.note);
+        }
+    }
+    Ok(())
+}
+
+fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
+    let default_res = vec![(320, 240), (640, 480)];
+    match v {
+        VisionCommand::Bench {
+            frames,
+            resolution,
+            json,
+        } => {
+            if frames == 0 {
+                return Err(usage("--frames must be at least 1"));
+            }
+            let res = if resolution.is_empty() {
+                default_res
+            } else {
+                resolution
+            };
+            let b = robosoc::vision_tools::bench(frames, &res).map_err(runtime)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&b).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                print!("{}", b.markdown());
+            }
+        }
+        VisionCommand::Accuracy {
+            frames,
+            resolution,
+            noise,
+            json,
+        } => {
+            if frames == 0 {
+                return Err(usage("--frames must be at least 1"));
+            }
+            if noise.iter().any(|n| !(n.is_finite() && *n >= 0.0)) {
+                return Err(usage("--noise must be a non-negative number"));
+            }
+            let res = if resolution.is_empty() {
+                default_res
+            } else {
+                resolution
+            };
+            let noise = if noise.is_empty() {
+                vec![0.0, 3.0, 6.0]
+            } else {
+                noise
+            };
+            let rows = robosoc::vision_tools::accuracy(frames, &res, &noise).map_err(runtime)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                print!("{}", robosoc::vision_tools::accuracy_markdown(&rows));
+            }
         }
     }
     Ok(())
