@@ -150,6 +150,16 @@ enum VisionCommand {
         /// Image sizes, e.g. 320x240 (repeatable; default 320x240 and 640x480).
         #[arg(long, value_parser = parse_resolution)]
         resolution: Vec<(u32, u32)>,
+        /// Also run the OpenCV peer (bench/opencv_vision.py) on the same 640x480 frames and print
+        /// the time ratio.
+        #[arg(long)]
+        vs_opencv: bool,
+        /// Python interpreter with opencv-python-headless and numpy.
+        #[arg(long, default_value = "python3")]
+        python: String,
+        /// The OpenCV peer script.
+        #[arg(long, default_value = "bench/opencv_vision.py")]
+        opencv_script: PathBuf,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -549,10 +559,27 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
         VisionCommand::Bench {
             frames,
             resolution,
+            vs_opencv,
+            python,
+            opencv_script,
             json,
         } => {
             if frames == 0 {
                 return Err(usage("--frames must be at least 1"));
+            }
+            if vs_opencv {
+                let c =
+                    robosoc::vision_tools::vs_opencv(frames, (640, 480), &python, &opencv_script)
+                        .map_err(runtime)?;
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::to_string(&c).map_err(|e| runtime(e.to_string()))?
+                    );
+                } else {
+                    print!("{}", c.markdown());
+                }
+                return Ok(());
             }
             let res = if resolution.is_empty() {
                 default_res

@@ -462,3 +462,142 @@ pub fn accuracy_markdown(rows: &[AccuracyRow]) -> String {
     }
     s
 }
+
+/// Our pipeline and OpenCV's on the same rendered frames (full-frame, one core).
+#[derive(Debug, Clone, Serialize)]
+pub struct PeerComparison {
+    /// Image size.
+    pub resolution: String,
+    /// Frames compared.
+    pub frames: usize,
+    /// Our variants: (name, ms per frame, blobs per frame).
+    pub ours: Vec<(String, f64, f64)>,
+    /// OpenCV ms per frame.
+    pub opencv_ms: f64,
+    /// OpenCV blobs per frame.
+    pub opencv_blobs: f64,
+    /// OpenCV version reported by the script.
+    pub opencv_version: String,
+}
+
+/// Renders `frames` frames, runs robosoc's full-frame pipelines and `script` (the OpenCV
+/// peer) on them, and compares per-frame times.
+pub fn vs_opencv(
+    frames: usize,
+    (w, h): (u32, u32),
+    python: &str,
+    script: &std::path::Path,
+) -> Result<PeerComparison, String> {
+    if !script.exists() {
+        return Err(format!("OpenCV peer script {} not found (run from the repository root or pass --opencv-script)", script.display()));
+    }
+    let base = MatchConfig::default();
+    let colours = jacket_colours(&base);
+    let field = base.field_geometry()?;
+    let mut camera = Camera::new(
+        CameraConfig {
+            width: w,
+            height: h,
+            ..CameraConfig::default()
+        },
+        &field,
+        base.physics.robot.size,
+        base.physics.ball.radius,
+        1,
+    )?;
+    let model = *camera.model();
+    let states = match_states(3, 3, frames, 5)?;
+    let mut images = Vec::with_capacity(frames);
+    let mut prev: Option<&WorldState> = None;
+    for s in &states {
+        let mut img = image::RgbImage::new(w, h);
+        camera.render_into(s, prev, &mut img);
+        images.push(img);
+        prev = Some(s);
+    }
+    let dir = std::env::temp_dir().join(format!("robosoc-vs-opencv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let frames_path = dir.join("frames.rgb");
+    let mut raw = Vec::with_capacity(frames * (w * h * 3) as usize);
+    for i in &images {
+        raw.extend_from_slice(i.as_raw());
+    }
+    std::fs::write(&frames_path, &raw)
+        .map_err(|e| format!("cannot write {}: {e}", frames_path.display()))?;
+    let mut all = vec![colours.ball, colours.home_team, colours.away_team];
+    all.extend(colours.ids.iter().copied());
+    let colours_path = dir.join("colours.json");
+    let json = serde_json::json!({"colours": all, "margin": 0.15, "min_area": 8});
+    std::fs::write(&colours_path, json.to_string()).map_err(|e| e.to_string())?;
+
+    let mut ours = Vec::new();
+    for (name, system, labeller) in [
+        ("#4 Y'U'V' + runs", System::YuvPrime, Labeller::Runs),
+        ("#4 Y'U'V' + two-pass", System::YuvPrime, Labeller::TwoPass),
+        ("#3 YUV shift + runs", System::YuvShift, Labeller::Runs),
+    ] {
+        let cfg = CameraVisionConfig {
+            system,
+            labeller,
+            incremental: false,
+            ..Default::default()
+        };
+        let mut v = CameraVision::new(cfg, colours.clone())?;
+        let mut blobs = 0usize;
+        let t = Instant::now();
+        for img in &images {
+            let mut out = DetectionFrame::default();
+            v.detect(img.as_raw(), w, h, &model, &[], &mut out);
+            blobs += v.blobs().len();
+        }
+        let ms = t.elapsed().as_secs_f64() / frames as f64 * 1e3;
+        ours.push((name.to_string(), ms, blobs as f64 / frames as f64));
+    }
+    let out = std::process::Command::new(python)
+        .arg(script)
+        .arg(&frames_path)
+        .arg(w.to_string())
+        .arg(h.to_string())
+        .arg(&colours_path)
+        .output()
+        .map_err(|e| format!("cannot run {python}: {e}"))?;
+    let _ = std::fs::remove_dir_all(&dir);
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(format!(
+            "OpenCV peer failed: {}",
+            err.lines().last().unwrap_or("no output")
+        ));
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("OpenCV peer printed no JSON: {e}"))?;
+    Ok(PeerComparison {
+        resolution: format!("{w}x{h}"),
+        frames,
+        ours,
+        opencv_ms: v["ms_per_frame"].as_f64().unwrap_or(f64::NAN),
+        opencv_blobs: v["blobs_per_frame"].as_f64().unwrap_or(f64::NAN),
+        opencv_version: v["opencv"].as_str().unwrap_or("?").to_string(),
+    })
+}
+
+impl PeerComparison {
+    /// Markdown table with ratios.
+    pub fn markdown(&self) -> String {
+        let mut s = format!(
+            "Full-frame vision, {} rendered frames at {}, one core; OpenCV {} (cvtColor → inRange per class → connectedComponentsWithStats)\n\n| pipeline | ms / frame | blobs / frame | OpenCV time ÷ ours |\n|---|---:|---:|---:|\n",
+            self.frames, self.resolution, self.opencv_version
+        );
+        for (name, ms, blobs) in &self.ours {
+            s.push_str(&format!(
+                "| robosoc {name} | {ms:.3} | {blobs:.1} | {:.2}× |\n",
+                self.opencv_ms / ms
+            ));
+        }
+        s.push_str(&format!(
+            "| OpenCV | {:.3} | {:.1} | 1.00× |\n",
+            self.opencv_ms, self.opencv_blobs
+        ));
+        s
+    }
+}
