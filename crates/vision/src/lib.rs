@@ -13,6 +13,7 @@
 
 #![warn(missing_docs)]
 
+pub mod calibrate;
 pub mod colour_space;
 mod ideal;
 pub mod label;
