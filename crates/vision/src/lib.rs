@@ -21,7 +21,9 @@ pub mod lut;
 mod pipeline;
 
 pub use ideal::{IdealVision, IdealVisionConfig};
-pub use pipeline::{CameraVision, CameraVisionConfig, FieldMode, JacketColours, Prediction};
+pub use pipeline::{
+    CameraVision, CameraVisionConfig, FieldMode, JacketColours, Prediction, Projection,
+};
 
 use image::RgbImage;
 use robosoc_geom::{PinholeCamera, Side, WorldState};

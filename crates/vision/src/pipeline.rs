@@ -4,6 +4,8 @@
 //! incremental tracking [§3.5] and per-field processing of interlaced frames [§3.1.1].
 
 use robosoc_geom::{normalize_angle, PinholeCamera, Side, Vec2};
+
+use crate::calibrate::Calibration;
 use serde::{Deserialize, Serialize};
 
 use crate::label::{self, filter_area, merge, Blob, LabelScratch, Labeller, Window};
@@ -168,6 +170,42 @@ pub struct Prediction {
     pub speed: f64,
 }
 
+/// Image ↔ field mapping used by the pipeline: the exact camera model (simulation) or a
+/// landmark [`Calibration`] (real cameras).
+pub trait Projection {
+    /// Field point at height `z` (m) → pixel.
+    fn project(&self, p: Vec2, z: f64) -> [f64; 2];
+    /// Pixel → field point at height `z` (m).
+    fn pixel_to_plane(&self, px: [f64; 2], z: f64) -> Vec2;
+    /// Pixels per metre near the field centre for a plane at height `z`.
+    fn px_per_m(&self, z: f64) -> f64 {
+        let a = self.project(Vec2::ZERO, z);
+        let b = self.project(Vec2::new(0.1, 0.0), z);
+        (a[0] - b[0]).hypot(a[1] - b[1]) / 0.1
+    }
+}
+
+impl Projection for PinholeCamera {
+    fn project(&self, p: Vec2, z: f64) -> [f64; 2] {
+        PinholeCamera::project(self, p, z)
+    }
+    fn pixel_to_plane(&self, px: [f64; 2], z: f64) -> Vec2 {
+        PinholeCamera::pixel_to_plane(self, px, z)
+    }
+    fn px_per_m(&self, z: f64) -> f64 {
+        self.focal_px / (self.height_m - z)
+    }
+}
+
+impl Projection for Calibration {
+    fn project(&self, p: Vec2, z: f64) -> [f64; 2] {
+        self.field_to_pixel(p, z)
+    }
+    fn pixel_to_plane(&self, px: [f64; 2], z: f64) -> Vec2 {
+        Calibration::pixel_to_plane(self, px, z)
+    }
+}
+
 /// The camera vision pipeline.
 pub struct CameraVision {
     cfg: CameraVisionConfig,
@@ -231,7 +269,7 @@ impl CameraVision {
         self.pixels_processed += win.area();
     }
 
-    fn windows(&self, camera: &PinholeCamera, width: u32, height: u32) -> Vec<Window> {
+    fn windows(&self, camera: &dyn Projection, width: u32, height: u32) -> Vec<Window> {
         let scale = width as f64 / 320.0;
         let mut wins: Vec<Window> = self
             .last
@@ -318,18 +356,17 @@ impl CameraVision {
     /// Turns the current blobs into detections.
     fn objects(
         &self,
-        camera: &PinholeCamera,
+        camera: &dyn Projection,
         out: &mut DetectionFrame,
         row_scale: f64,
         row_offset: f64,
     ) {
         let to_px = |b: &Blob| [b.cx(), b.cy() * row_scale + row_offset];
         let h = self.cfg.robot_height;
-        let px_per_m = camera.focal_px / (camera.height_m - h);
+        let px_per_m = camera.px_per_m(h);
         let area_scale = 1.0 / row_scale;
         let expected = (self.colours.patch_area * px_per_m * px_per_m * area_scale).max(1.0);
-        let ball_px =
-            camera.focal_px / (camera.height_m - self.cfg.ball_radius) * self.cfg.ball_radius;
+        let ball_px = camera.px_per_m(self.cfg.ball_radius) * self.cfg.ball_radius;
         let ball_expected = std::f64::consts::PI * ball_px * ball_px * area_scale;
         let mut balls: Vec<&Blob> = self.blobs.iter().filter(|b| b.class == BALL).collect();
         balls.sort_by_key(|b| std::cmp::Reverse(b.area));
@@ -413,7 +450,7 @@ impl CameraVision {
         rgb: &[u8],
         width: u32,
         height: u32,
-        camera: &PinholeCamera,
+        camera: &dyn Projection,
         predictions: &[Prediction],
         out: &mut DetectionFrame,
     ) {
@@ -450,7 +487,7 @@ impl CameraVision {
         img: &[u8],
         width: u32,
         height: u32,
-        camera: &PinholeCamera,
+        camera: &dyn Projection,
         predictions: &[Prediction],
         out: &mut DetectionFrame,
         row_scale: f64,
