@@ -10,11 +10,13 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod capture;
 pub mod clock;
 pub mod config;
 pub mod match_loop;
 pub mod record;
 pub mod timing;
+pub mod vision_cli;
 pub mod vision_tools;
 
 pub use config::{MatchConfig, VisionKind};

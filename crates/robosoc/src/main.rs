@@ -164,6 +164,64 @@ enum VisionCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Sample a colour class from a rectangle of an image (or a video's frame) and write it to a
+    /// thresholds file (created or updated).
+    #[command(
+        after_help = "Example:\n  robosoc vision calibrate frame.png --class ball --rect 55,318,10,10 --space yuv-prime --thresholds th.toml"
+    )]
+    Calibrate {
+        /// Image (PNG/JPEG) or video (first frame).
+        image: PathBuf,
+        /// Class name: ball, home, away, id0, id1, …
+        #[arg(long)]
+        class: String,
+        /// Rectangle X,Y,W,H in pixels.
+        #[arg(long, value_parser = robosoc::vision_cli::parse_rect)]
+        rect: Vec<[u32; 4]>,
+        /// Colour space of the thresholds.
+        #[arg(long, value_enum, default_value = "yuv-prime")]
+        space: SpaceArg,
+        /// Widen each channel's range by this percentage of its span.
+        #[arg(long, default_value_t = 15.0)]
+        margin: f64,
+        /// Widen the luminance range by this percentage of its full range (the thesis advises a
+        /// wide Y span for changing light).
+        #[arg(long, default_value_t = 10.0)]
+        luma: f64,
+        /// Extend the class's existing thresholds instead of replacing them.
+        #[arg(long)]
+        add: bool,
+        /// Thresholds file to create or update.
+        #[arg(long, default_value = "thresholds.toml")]
+        thresholds: PathBuf,
+    },
+    /// Find blobs and objects in an image, a directory of images or a video; print them (pixel
+    /// and field coordinates) and optionally draw them.
+    #[command(
+        after_help = "Example:\n  robosoc vision detect match.mp4 --thresholds th.toml --landmarks lm.toml --annotate out.mp4"
+    )]
+    Detect {
+        /// Image, directory of images, or video.
+        input: PathBuf,
+        /// Thresholds file (from `robosoc vision calibrate`).
+        #[arg(long)]
+        thresholds: PathBuf,
+        /// Landmarks file for image → field coordinates (default: the field fills the image).
+        #[arg(long)]
+        landmarks: Option<PathBuf>,
+        /// Field preset, when no landmarks are given.
+        #[arg(long, default_value = "vsss-3v3")]
+        field: String,
+        /// Draw blobs and objects into this PNG (first frame) or video (.mp4).
+        #[arg(long)]
+        annotate: Option<PathBuf>,
+        /// Stop after this many frames.
+        #[arg(long)]
+        frames: Option<usize>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Position, heading and detection accuracy of camera vision against ground truth.
     #[command(after_help = "Example:\n  robosoc vision accuracy --frames 600 --json")]
     Accuracy {
@@ -180,6 +238,14 @@ enum VisionCommand {
         #[arg(long)]
         json: bool,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SpaceArg {
+    /// YUV (eq 3.12 conversion; systems #1–#3).
+    Yuv,
+    /// Y'U'V' (eq 3.13; system #4).
+    YuvPrime,
 }
 
 fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
@@ -594,6 +660,156 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 );
             } else {
                 print!("{}", b.markdown());
+            }
+        }
+        VisionCommand::Calibrate {
+            image,
+            class,
+            rect,
+            space,
+            margin,
+            luma,
+            add,
+            thresholds,
+        } => {
+            use robosoc::vision_cli::{calibrate_class, ThresholdsFile};
+            use robosoc_vision::lut::System;
+            if rect.is_empty() {
+                return Err(usage("give at least one --rect X,Y,W,H"));
+            }
+            if !(0.0..=500.0).contains(&margin) || !(0.0..=100.0).contains(&luma) {
+                return Err(usage("--margin must be 0..500 and --luma 0..100 (percent)"));
+            }
+            let system = match space {
+                SpaceArg::Yuv => System::YuvShift,
+                SpaceArg::YuvPrime => System::YuvPrime,
+            };
+            let mut src = robosoc::capture::open(&image).map_err(runtime)?;
+            let img = src
+                .next_frame()
+                .map_err(runtime)?
+                .ok_or_else(|| runtime(format!("no frame in {}", image.display())))?;
+            let mut file = if thresholds.exists() {
+                ThresholdsFile::load(&thresholds).map_err(runtime)?
+            } else {
+                ThresholdsFile {
+                    system,
+                    min_area: 8,
+                    heading_offset_deg: 0.0,
+                    patch_separation: 0.035,
+                    max_patch_separation: 0.06,
+                    classes: vec![],
+                }
+            };
+            if file.system.space() != system.space() {
+                return Err(usage(format!(
+                    "{} holds {:?} thresholds; calibrate with the same --space",
+                    thresholds.display(),
+                    file.system.space()
+                )));
+            }
+            let mut c = None::<robosoc_vision::lut::ClassThresholds>;
+            for r in &rect {
+                let t = calibrate_class(&img, *r, &class, system, margin / 100.0, luma / 100.0)
+                    .map_err(usage)?;
+                c = Some(match c {
+                    None => t,
+                    Some(mut a) => {
+                        for k in 0..3 {
+                            a.min[k] = a.min[k].min(t.min[k]);
+                            a.max[k] = a.max[k].max(t.max[k]);
+                        }
+                        a
+                    }
+                });
+            }
+            let mut c = c.expect("at least one rect");
+            if let Some(old) = file.classes.iter_mut().find(|x| x.name == class) {
+                if add {
+                    for k in 0..3 {
+                        c.min[k] = c.min[k].min(old.min[k]);
+                        c.max[k] = c.max[k].max(old.max[k]);
+                    }
+                }
+                *old = c.clone();
+            } else {
+                file.classes.push(c.clone());
+            }
+            file.save(&thresholds).map_err(runtime)?;
+            println!(
+                "{} {:?}: min {:?} max {:?} → {}",
+                class,
+                file.system.space(),
+                c.min,
+                c.max,
+                thresholds.display()
+            );
+        }
+        VisionCommand::Detect {
+            input,
+            thresholds,
+            landmarks,
+            field,
+            annotate,
+            frames,
+            json,
+        } => {
+            use robosoc::vision_cli::{detect, ThresholdsFile};
+            let th = ThresholdsFile::load(&thresholds).map_err(runtime)?;
+            let report = detect(
+                &input,
+                &th,
+                landmarks.as_deref(),
+                &field,
+                annotate.as_deref(),
+                frames,
+            )
+            .map_err(runtime)?;
+            if json {
+                let v = serde_json::json!({
+                    "frames": report.frames,
+                    "objects": report.stats,
+                    "detections": report.detections,
+                });
+                println!("{v}");
+            } else {
+                if report.frames == 1 {
+                    let d = &report.detections[0];
+                    for b in &d.balls {
+                        println!(
+                            "ball    px ({:.1}, {:.1})  field ({:.3}, {:.3}) m  area {}",
+                            b.pixel_x, b.pixel_y, b.x, b.y, b.area
+                        );
+                    }
+                    for (tag, list) in [("home", &d.robots_home), ("away", &d.robots_away)] {
+                        for r in list {
+                            println!(
+                                "{tag}{}   px ({:.1}, {:.1})  field ({:.3}, {:.3}) m  heading {:.1}°  conf {:.2}",
+                                r.robot_id.unwrap_or(0), r.pixel_x, r.pixel_y, r.x, r.y, r.orientation.unwrap_or(0.0).to_degrees(), r.confidence
+                            );
+                        }
+                    }
+                }
+                println!(
+                    "{} frame(s); per object: found, mean position, jitter (std over time)",
+                    report.frames
+                );
+                for s in &report.stats {
+                    println!(
+                        "  {:<6} {:>6.2} %  ({:.3}, {:.3}) m  σ = ({:.2}, {:.2}) mm{}",
+                        s.object,
+                        s.found * 100.0,
+                        s.mean[0],
+                        s.mean[1],
+                        s.jitter_mm[0],
+                        s.jitter_mm[1],
+                        s.heading_jitter_deg
+                            .map_or(String::new(), |h| format!("  σθ = {h:.2}°"))
+                    );
+                }
+                if let Some(a) = &annotate {
+                    println!("annotated output: {}", a.display());
+                }
             }
         }
         VisionCommand::Accuracy {
