@@ -12,6 +12,10 @@ pub trait FrameSource: Send {
     fn size(&self) -> (u32, u32);
     /// The next frame, `Ok(None)` at the end.
     fn next_frame(&mut self) -> Result<Option<RgbImage>, String>;
+    /// Native frame rate, when the source has one (videos, cameras).
+    fn fps(&self) -> Option<f64> {
+        None
+    }
 }
 
 fn is_video(p: &Path) -> bool {
@@ -174,6 +178,10 @@ impl Video {
 impl FrameSource for Video {
     fn size(&self) -> (u32, u32) {
         self.size
+    }
+
+    fn fps(&self) -> Option<f64> {
+        (self.fps > 0.0).then_some(self.fps)
     }
 
     fn next_frame(&mut self) -> Result<Option<RgbImage>, String> {

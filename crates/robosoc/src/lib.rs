@@ -15,6 +15,7 @@ pub mod clock;
 pub mod config;
 pub mod match_loop;
 pub mod record;
+pub mod ring;
 pub mod timing;
 pub mod vision_cli;
 pub mod vision_tools;

@@ -218,6 +218,10 @@ enum VisionCommand {
         /// Stop after this many frames.
         #[arg(long)]
         frames: Option<usize>,
+        /// Deliver frames at the source's frame rate through the four-buffer capture ring
+        /// (frames processing cannot keep up with are dropped and counted).
+        #[arg(long)]
+        realtime: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -752,6 +756,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             field,
             annotate,
             frames,
+            realtime,
             json,
         } => {
             use robosoc::vision_cli::{detect, ThresholdsFile};
@@ -763,12 +768,14 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 &field,
                 annotate.as_deref(),
                 frames,
+                realtime,
             )
             .map_err(runtime)?;
             if json {
                 let v = serde_json::json!({
                     "frames": report.frames,
                     "objects": report.stats,
+                    "ring": report.ring,
                     "detections": report.detections,
                 });
                 println!("{v}");
@@ -805,6 +812,12 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                         s.jitter_mm[1],
                         s.heading_jitter_deg
                             .map_or(String::new(), |h| format!("  σθ = {h:.2}°"))
+                    );
+                }
+                if let Some(r) = &report.ring {
+                    println!(
+                        "capture ring: {} captured, {} processed, {} dropped",
+                        r.captured, r.processed, r.dropped
                     );
                 }
                 if let Some(a) = &annotate {

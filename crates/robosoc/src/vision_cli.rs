@@ -415,9 +415,12 @@ pub struct DetectReport {
     pub detections: Vec<DetectionFrame>,
     /// Per-object statistics.
     pub stats: Vec<ObjectStats>,
+    /// Capture-ring counters, when the input was paced in real time.
+    pub ring: Option<crate::ring::RingStats>,
 }
 
 /// Detects on an image, directory or video; writes annotated output when asked.
+#[allow(clippy::too_many_arguments)]
 pub fn detect(
     input: &Path,
     thresholds: &ThresholdsFile,
@@ -425,9 +428,19 @@ pub fn detect(
     preset: &str,
     annotate_out: Option<&Path>,
     max_frames: Option<usize>,
+    realtime: bool,
 ) -> Result<DetectReport, String> {
-    let mut src = capture::open(input)?;
+    let src = capture::open(input)?;
     let (w, h) = src.size();
+    let fps = src.fps().unwrap_or(25.0);
+    // Real time: a capture thread delivers frames at the source's rate through the four-buffer
+    // ring and processing takes the newest; otherwise every frame is read in turn.
+    let mut ring = realtime.then(|| crate::ring::Ring::start(src, Some(fps)));
+    let mut src = if ring.is_some() {
+        None
+    } else {
+        Some(capture::open(input)?)
+    };
     let cal = match landmarks {
         Some(p) => load_calibration(p, w, h)?,
         None => default_calibration(w, h, preset)?,
@@ -468,9 +481,23 @@ pub fn detect(
     let mut vision = thresholds.vision(true)?;
     let mut detections = Vec::new();
     let mut n = 0usize;
-    while let Some(img) = src.next_frame()? {
+    loop {
+        let (img, seq, lent) = match (&mut ring, &mut src) {
+            (Some(r), _) => match r.next()? {
+                Some(c) => (c.image.clone(), c.seq, Some(c)),
+                None => break,
+            },
+            (None, Some(s)) => match s.next_frame()? {
+                Some(img) => (img, n as u64, None),
+                None => break,
+            },
+            (None, None) => break,
+        };
+        if let (Some(r), Some(c)) = (ring.as_mut(), lent) {
+            r.release(c);
+        }
         let mut det = DetectionFrame {
-            frame_number: n as u64,
+            frame_number: seq,
             ..Default::default()
         };
         vision.detect(img.as_raw(), w, h, &cal, &[], &mut det);
@@ -507,10 +534,12 @@ pub fn detect(
     if n == 0 {
         return Err(format!("no frames in {}", input.display()));
     }
+    let ring = ring.map(|r| r.stats());
     Ok(DetectReport {
         frames: n,
         stats: statistics(&detections),
         detections,
+        ring,
     })
 }
 
