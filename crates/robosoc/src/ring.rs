@@ -148,7 +148,7 @@ impl Ring {
 
     /// Waits for the newest completed frame (older completed ones are dropped); `Ok(None)` when
     /// the source has ended and every frame was taken.
-    pub fn next(&mut self) -> Result<Option<Captured>, String> {
+    pub fn take_newest(&mut self) -> Result<Option<Captured>, String> {
         let mut st = self.shared.state.lock().unwrap();
         loop {
             let newest = (0..RING_SIZE)
@@ -244,7 +244,7 @@ mod tests {
             None,
         );
         let mut seqs = Vec::new();
-        while let Some(c) = ring.next().unwrap() {
+        while let Some(c) = ring.take_newest().unwrap() {
             seqs.push(c.seq);
             assert_eq!(c.image.as_raw()[0] as u64, c.seq + 1);
             ring.release(c);
@@ -267,7 +267,7 @@ mod tests {
             Some(1000.0),
         );
         let mut last = None;
-        while let Some(c) = ring.next().unwrap() {
+        while let Some(c) = ring.take_newest().unwrap() {
             if let Some(l) = last {
                 assert!(c.seq > l);
             }

@@ -483,7 +483,7 @@ pub fn detect(
     let mut n = 0usize;
     loop {
         let (img, seq, lent) = match (&mut ring, &mut src) {
-            (Some(r), _) => match r.next()? {
+            (Some(r), _) => match r.take_newest()? {
                 Some(c) => (c.image.clone(), c.seq, Some(c)),
                 None => break,
             },
