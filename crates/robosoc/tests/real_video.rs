@@ -37,6 +37,7 @@ fn real_static_scene_all_objects_found() {
         "vsss-3v3",
         None,
         None,
+        false,
     )
     .unwrap();
     assert_eq!(report.frames, 375);
