@@ -226,6 +226,23 @@ enum VisionCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Adaptive thresholds under a slow lighting ramp with flicker: detection and error per
+    /// interval, fixed thresholds against adaptive ones.
+    #[command(after_help = "Example:\n  robosoc vision adaptive --frames 1800 --ramp -0.02")]
+    Adaptive {
+        /// Frames to evaluate.
+        #[arg(long, default_value_t = 2400)]
+        frames: usize,
+        /// Relative brightness change per second.
+        #[arg(long, default_value_t = -0.015, allow_negative_numbers = true)]
+        ramp: f64,
+        /// Number of reporting intervals.
+        #[arg(long, default_value_t = 4)]
+        intervals: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Position, heading and detection accuracy of camera vision against ground truth.
     #[command(after_help = "Example:\n  robosoc vision accuracy --frames 600 --json")]
     Accuracy {
@@ -823,6 +840,28 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 if let Some(a) = &annotate {
                     println!("annotated output: {}", a.display());
                 }
+            }
+        }
+        VisionCommand::Adaptive {
+            frames,
+            ramp,
+            intervals,
+            json,
+        } => {
+            if frames == 0 || intervals == 0 || !ramp.is_finite() {
+                return Err(usage(
+                    "--frames and --intervals must be at least 1, --ramp a number",
+                ));
+            }
+            let rows =
+                robosoc::vision_tools::adaptive_eval(frames, ramp, intervals).map_err(runtime)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                print!("{}", robosoc::vision_tools::adaptive_markdown(&rows));
             }
         }
         VisionCommand::Accuracy {

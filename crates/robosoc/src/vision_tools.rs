@@ -601,3 +601,131 @@ impl PeerComparison {
         s
     }
 }
+
+/// One row of the adaptive-threshold evaluation.
+#[derive(Debug, Clone, Serialize)]
+pub struct AdaptiveRow {
+    /// `fixed` or `adaptive`.
+    pub thresholds: String,
+    /// Time interval (s).
+    pub from_s: f64,
+    /// End of the interval (s).
+    pub to_s: f64,
+    /// Relative scene brightness at the end of the interval.
+    pub brightness: f64,
+    /// Objects found / objects present.
+    pub detection_rate: f64,
+    /// Mean robot position error (mm).
+    pub mean_position_error_mm: f64,
+}
+
+/// Thresholds calibrated at the starting light (brightness 0.8–1.25), then the scene dims by
+/// `ramp` per second with flicker on: detection and error per interval, fixed vs adaptive.
+pub fn adaptive_eval(
+    frames: usize,
+    ramp: f64,
+    intervals: usize,
+) -> Result<Vec<AdaptiveRow>, String> {
+    let base = MatchConfig::default();
+    let colours = jacket_colours(&base);
+    let field = base.field_geometry()?;
+    let states = match_states(3, 3, frames, 13)?;
+    let t0 = states.first().map_or(0.0, |s| s.time);
+    let mut rows = Vec::new();
+    for adaptive in [false, true] {
+        let cfg = CameraConfig {
+            light_ramp: ramp,
+            ..CameraConfig::default()
+        };
+        let mut camera = Camera::new(
+            cfg,
+            &field,
+            base.physics.robot.size,
+            base.physics.ball.radius,
+            4,
+        )?;
+        let model = *camera.model();
+        let thresholds = colours.derive_thresholds_for(System::YuvPrime, 0.15, 0.8, 1.25);
+        let vcfg = CameraVisionConfig {
+            thresholds: Some(thresholds),
+            adaptive: adaptive.then(robosoc_vision::AdaptiveThresholds::default),
+            ..Default::default()
+        };
+        let mut vision = CameraVision::new(vcfg, colours.clone())?;
+        let mut img = image::RgbImage::new(model.width, model.height);
+        let per = frames.div_ceil(intervals.max(1));
+        for (chunk_i, chunk) in states.chunks(per).enumerate() {
+            let (mut present, mut found, mut err, mut n_err) = (0usize, 0usize, 0.0, 0usize);
+            for (k, s) in chunk.iter().enumerate() {
+                // The ramp runs on time since the evaluation started.
+                let mut shifted = s.clone();
+                shifted.time -= t0;
+                let prev = if k > 0 { Some(&chunk[k - 1]) } else { None };
+                camera.render_into(&shifted, prev, &mut img);
+                let pred = prev.map(predictions).unwrap_or_default();
+                let mut out = DetectionFrame::default();
+                vision.detect(
+                    img.as_raw(),
+                    model.width,
+                    model.height,
+                    &model,
+                    &pred,
+                    &mut out,
+                );
+                present += s.robots.len() + 1;
+                found += out.balls.len().min(1);
+                for (side, list) in [
+                    (Side::Home, &out.robots_home),
+                    (Side::Away, &out.robots_away),
+                ] {
+                    for d in list {
+                        if let Some(t) = s
+                            .robots
+                            .iter()
+                            .find(|r| r.id.side == side && Some(r.id.number as u32) == d.robot_id)
+                        {
+                            let e = (t.pose.x - d.x).hypot(t.pose.y - d.y);
+                            if e < 0.05 {
+                                found += 1;
+                                err += e;
+                                n_err += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            let from = (chunk_i * per) as f64 * FRAME_DT;
+            let to = from + chunk.len() as f64 * FRAME_DT;
+            rows.push(AdaptiveRow {
+                thresholds: if adaptive { "adaptive" } else { "fixed" }.into(),
+                from_s: from,
+                to_s: to,
+                brightness: 1.0 + ramp * to,
+                detection_rate: found as f64 / present as f64,
+                mean_position_error_mm: if n_err > 0 {
+                    err / n_err as f64 * 1e3
+                } else {
+                    f64::NAN
+                },
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// Markdown table of the adaptive evaluation.
+pub fn adaptive_markdown(rows: &[AdaptiveRow]) -> String {
+    let mut s = String::from("| thresholds | interval (s) | brightness at end | objects found | mean robot error (mm) |\n|---|---|---:|---:|---:|\n");
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {:.0}–{:.0} | {:.2} | {:.1} % | {:.2} |\n",
+            r.thresholds,
+            r.from_s,
+            r.to_s,
+            r.brightness,
+            r.detection_rate * 100.0,
+            r.mean_position_error_mm
+        ));
+    }
+    s
+}

@@ -138,6 +138,9 @@ pub struct CameraConfig {
     pub noise_sigma: f64,
     /// Frame-to-frame brightness flicker, relative standard deviation.
     pub flicker: f64,
+    /// Slow lighting change: relative brightness change per second of simulated time
+    /// (e.g. -0.02 dims the scene by 2 % a second), for adaptive-threshold experiments.
+    pub light_ramp: f64,
     /// Vignetting: relative loss of brightness at the image corners.
     pub vignetting: f64,
     /// Uneven light: relative brightness gradient from the left to the right edge.
@@ -168,6 +171,7 @@ impl Default for CameraConfig {
             robot_height: 0.075,
             noise_sigma: 3.0,
             flicker: 0.02,
+            light_ramp: 0.0,
             vignetting: 0.20,
             light_gradient: 0.08,
             barrel_k1: 0.0,
@@ -186,6 +190,7 @@ impl CameraConfig {
         CameraConfig {
             noise_sigma: 0.0,
             flicker: 0.0,
+            light_ramp: 0.0,
             vignetting: 0.0,
             light_gradient: 0.0,
             ..CameraConfig::default()
@@ -563,7 +568,7 @@ impl Camera {
             None => buf.copy_from_slice(&target),
         }
         self.scratch = target;
-        self.sensor(buf, state.frame);
+        self.sensor(buf, state.frame, state.time);
         self.truth(state)
     }
 
@@ -747,19 +752,20 @@ impl Camera {
     }
 
     /// Brightness flicker and sensor noise, applied to the whole image.
-    fn sensor(&self, buf: &mut [u8], frame: u64) {
-        if self.cfg.flicker == 0.0 && self.noise.is_empty() {
+    fn sensor(&self, buf: &mut [u8], frame: u64, time: f64) {
+        if self.cfg.flicker == 0.0 && self.noise.is_empty() && self.cfg.light_ramp == 0.0 {
             return;
         }
         let mut rng =
             ChaCha8Rng::seed_from_u64(self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ frame);
+        let ramp = (1.0 + self.cfg.light_ramp * time).clamp(0.1, 3.0);
         let g = if self.cfg.flicker > 0.0 {
             let n: f64 = Normal::new(0.0, self.cfg.flicker)
                 .expect("validated")
                 .sample(&mut rng);
-            (1.0 + n).clamp(0.5, 1.5)
+            (1.0 + n).clamp(0.5, 1.5) * ramp
         } else {
-            1.0
+            ramp
         };
         let gain = (g * 256.0).round() as i32;
         let row_len = self.cfg.width as usize * 3;

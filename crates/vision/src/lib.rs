@@ -22,7 +22,8 @@ mod pipeline;
 
 pub use ideal::{IdealVision, IdealVisionConfig};
 pub use pipeline::{
-    CameraVision, CameraVisionConfig, FieldMode, JacketColours, Prediction, Projection,
+    AdaptiveThresholds, CameraVision, CameraVisionConfig, FieldMode, JacketColours, Prediction,
+    Projection,
 };
 
 use image::RgbImage;

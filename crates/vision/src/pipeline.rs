@@ -9,7 +9,7 @@ use crate::calibrate::Calibration;
 use serde::{Deserialize, Serialize};
 
 use crate::label::{self, filter_area, merge, Blob, LabelScratch, Labeller, Window};
-use crate::lut::{thresholds_from_samples, ClassThresholds, ColourTable, System};
+use crate::lut::{thresholds_from_samples, ClassThresholds, ColourTable, Space, System};
 use crate::{DetectionBall, DetectionFrame, DetectionRobot, Vision, VisionInput};
 
 /// How an interlaced frame is read [§3.1.1].
@@ -60,6 +60,33 @@ pub struct CameraVisionConfig {
     pub thresholds: Option<Vec<ClassThresholds>>,
     /// Relative widening of derived thresholds.
     pub threshold_margin: f64,
+    /// Adaptive thresholds (the thesis's future work): follow slow lighting changes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adaptive: Option<AdaptiveThresholds>,
+}
+
+/// Online re-estimation of the class thresholds from the pixels of the objects found.
+///
+/// After every frame each class's box becomes its initial box scaled (about the colour space's
+/// black point) by a gain that moves a step `rate` towards the luminance ratio observed in that
+/// class's blobs; the gain stays within 1/(1 + max_drift) … 1 + max_drift, and a box never moves
+/// onto another class's box.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AdaptiveThresholds {
+    /// Fraction of the way to the observed gain per frame.
+    pub rate: f64,
+    /// Bound on the gain: it stays within 1/(1 + max_drift) … 1 + max_drift.
+    pub max_drift: f64,
+}
+
+impl Default for AdaptiveThresholds {
+    fn default() -> Self {
+        AdaptiveThresholds {
+            rate: 0.1,
+            max_drift: 2.0,
+        }
+    }
 }
 
 impl Default for CameraVisionConfig {
@@ -79,6 +106,7 @@ impl Default for CameraVisionConfig {
             field_mode: FieldMode::Frame,
             thresholds: None,
             threshold_margin: 0.15,
+            adaptive: None,
         }
     }
 }
@@ -128,6 +156,17 @@ impl JacketColours {
     /// Thresholds covering each colour from 45 % to 130 % brightness (shading, vignetting,
     /// flicker) with ±12 grey levels of noise, in the system's colour space.
     pub fn derive_thresholds(&self, system: System, margin: f64) -> Vec<ClassThresholds> {
+        self.derive_thresholds_for(system, margin, 0.45, 1.30)
+    }
+
+    /// Thresholds covering each colour from `lo` to `hi` times its brightness, ±12 grey levels.
+    pub fn derive_thresholds_for(
+        &self,
+        system: System,
+        margin: f64,
+        lo: f64,
+        hi: f64,
+    ) -> Vec<ClassThresholds> {
         let mut named = vec![
             ("ball".to_string(), self.ball),
             ("home".into(), self.home_team),
@@ -140,8 +179,8 @@ impl JacketColours {
             .into_iter()
             .map(|(name, c)| {
                 let mut samples = Vec::new();
-                for step in 0..=17 {
-                    let s = 0.45 + 0.05 * step as f64;
+                for step in 0..=20 {
+                    let s = lo + (hi - lo) * step as f64 / 20.0;
                     for n in [-12.0, 0.0, 12.0] {
                         for ch in 0..3 {
                             let mut p = [0u8; 3];
@@ -216,6 +255,12 @@ pub struct CameraVision {
     scratch: LabelScratch,
     blobs: Vec<Blob>,
     last: Vec<Prediction>,
+    /// Thresholds as posted at start (the anchors of adaptation).
+    initial: Vec<ClassThresholds>,
+    /// Thresholds in use now.
+    current: Vec<ClassThresholds>,
+    /// Adaptive gain per class (1 = as calibrated).
+    gain: Vec<f64>,
     /// Pixels classified in the last frame.
     pub pixels_processed: u64,
     /// Frames that needed a full scan (start-up or a lost object).
@@ -236,6 +281,9 @@ impl CameraVision {
         let mut table = ColourTable::new(cfg.system);
         table.post(&thresholds)?;
         Ok(CameraVision {
+            gain: vec![1.0; thresholds.len()],
+            initial: thresholds.clone(),
+            current: thresholds,
             cfg,
             colours,
             table,
@@ -251,7 +299,94 @@ impl CameraVision {
 
     /// Re-posts the colour tables with new thresholds (cheap enough to do every frame).
     pub fn set_thresholds(&mut self, t: &[ClassThresholds]) -> Result<(), String> {
-        self.table.post(t)
+        self.table.post(t)?;
+        self.initial = t.to_vec();
+        self.current = t.to_vec();
+        self.gain = vec![1.0; t.len()];
+        Ok(())
+    }
+
+    /// The thresholds in use (they move when adaptation is on).
+    pub fn thresholds(&self) -> &[ClassThresholds] {
+        &self.current
+    }
+
+    fn adapt(&mut self, rgb: &[u8], width: u32, height_rows: u32) {
+        let Some(a) = self.cfg.adaptive.clone() else {
+            return;
+        };
+        let n = self.current.len();
+        let mut sum = vec![[0f64; 3]; n];
+        let mut count = vec![0u64; n];
+        for b in &self.blobs {
+            let k = (b.class - 1) as usize;
+            if k >= n {
+                continue;
+            }
+            for y in b.min_y..=b.max_y.min(height_rows - 1) {
+                for x in b.min_x..=b.max_x {
+                    let i = (y * width + x) as usize;
+                    if self.classes[i] == b.class {
+                        let c = self
+                            .cfg
+                            .system
+                            .convert(rgb[i * 3], rgb[i * 3 + 1], rgb[i * 3 + 2]);
+                        for ch in 0..3 {
+                            sum[k][ch] += c[ch] as f64;
+                        }
+                        count[k] += 1;
+                    }
+                }
+            }
+        }
+        // Light changes scale every channel about the space's black point (Y'U'V' is linear in
+        // RGB; YUV's U and V are offset by 128), so each class box is the initial box scaled by
+        // a per-class gain that follows the observed luminance.
+        let black = match self.cfg.system.space() {
+            Space::Yuv => [0.0, 128.0, 128.0],
+            Space::YuvPrime => [0.0, 0.0, 0.0],
+        };
+        let (gmin, gmax) = (1.0 / (1.0 + a.max_drift), 1.0 + a.max_drift);
+        let mut changed = false;
+        for k in 0..n {
+            if count[k] < 8 {
+                continue;
+            }
+            let init = &self.initial[k];
+            let c0 = (init.min[0] + init.max[0]) as f64 / 2.0;
+            if c0 <= 0.0 {
+                continue;
+            }
+            let observed = sum[k][0] / count[k] as f64 / c0;
+            let g = (self.gain[k] + a.rate * (observed - self.gain[k])).clamp(gmin, gmax);
+            let mut next = init.clone();
+            for ch in 0..3 {
+                let (lo, hi) = (
+                    init.min[ch] as f64 - black[ch],
+                    init.max[ch] as f64 - black[ch],
+                );
+                let (lo, hi) = ((lo * g).min(hi * g), (lo * g).max(hi * g));
+                next.min[ch] = (lo + black[ch]).floor() as i32;
+                next.max[ch] = (hi + black[ch]).ceil() as i32;
+            }
+            let overlaps = |t: &ClassThresholds, o: &ClassThresholds| {
+                (0..3).all(|ch| t.min[ch] <= o.max[ch] && o.min[ch] <= t.max[ch])
+            };
+            // Never drift onto another class (unless the boxes overlapped from the start).
+            let blocked = (0..n).any(|j| {
+                j != k && overlaps(&next, &self.current[j]) && !overlaps(init, &self.initial[j])
+            });
+            if !blocked {
+                self.gain[k] = g;
+                if next != self.current[k] {
+                    self.current[k] = next;
+                    changed = true;
+                }
+            }
+        }
+        if changed {
+            let _ = self.table.post(&self.current);
+        }
     }
 
     /// The blobs found in the last frame (after area thresholding and merging).
@@ -518,6 +653,7 @@ impl CameraVision {
             let found = out.balls.len().min(1) + out.robots_home.len() + out.robots_away.len();
             if !cut && found >= self.last.len() {
                 self.remember(out);
+                self.adapt(img, width, height);
                 return;
             }
             out.balls.clear();
@@ -535,6 +671,7 @@ impl CameraVision {
         self.full_scans += 1;
         self.objects(camera, out, row_scale, row_offset);
         self.remember(out);
+        self.adapt(img, width, height);
     }
 
     /// Keeps this frame's detections as the centres of the next frame's windows.
@@ -600,5 +737,107 @@ impl Vision for CameraVision {
         }
         out.pixels_processed = self.pixels_processed;
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn colours() -> JacketColours {
+        JacketColours {
+            home_team: [30, 80, 235],
+            away_team: [245, 220, 30],
+            ids: vec![[40, 200, 60]],
+            ball: [255, 125, 15],
+            patch_area: 0.002,
+            heading_offset: 0.0,
+            patch_separation: 0.035,
+        }
+    }
+
+    const CAM: PinholeCamera = PinholeCamera {
+        width: 64,
+        height: 48,
+        focal_px: 40.0,
+        cx: 31.5,
+        cy: 23.5,
+        height_m: 2.0,
+        k1: 0.0,
+    };
+
+    /// A dark frame with an orange disc at brightness `b`.
+    fn frame(b: f64) -> Vec<u8> {
+        let mut img = vec![20u8; 64 * 48 * 3];
+        for y in 0..48 {
+            for x in 0..64 {
+                if ((x as f64 - 20.0).powi(2) + (y as f64 - 20.0).powi(2)).sqrt() < 5.0 {
+                    let i = (y * 64 + x) * 3;
+                    for (k, c) in [255.0, 125.0, 15.0].iter().enumerate() {
+                        img[i + k] = (c * b).round() as u8;
+                    }
+                }
+            }
+        }
+        img
+    }
+
+    fn run(adaptive: bool) -> Vec<bool> {
+        let c = colours();
+        let cfg = CameraVisionConfig {
+            incremental: false,
+            thresholds: Some(c.derive_thresholds_for(System::YuvPrime, 0.15, 0.8, 1.25)),
+            adaptive: adaptive.then(AdaptiveThresholds::default),
+            ..Default::default()
+        };
+        let mut v = CameraVision::new(cfg, c).unwrap();
+        (0..120)
+            .map(|k| {
+                let b = 1.0 - 0.6 * k as f64 / 119.0; // 100 % → 40 % over 2 s
+                let mut out = DetectionFrame::default();
+                v.detect(&frame(b), 64, 48, &CAM, &[], &mut out);
+                !out.balls.is_empty()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn adaptive_thresholds_follow_a_lighting_ramp() {
+        let fixed = run(false);
+        let adaptive = run(true);
+        assert!(
+            fixed[0] && !fixed[119],
+            "fixed thresholds lose the dimmed ball"
+        );
+        assert!(
+            adaptive.iter().all(|&f| f),
+            "adaptive thresholds keep it: {adaptive:?}"
+        );
+    }
+
+    #[test]
+    fn adaptation_never_moves_a_class_onto_another() {
+        let c = colours();
+        let cfg = CameraVisionConfig {
+            incremental: false,
+            adaptive: Some(AdaptiveThresholds {
+                rate: 1.0,
+                max_drift: 10.0,
+            }),
+            ..Default::default()
+        };
+        let mut v = CameraVision::new(cfg, c).unwrap();
+        for k in 0..200 {
+            let mut out = DetectionFrame::default();
+            v.detect(&frame(1.0 - 0.004 * k as f64), 64, 48, &CAM, &[], &mut out);
+        }
+        let t = v.thresholds();
+        for i in 0..t.len() {
+            for j in i + 1..t.len() {
+                let overlap =
+                    (0..3).all(|ch| t[i].min[ch] <= t[j].max[ch] && t[j].min[ch] <= t[i].max[ch]);
+                assert!(!overlap, "{} drifted onto {}", t[i].name, t[j].name);
+            }
+        }
     }
 }
