@@ -360,14 +360,11 @@ impl CameraVision {
             let observed = sum[k][0] / count[k] as f64 / c0;
             let g = (self.gain[k] + a.rate * (observed - self.gain[k])).clamp(gmin, gmax);
             let mut next = init.clone();
-            for ch in 0..3 {
-                let (lo, hi) = (
-                    init.min[ch] as f64 - black[ch],
-                    init.max[ch] as f64 - black[ch],
-                );
+            for (ch, &b0) in black.iter().enumerate() {
+                let (lo, hi) = (init.min[ch] as f64 - b0, init.max[ch] as f64 - b0);
                 let (lo, hi) = ((lo * g).min(hi * g), (lo * g).max(hi * g));
-                next.min[ch] = (lo + black[ch]).floor() as i32;
-                next.max[ch] = (hi + black[ch]).ceil() as i32;
+                next.min[ch] = (lo + b0).floor() as i32;
+                next.max[ch] = (hi + b0).ceil() as i32;
             }
             let overlaps = |t: &ClassThresholds, o: &ClassThresholds| {
                 (0..3).all(|ch| t.min[ch] <= o.max[ch] && o.min[ch] <= t.max[ch])
