@@ -19,6 +19,7 @@ mod ideal;
 pub mod label;
 pub mod lut;
 mod pipeline;
+pub mod stereo;
 
 pub use ideal::{IdealVision, IdealVisionConfig};
 pub use pipeline::{
