@@ -18,7 +18,7 @@ use crate::{DetectionBall, DetectionFrame, DetectionRobot, Vision, VisionInput};
 pub enum FieldMode {
     /// Process every row (a progressive camera, or accept the scattering).
     Frame,
-    /// Process only the latest field (odd image rows 1, 3, …), mapping field rows back to frame
+    /// Process only the latest field (image rows 1, 3, …), mapping field rows back to frame
     /// rows: the thesis's 60 Hz per-field processing.
     LatestField,
 }
@@ -591,26 +591,58 @@ impl CameraVision {
                 self.detect_in(rgb, width, height, camera, predictions, out, 1.0, 0.0)
             }
             FieldMode::LatestField => {
-                // The latest field is the odd image rows; field row k is frame row 2k + 1.
-                let row = width as usize * 3;
-                let mut field = std::mem::take(&mut self.field);
-                field.clear();
-                for r in (1..height as usize).step_by(2) {
-                    field.extend_from_slice(&rgb[r * row..(r + 1) * row]);
-                }
-                self.detect_in(
-                    &field,
-                    width,
-                    height / 2,
-                    camera,
-                    predictions,
-                    out,
-                    2.0,
-                    1.0,
-                );
-                self.field = field;
+                self.detect_field(rgb, width, height, 1, camera, predictions, out)
             }
         }
+    }
+
+    /// Processes one field of an interlaced frame: `parity` 0 takes image rows 0, 2, 4, … (the
+    /// odd lines, exposed first), 1 takes rows 1, 3, 5, …; field row k maps back to frame row
+    /// 2k + parity, so both fields report positions in frame coordinates [§3.1.1].
+    #[allow(clippy::too_many_arguments)]
+    pub fn detect_field(
+        &mut self,
+        rgb: &[u8],
+        width: u32,
+        height: u32,
+        parity: u32,
+        camera: &dyn Projection,
+        predictions: &[Prediction],
+        out: &mut DetectionFrame,
+    ) {
+        let row = width as usize * 3;
+        let mut field = std::mem::take(&mut self.field);
+        field.clear();
+        for r in (parity as usize..height as usize).step_by(2) {
+            field.extend_from_slice(&rgb[r * row..(r + 1) * row]);
+        }
+        let rows = (height - parity).div_ceil(2);
+        self.detect_in(
+            &field,
+            width,
+            rows,
+            camera,
+            predictions,
+            out,
+            2.0,
+            parity as f64,
+        );
+        self.field = field;
+    }
+
+    /// Both fields of an interlaced frame as two samples 1/60 s apart: (earlier, later).
+    pub fn detect_fields(
+        &mut self,
+        rgb: &[u8],
+        width: u32,
+        height: u32,
+        camera: &dyn Projection,
+    ) -> (DetectionFrame, DetectionFrame) {
+        let mut early = DetectionFrame::default();
+        let mut late = DetectionFrame::default();
+        self.detect_field(rgb, width, height, 0, camera, &[], &mut early);
+        self.detect_field(rgb, width, height, 1, camera, &[], &mut late);
+        (early, late)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -836,5 +868,60 @@ mod tests {
                 assert!(!overlap, "{} drifted onto {}", t[i].name, t[j].name);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod field_tests {
+    use super::*;
+
+    /// An interlaced frame of a moving ball: even rows show it at x = 20, odd rows at x = 30.
+    #[test]
+    fn both_fields_are_two_samples_in_frame_coordinates() {
+        let mut img = vec![20u8; 64 * 48 * 3];
+        for y in 0..48usize {
+            let cx = if y % 2 == 0 { 20.0 } else { 30.0 };
+            for x in 0..64usize {
+                if ((x as f64 - cx).powi(2) + (y as f64 - 24.0).powi(2)).sqrt() < 5.0 {
+                    let i = (y * 64 + x) * 3;
+                    img[i..i + 3].copy_from_slice(&[255, 125, 15]);
+                }
+            }
+        }
+        let cam = PinholeCamera {
+            width: 64,
+            height: 48,
+            focal_px: 40.0,
+            cx: 31.5,
+            cy: 23.5,
+            height_m: 2.0,
+            k1: 0.0,
+        };
+        let colours = JacketColours {
+            home_team: [30, 80, 235],
+            away_team: [245, 220, 30],
+            ids: vec![[40, 200, 60]],
+            ball: [255, 125, 15],
+            patch_area: 0.002,
+            heading_offset: 0.0,
+            patch_separation: 0.035,
+        };
+        let cfg = CameraVisionConfig {
+            incremental: false,
+            min_area: 4,
+            ..Default::default()
+        };
+        let mut v = CameraVision::new(cfg, colours).unwrap();
+        let (early, late) = v.detect_fields(&img, 64, 48, &cam);
+        let (e, l) = (early.balls[0], late.balls[0]);
+        assert!((e.pixel_x - 20.0).abs() < 0.01 && (l.pixel_x - 30.0).abs() < 0.01);
+        // Rows are mapped back to frame rows: both fields centre on row 24 (±1 field offset).
+        assert!(
+            (e.pixel_y - 24.0).abs() <= 1.0 && (l.pixel_y - 24.0).abs() <= 1.0,
+            "{} {}",
+            e.pixel_y,
+            l.pixel_y
+        );
+        assert!(e.area < 60, "a field holds half the rows");
     }
 }
