@@ -48,7 +48,7 @@ impl Intent {
 }
 
 /// The motion stage: one call per robot per frame.
-pub trait MotionController {
+pub trait MotionController: Send {
     /// Short name for logs and reports.
     fn name(&self) -> &str;
     /// Wheel speeds that carry out `intent` for a robot in state `robot`.

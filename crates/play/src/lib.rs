@@ -47,7 +47,7 @@ pub struct Decision {
 }
 
 /// A team strategy.
-pub trait Strategy {
+pub trait Strategy: Send {
     /// The team's registered name.
     fn name(&self) -> &str;
     /// Decides every robot's intent for one frame.

@@ -209,3 +209,43 @@ impl Drop for Video {
         let _ = self.child.wait();
     }
 }
+
+/// The simulated camera as a live source: plays a match and renders every frame.
+pub struct SimulatedCamera {
+    game: crate::match_loop::Match,
+    previous: Option<robosoc_geom::WorldState>,
+    size: (u32, u32),
+}
+
+impl SimulatedCamera {
+    /// A source that plays the configured match.
+    pub fn new(cfg: crate::config::MatchConfig) -> Result<Self, String> {
+        let size = (cfg.camera.width, cfg.camera.height);
+        Ok(SimulatedCamera {
+            game: crate::match_loop::Match::new(cfg)?,
+            previous: None,
+            size,
+        })
+    }
+}
+
+impl FrameSource for SimulatedCamera {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn fps(&self) -> Option<f64> {
+        Some(robosoc_geom::FRAME_RATE)
+    }
+
+    fn next_frame(&mut self) -> Result<Option<RgbImage>, String> {
+        if self.game.finished() {
+            return Ok(None);
+        }
+        let state = self.game.simulator().state();
+        let frame = self.game.camera().render(&state, self.previous.as_ref());
+        self.previous = Some(state);
+        self.game.step();
+        Ok(Some(frame.image))
+    }
+}

@@ -85,7 +85,7 @@ impl TrackedWorld {
 }
 
 /// The tracking stage: one call per frame, in frame order.
-pub trait Tracker {
+pub trait Tracker: Send {
     /// Short name for logs and reports (e.g. `raw`).
     fn name(&self) -> &str;
     /// Updates the estimates with one frame's detections.

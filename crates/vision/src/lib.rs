@@ -120,7 +120,7 @@ pub struct VisionInput<'a> {
 }
 
 /// The vision stage: one call per frame.
-pub trait Vision {
+pub trait Vision: Send {
     /// Short name for logs and reports (e.g. `ideal`).
     fn name(&self) -> &str;
     /// True when the stage needs the rendered image (the match loop renders only then).

@@ -572,6 +572,32 @@ impl CameraVision {
                 out.robots_away.push(det);
             }
         }
+        // Robots wearing only a team patch (opponents in many leagues): position without
+        // identity or heading; the tracker keeps their labels consistent.
+        for (ti, t) in self.blobs.iter().enumerate() {
+            if used_t[ti]
+                || !(t.class == HOME || t.class == AWAY)
+                || (t.area as f64) < 0.5 * expected
+            {
+                continue;
+            }
+            let p = camera.pixel_to_plane(to_px(t), h);
+            let det = DetectionRobot {
+                confidence: (t.area as f64 / expected).min(1.0) as f32 * 0.5,
+                robot_id: None,
+                x: p.x,
+                y: p.y,
+                orientation: None,
+                pixel_x: to_px(t)[0] as f32,
+                pixel_y: to_px(t)[1] as f32,
+                height: h,
+            };
+            if t.class == HOME {
+                out.robots_home.push(det);
+            } else {
+                out.robots_away.push(det);
+            }
+        }
         out.robots_home.sort_by_key(|r| r.robot_id);
         out.robots_away.sort_by_key(|r| r.robot_id);
     }
