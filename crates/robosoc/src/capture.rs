@@ -28,8 +28,13 @@ fn is_video(p: &Path) -> bool {
     )
 }
 
-/// Opens an image, a directory of images or a video.
+/// Opens an image, a directory of images, a video, or (with the `v4l2` feature) a camera device
+/// such as `/dev/video0`.
 pub fn open(path: &Path) -> Result<Box<dyn FrameSource>, String> {
+    #[cfg(feature = "v4l2")]
+    if path.to_str().is_some_and(|p| p.starts_with("/dev/video")) {
+        return Ok(Box::new(crate::v4l2::V4l2Camera::open(path, 640, 480)?));
+    }
     if !path.exists() {
         return Err(format!("{} does not exist", path.display()));
     }

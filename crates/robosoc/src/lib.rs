@@ -17,6 +17,8 @@ pub mod match_loop;
 pub mod record;
 pub mod ring;
 pub mod timing;
+#[cfg(feature = "v4l2")]
+pub mod v4l2;
 pub mod vision_cli;
 pub mod vision_tools;
 
