@@ -8,7 +8,7 @@ use robosoc_motion::{MotionController, ProportionalController};
 use robosoc_play::{make_strategy, Strategy, TeamContext};
 use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
 use robosoc_track::{RawTracker, TrackedWorld, Tracker};
-use robosoc_vision::{CameraVision, IdealVision, JacketColours, Prediction, Vision, VisionInput};
+use robosoc_vision::{CameraVision, IdealVision, Prediction, Vision, VisionInput};
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
@@ -123,22 +123,12 @@ impl Match {
         let vision: Box<dyn Vision> = match cfg.vision.kind {
             VisionKind::Ideal => Box::new(IdealVision::new(cfg.vision.ideal.clone(), cfg.seed)?),
             VisionKind::Camera => {
-                let c = &cfg.camera.colours;
-                let j = &cfg.camera.jacket;
                 let mut vc = cfg.vision.camera.clone();
                 vc.robot_height = cfg.camera.robot_height;
                 vc.ball_radius = cfg.physics.ball.radius;
                 Box::new(CameraVision::new(
                     vc,
-                    JacketColours {
-                        home_team: c.home_team.0,
-                        away_team: c.away_team.0,
-                        ids: c.ids.iter().map(|x| x.0).collect(),
-                        ball: c.ball.0,
-                        patch_area: j.team.size.x * j.team.size.y,
-                        heading_offset: j.heading_offset(),
-                        patch_separation: (j.id.centre - j.team.centre).norm(),
-                    },
+                    crate::vision_tools::jacket_colours(&cfg),
                 )?)
             }
         };

@@ -43,6 +43,17 @@ pub fn jacket_colours(cfg: &MatchConfig) -> JacketColours {
     }
 }
 
+/// The synthetic camera over the field of `base`, configured by `cfg`.
+fn camera_at(base: &MatchConfig, cfg: CameraConfig, seed: u64) -> Result<Camera, String> {
+    Camera::new(
+        cfg,
+        &base.field_geometry()?,
+        base.physics.robot.size,
+        base.physics.ball.radius,
+        seed,
+    )
+}
+
 /// Truth states of a chaser match with `home` and `away` robots, one per frame.
 fn match_states(
     home: usize,
@@ -143,7 +154,6 @@ pub struct VisionBench {
 pub fn bench(frames: usize, resolutions: &[(u32, u32)]) -> Result<VisionBench, String> {
     let base = MatchConfig::default();
     let colours = jacket_colours(&base);
-    let field = base.field_geometry()?;
     let variants: Vec<(System, Labeller)> = System::ALL
         .iter()
         .map(|&s| (s, Labeller::TwoPass))
@@ -151,15 +161,13 @@ pub fn bench(frames: usize, resolutions: &[(u32, u32)]) -> Result<VisionBench, S
         .collect();
     let mut rows = Vec::new();
     for &(w, h) in resolutions {
-        let mut camera = Camera::new(
+        let mut camera = camera_at(
+            &base,
             CameraConfig {
                 width: w,
                 height: h,
                 ..CameraConfig::default()
             },
-            &field,
-            base.physics.robot.size,
-            base.physics.ball.radius,
             1,
         )?;
         let model = *camera.model();
@@ -356,7 +364,6 @@ pub fn accuracy(
 ) -> Result<Vec<AccuracyRow>, String> {
     let base = MatchConfig::default();
     let colours = jacket_colours(&base);
-    let field = base.field_geometry()?;
     let states = match_states(3, 3, frames, 9)?;
     let mut rows = Vec::new();
     for &(w, h) in resolutions {
@@ -367,13 +374,7 @@ pub fn accuracy(
                 noise_sigma: noise,
                 ..CameraConfig::default()
             };
-            let mut camera = Camera::new(
-                cfg,
-                &field,
-                base.physics.robot.size,
-                base.physics.ball.radius,
-                3,
-            )?;
+            let mut camera = camera_at(&base, cfg, 3)?;
             let model = *camera.model();
             let mut vision = CameraVision::new(CameraVisionConfig::default(), colours.clone())?;
             let mut img = image::RgbImage::new(w, h);
@@ -493,16 +494,13 @@ pub fn vs_opencv(
     }
     let base = MatchConfig::default();
     let colours = jacket_colours(&base);
-    let field = base.field_geometry()?;
-    let mut camera = Camera::new(
+    let mut camera = camera_at(
+        &base,
         CameraConfig {
             width: w,
             height: h,
             ..CameraConfig::default()
         },
-        &field,
-        base.physics.robot.size,
-        base.physics.ball.radius,
         1,
     )?;
     let model = *camera.model();
@@ -628,7 +626,6 @@ pub fn adaptive_eval(
 ) -> Result<Vec<AdaptiveRow>, String> {
     let base = MatchConfig::default();
     let colours = jacket_colours(&base);
-    let field = base.field_geometry()?;
     let states = match_states(3, 3, frames, 13)?;
     let t0 = states.first().map_or(0.0, |s| s.time);
     let mut rows = Vec::new();
@@ -637,13 +634,7 @@ pub fn adaptive_eval(
             light_ramp: ramp,
             ..CameraConfig::default()
         };
-        let mut camera = Camera::new(
-            cfg,
-            &field,
-            base.physics.robot.size,
-            base.physics.ball.radius,
-            4,
-        )?;
+        let mut camera = camera_at(&base, cfg, 4)?;
         let model = *camera.model();
         let thresholds = colours.derive_thresholds_for(System::YuvPrime, 0.15, 0.8, 1.25);
         let vcfg = CameraVisionConfig {
