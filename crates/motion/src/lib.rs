@@ -150,6 +150,7 @@ mod tests {
             omega: 0.0,
             visible: true,
             missing_frames: 0,
+            health: Default::default(),
         }
     }
 

@@ -134,6 +134,7 @@ mod tests {
             omega: 0.0,
             visible: true,
             missing_frames: 0,
+            health: Default::default(),
         };
         TrackedWorld {
             frame: 0,
@@ -144,6 +145,7 @@ mod tests {
                 vel: Vec2::ZERO,
                 visible: true,
                 missing_frames: 0,
+                health: Default::default(),
             }),
         }
     }

@@ -73,8 +73,10 @@ pub struct MatchConfig {
     pub duration: Option<f64>,
     /// Pace the loop at 60 Hz of wall-clock time instead of running as fast as possible.
     pub realtime: bool,
-    /// Tracking stage name.
+    /// Tracking stage name: `gh` (the thesis's filters) or `raw` (no filter, the baseline).
     pub tracking: String,
+    /// Settings of the `gh` tracker: per-class gains, coasting, gates.
+    pub tracker: robosoc_track::TrackConfig,
     /// Vision settings.
     pub vision: VisionConfig,
     /// Motion controller gains.
@@ -98,7 +100,8 @@ impl Default for MatchConfig {
             away: "chaser".into(),
             duration: None,
             realtime: false,
-            tracking: "raw".into(),
+            tracking: "gh".into(),
+            tracker: robosoc_track::TrackConfig::default(),
             vision: VisionConfig::default(),
             motion: ProportionalParams::default(),
             physics: PhysicsParams::default(),
@@ -109,7 +112,7 @@ impl Default for MatchConfig {
 }
 
 /// Tracking stages that can be chosen by name.
-pub const TRACKING_NAMES: [&str; 1] = ["raw"];
+pub const TRACKING_NAMES: [&str; 2] = robosoc_track::TRACKER_NAMES;
 
 impl MatchConfig {
     /// Parses a TOML configuration (unknown keys are errors, missing keys take defaults).
@@ -179,6 +182,7 @@ impl MatchConfig {
                 return Err(format!("duration must be between 0 and 86400 s, got {d}"));
             }
         }
+        self.tracker.validate()?;
         self.physics.validate()?;
         self.referee.validate()?;
         self.camera.validate()?;

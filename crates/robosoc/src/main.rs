@@ -78,6 +78,9 @@ struct MatchArgs {
     /// Vision stage: ideal (truth + noise) or camera (rendered frames, colour vision).
     #[arg(long, value_parser = ["ideal", "camera"])]
     vision: Option<String>,
+    /// Tracking stage: gh (the thesis's g-h filters, default) or raw (no filter).
+    #[arg(long, value_parser = ["gh", "raw"])]
+    tracking: Option<String>,
     /// Pace the loop at 60 Hz of wall-clock time.
     #[arg(long)]
     realtime: bool,
@@ -432,6 +435,9 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         } else {
             VisionKind::Ideal
         };
+    }
+    if let Some(t) = &a.tracking {
+        cfg.tracking = t.clone();
     }
     cfg.realtime |= a.realtime;
     let mut m = Match::new(cfg).map_err(usage)?;

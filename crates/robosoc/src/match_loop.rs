@@ -7,7 +7,7 @@ use robosoc_log::{proto, TrajectoryHasher};
 use robosoc_motion::{MotionController, ProportionalController};
 use robosoc_play::{make_strategy, Strategy, TeamContext};
 use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
-use robosoc_track::{RawTracker, TrackedWorld, Tracker};
+use robosoc_track::{make_tracker, TrackedWorld, Tracker};
 use robosoc_vision::{CameraVision, IdealVision, Prediction, Vision, VisionInput};
 use serde::Serialize;
 use std::time::{Duration, Instant};
@@ -132,7 +132,7 @@ impl Match {
                 )?)
             }
         };
-        let tracker: Box<dyn Tracker> = Box::new(RawTracker::new());
+        let tracker: Box<dyn Tracker> = make_tracker(&cfg.tracking, &cfg.tracker)?;
         let slot = |side: Side, name: &str| -> Result<TeamSlot, String> {
             Ok(TeamSlot {
                 side,

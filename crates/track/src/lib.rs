@@ -1,16 +1,74 @@
 //! The tracking stage: turns each frame's detections into a [`TrackedWorld`] — pose and velocity
 //! of every robot and the ball — for the strategy.
 //!
-//! Spec: `tracking.md` (thesis ch. 5, App. B). This crate defines the stage interface
-//! ([`Tracker`]) and the [`RawTracker`] baseline: the last detection as the estimate and a
-//! finite-difference velocity, with no filtering at all. It is the reference the thesis's
-//! g-h filters are measured against, and stays selectable as `raw`.
+//! Spec: `tracking.md` (thesis ch. 5 and App. B). The stage interface is [`Tracker`]; two
+//! implementations are selectable by name ([`make_tracker`]):
+//!
+//! - `gh` ([`GhTracker`], the default): the thesis's g-h filters [eqs 5.4–5.9] (g-h-k with
+//!   k > 0, eqs 5.18–5.21) per object, the angle variant for headings [§5.4], with start-up,
+//!   coasting, an outlier gate, re-acquisition and identity keeping around them;
+//! - `raw` ([`RawTracker`]): the last detection and a finite-difference velocity, no filtering —
+//!   the baseline the thesis measures its filters against.
+//!
+//! [`filter`] holds the filters themselves and the gain formulas, [`predict`] the look-ahead
+//! models [eqs 5.12, 5.13, 5.22] and [`intercept`] interception, line crossings and the
+//! goalkeeper's target [§5.1, eq 5.15, Fig 5.2].
 
 #![warn(missing_docs)]
+
+pub mod filter;
+pub mod intercept;
+pub mod predict;
+mod tracker;
+
+pub use filter::{AngleFilter, FilterParams, FilterValue, GhFilter, GhkFilter};
+pub use tracker::{GhTracker, TrackConfig};
 
 use robosoc_geom::{angle_diff, Pose, RobotId, Side, TeamFrame, Vec2, FRAME_DT};
 use robosoc_vision::DetectionFrame;
 use serde::{Deserialize, Serialize};
+
+/// How sure the tracker is of an object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackHealth {
+    /// Seen, but fewer times than needed to be confirmed.
+    Tentative,
+    /// Detected this frame and confirmed.
+    #[default]
+    Tracking,
+    /// Not detected for a few frames; the estimate coasts on the prediction.
+    Coasting,
+    /// Not detected for longer than the coasting limit; the estimate is the last one, at rest.
+    Lost,
+}
+
+impl TrackHealth {
+    /// Lower-case name for logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrackHealth::Tentative => "tentative",
+            TrackHealth::Tracking => "tracking",
+            TrackHealth::Coasting => "coasting",
+            TrackHealth::Lost => "lost",
+        }
+    }
+}
+
+/// Tracking stages that can be chosen by name.
+pub const TRACKER_NAMES: [&str; 2] = ["gh", "raw"];
+
+/// The tracking stage called `name` (`gh` or `raw`).
+pub fn make_tracker(name: &str, cfg: &TrackConfig) -> Result<Box<dyn Tracker>, String> {
+    match name {
+        "gh" => Ok(Box::new(GhTracker::new(cfg.clone()))),
+        "raw" => Ok(Box::new(RawTracker::new())),
+        _ => Err(format!(
+            "unknown tracking '{name}' (expected one of: {})",
+            TRACKER_NAMES.join(", ")
+        )),
+    }
+}
 
 /// Estimated state of one robot.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -27,6 +85,9 @@ pub struct TrackedRobot {
     pub visible: bool,
     /// Frames since the last detection (0 when visible).
     pub missing_frames: u32,
+    /// Track health.
+    #[serde(default)]
+    pub health: TrackHealth,
 }
 
 /// Estimated state of the ball.
@@ -40,6 +101,9 @@ pub struct TrackedBall {
     pub visible: bool,
     /// Frames since the last detection (0 when visible).
     pub missing_frames: u32,
+    /// Track health.
+    #[serde(default)]
+    pub health: TrackHealth,
 }
 
 /// The tracking stage's output for one frame, in world coordinates.
@@ -129,6 +193,7 @@ impl RawTracker {
                         omega: 0.0,
                         visible: true,
                         missing_frames: 0,
+                        health: TrackHealth::Tracking,
                     },
                     frame,
                 ));
@@ -159,6 +224,11 @@ impl Tracker for RawTracker {
         }
         for (r, last) in &mut self.robots {
             r.missing_frames = frame.saturating_sub(*last) as u32;
+            r.health = if r.visible {
+                TrackHealth::Tracking
+            } else {
+                TrackHealth::Coasting
+            };
         }
         if let Some(b) = det.balls.first() {
             let p = Vec2::new(b.x, b.y);
@@ -171,6 +241,7 @@ impl Tracker for RawTracker {
                             vel: (p - prev.pos) * (1.0 / dt),
                             visible: true,
                             missing_frames: 0,
+                            health: TrackHealth::Tracking,
                         },
                         frame,
                     )
@@ -181,6 +252,7 @@ impl Tracker for RawTracker {
                         vel: Vec2::ZERO,
                         visible: true,
                         missing_frames: 0,
+                        health: TrackHealth::Tracking,
                     },
                     frame,
                 ),
@@ -188,6 +260,7 @@ impl Tracker for RawTracker {
         } else if let Some((b, last)) = &mut self.ball {
             b.visible = false;
             b.missing_frames = frame.saturating_sub(*last) as u32;
+            b.health = TrackHealth::Coasting;
         }
         TrackedWorld {
             frame,
