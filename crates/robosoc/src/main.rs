@@ -41,6 +41,9 @@ enum Command {
     /// The vision stage: benchmarks and accuracy against ground truth.
     #[command(subcommand)]
     Vision(VisionCommand),
+    /// The tracking filters: run one on numbers, the thesis's sweep and experiments (ch. 5).
+    #[command(subcommand)]
+    Filter(robosoc::filter_cli::FilterCommand),
     /// Catadioptric stereo for local vision (thesis §3.9).
     #[command(subcommand)]
     Stereo(StereoCommand),
@@ -388,6 +391,9 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd_bench(a),
         Command::Vision(v) => cmd_vision(v),
         Command::Stereo(s) => cmd_stereo(s),
+        Command::Filter(f) => {
+            robosoc::filter_cli::run(f).map_err(|(code, message)| Failure { code, message })
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
