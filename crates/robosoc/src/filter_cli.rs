@@ -31,6 +31,42 @@ pub enum FilterCommand {
     /// The trajectory experiments [§5.5.2]: Tables 5.5–5.8.
     #[command(after_help = "Example:\n  robosoc filter trajectory --runs 10")]
     Trajectory(TrajectoryArgs),
+    /// Tracking error against ground truth in a camera-vision match: gh vs raw.
+    #[command(after_help = "Example:\n  robosoc filter compare --duration 60 --seed 3")]
+    Compare(CompareArgs),
+}
+
+/// `robosoc filter compare`
+#[derive(Args)]
+pub struct CompareArgs {
+    /// Simulated seconds per match.
+    #[arg(long, default_value_t = 60.0)]
+    duration: f64,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Ball gains for gh: G,H[,K].
+    #[arg(long, value_name = "G,H[,K]")]
+    ball: Option<String>,
+    /// Robot position gains for gh (both teams): G,H[,K].
+    #[arg(long, value_name = "G,H[,K]")]
+    robots: Option<String>,
+    /// Heading gains for gh: G,H.
+    #[arg(long, value_name = "G,H")]
+    heading: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn gains(s: &Option<String>, default: FilterParams) -> Result<FilterParams, String> {
+    let Some(s) = s else { return Ok(default) };
+    let v = filter_run::parse_numbers(s)?;
+    match v.as_slice() {
+        [g, h] => Ok(FilterParams::gh(*g, *h)),
+        [g, h, k] => Ok(FilterParams::ghk(*g, *h, *k)),
+        _ => Err(format!("gains '{s}' must be G,H or G,H,K")),
+    }
 }
 
 /// `robosoc filter run`
@@ -270,6 +306,43 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
                 );
             } else {
                 print!("{}", r.markdown());
+            }
+        }
+        FilterCommand::Compare(a) => {
+            let d = robosoc_track::TrackConfig::default();
+            let robots = gains(&a.robots, d.own).map_err(usage)?;
+            let tc = robosoc_track::TrackConfig {
+                ball: gains(&a.ball, d.ball).map_err(usage)?,
+                own: robots,
+                opponents: robots,
+                heading: gains(&a.heading, d.heading).map_err(usage)?,
+                ..d
+            };
+            tc.validate().map_err(usage)?;
+            let rows = robosoc_track::TRACKER_NAMES
+                .iter()
+                .map(|t| filter_experiments::tracking_error(t, &tc, a.duration, a.seed))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(usage)?;
+            if a.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&rows).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                println!("Tracking error against ground truth, {} s chaser match, camera vision, seed {} (RMS over visible estimates)\n", a.duration, a.seed);
+                println!("| tracking | robot position (mm) | robot heading (°) | robot velocity (m/s) | ball position (mm) | ball velocity (m/s) |\n|---|---|---|---|---|---|");
+                for r in rows {
+                    println!(
+                        "| {} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} |",
+                        r.tracking,
+                        r.robot_pos_mm,
+                        r.robot_heading_deg,
+                        r.robot_vel,
+                        r.ball_pos_mm,
+                        r.ball_vel
+                    );
+                }
             }
         }
         FilterCommand::Trajectory(a) => {

@@ -567,3 +567,84 @@ mod tests {
         assert!(r.frames < 8 * 60, "{r:?}");
     }
 }
+
+/// Tracking error against ground truth over a match, for one tracking stage.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrackingError {
+    /// Tracking stage.
+    pub tracking: String,
+    /// Frames compared.
+    pub frames: u64,
+    /// RMS robot position error (mm).
+    pub robot_pos_mm: f64,
+    /// RMS robot heading error (degrees).
+    pub robot_heading_deg: f64,
+    /// RMS robot velocity error (m/s).
+    pub robot_vel: f64,
+    /// RMS ball position error (mm).
+    pub ball_pos_mm: f64,
+    /// RMS ball velocity error (m/s).
+    pub ball_vel: f64,
+}
+
+/// Plays `seconds` of a chaser match with the camera vision and measures how far each
+/// tracking stage's estimates are from the truth (same seed, so the same camera noise; the
+/// matches diverge once the estimates steer the robots differently).
+pub fn tracking_error(
+    tracking: &str,
+    tracker: &robosoc_track::TrackConfig,
+    seconds: f64,
+    seed: u64,
+) -> Result<TrackingError, String> {
+    let mut cfg = MatchConfig {
+        seed,
+        duration: Some(seconds),
+        tracking: tracking.into(),
+        tracker: tracker.clone(),
+        ..MatchConfig::default()
+    };
+    cfg.vision.kind = crate::config::VisionKind::Camera;
+    let mut m = crate::match_loop::Match::new(cfg)?;
+    let (mut n_r, mut e_p, mut e_h, mut e_v) = (0usize, 0.0, 0.0, 0.0);
+    let (mut n_b, mut b_p, mut b_v) = (0usize, 0.0, 0.0);
+    let mut frames = 0;
+    while !m.finished() {
+        let f = m.step();
+        frames += 1;
+        // Skip frames right after a referee teleport (the tracker restarts).
+        if !f.events.is_empty() {
+            continue;
+        }
+        for t in &f.tracked_robots {
+            let Some(truth) = f
+                .truth_robots
+                .iter()
+                .find(|r| r.team == t.team && r.id == t.id)
+            else {
+                continue;
+            };
+            if !t.visible {
+                continue;
+            }
+            n_r += 1;
+            e_p += (t.x - truth.x).powi(2) + (t.y - truth.y).powi(2);
+            e_h += robosoc_geom::angle_diff(t.theta, truth.theta).powi(2);
+            e_v += (t.vx - truth.vx).powi(2) + (t.vy - truth.vy).powi(2);
+        }
+        if let (Some(t), Some(truth)) = (&f.tracked_ball, &f.truth_ball) {
+            n_b += 1;
+            b_p += (t.x - truth.x).powi(2) + (t.y - truth.y).powi(2);
+            b_v += (t.vx - truth.vx).powi(2) + (t.vy - truth.vy).powi(2);
+        }
+    }
+    let rms = |s: f64, n: usize| (s / n.max(1) as f64).sqrt();
+    Ok(TrackingError {
+        tracking: tracking.into(),
+        frames,
+        robot_pos_mm: rms(e_p, n_r) * 1000.0,
+        robot_heading_deg: rms(e_h, n_r).to_degrees(),
+        robot_vel: rms(e_v, n_r),
+        ball_pos_mm: rms(b_p, n_b) * 1000.0,
+        ball_vel: rms(b_v, n_b),
+    })
+}

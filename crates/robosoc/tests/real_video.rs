@@ -62,3 +62,56 @@ fn real_static_scene_all_objects_found() {
         );
     }
 }
+
+#[test]
+fn real_static_scene_filter_sweep_reproduces_the_field_alternation() {
+    let video = shared().join("data/video/vss-static-640x480.mp4");
+    if !video.exists()
+        || std::process::Command::new("ffprobe")
+            .arg("-version")
+            .output()
+            .is_err()
+    {
+        eprintln!("SKIPPED: the real recording or ffmpeg is absent");
+        return;
+    }
+    use robosoc::filter_sweep::{sweep, Scan, Source, Target};
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/vss-static");
+    let th = robosoc::vision_cli::ThresholdsFile::load(&data.join("thresholds.toml")).unwrap();
+    let src = Source::Video {
+        path: video,
+        thresholds: th,
+        landmarks: Some(data.join("landmarks.toml")),
+        preset: "vsss-3v3".into(),
+        object: "ball".into(),
+    };
+    let r = sweep(
+        &src,
+        Target::BallPosition,
+        Scan::Fields,
+        200,
+        None,
+        |_, _| {},
+    )
+    .unwrap();
+    assert_eq!(r.pairs.len(), 99);
+    assert_eq!(r.samples, 200);
+    let p = r
+        .pairs
+        .iter()
+        .find(|p| (p.g - 0.6).abs() < 1e-9 && (p.h - 0.4).abs() < 1e-9)
+        .unwrap();
+    assert!(p.detected > 0.99);
+    // Separate fields sample alternate rows: the still ball's y jumps every field (the
+    // thesis's odd/even effect), x hardly moves, and g=0.6, h=0.4 removes most of the jump.
+    assert!(
+        p.y.avg_raw > 1.0 && p.y.avg_raw > 10.0 * p.x.avg_raw,
+        "{p:?}"
+    );
+    assert!(p.y.avg_filtered < 0.5 * p.y.avg_raw, "{p:?}");
+    // The thesis's selection rule picks g=0.6, h=0.4 for y on the real recording too.
+    let y = r.crossings.iter().find(|c| c.channel == "y").unwrap();
+    assert_eq!(y.chosen, Some((0.6, 0.4)));
+    // Table 5.9: full frames vary far less than separate fields.
+    assert!(r.scan_modes[0].frames[0] < 0.5 * r.scan_modes[0].fields[0]);
+}
