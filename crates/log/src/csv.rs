@@ -58,7 +58,7 @@ impl Csv {
 
 fn robot_row(f: &Frame, r: &RobotState) -> String {
     format!(
-        "{},{},robot,{},{},{},{},{},{},{},{},{},{}",
+        "{},{},robot,{},{},{},{},{},{},{},{},{},{},{}",
         f.frame_number,
         f.sim_time,
         team_name(r.team),
@@ -70,14 +70,34 @@ fn robot_row(f: &Frame, r: &RobotState) -> String {
         r.vy,
         r.omega,
         r.visible as u8,
-        r.missing_frames
+        r.missing_frames,
+        health_name(r.health)
     )
+}
+
+/// The tracker's health label (empty for ground truth and detections).
+fn health_name(h: i32) -> &'static str {
+    match crate::proto::TrackHealth::try_from(h) {
+        Ok(crate::proto::TrackHealth::Tentative) => "tentative",
+        Ok(crate::proto::TrackHealth::Tracking) => "tracking",
+        Ok(crate::proto::TrackHealth::Coasting) => "coasting",
+        Ok(crate::proto::TrackHealth::Lost) => "lost",
+        _ => "",
+    }
 }
 
 fn ball_row(f: &Frame, b: &BallState) -> String {
     format!(
-        "{},{},ball,,,{},{},,{},{},,{},{}",
-        f.frame_number, f.sim_time, b.x, b.y, b.vx, b.vy, b.visible as u8, b.missing_frames
+        "{},{},ball,,,{},{},,{},{},,{},{},{}",
+        f.frame_number,
+        f.sim_time,
+        b.x,
+        b.y,
+        b.vx,
+        b.vy,
+        b.visible as u8,
+        b.missing_frames,
+        health_name(b.health)
     )
 }
 
@@ -87,7 +107,8 @@ fn ball_row(f: &Frame, b: &BallState) -> String {
 pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| LogError::Io(format!("cannot create {}", dir.display()), e))?;
-    let state_header = "frame,time,object,team,id,x,y,theta,vx,vy,omega,visible,missing_frames";
+    let state_header =
+        "frame,time,object,team,id,x,y,theta,vx,vy,omega,visible,missing_frames,health";
     let mut det = Csv::create(
         dir,
         "detections.csv",

@@ -60,7 +60,10 @@ pub fn tracked(t: &TrackedWorld) -> (Vec<proto::RobotState>, Option<proto::BallS
     let robots = t
         .robots
         .iter()
-        .map(|r| robot_state(r.id, r.pose, r.vel, r.omega, r.visible, r.missing_frames))
+        .map(|r| proto::RobotState {
+            health: health(r.health) as i32,
+            ..robot_state(r.id, r.pose, r.vel, r.omega, r.visible, r.missing_frames)
+        })
         .collect();
     let ball = t.ball.map(|b| proto::BallState {
         x: b.pos.x,
@@ -69,8 +72,19 @@ pub fn tracked(t: &TrackedWorld) -> (Vec<proto::RobotState>, Option<proto::BallS
         vy: b.vel.y,
         visible: b.visible,
         missing_frames: b.missing_frames,
+        health: health(b.health) as i32,
     });
     (robots, ball)
+}
+
+fn health(h: robosoc_track::TrackHealth) -> proto::TrackHealth {
+    use robosoc_track::TrackHealth as H;
+    match h {
+        H::Tentative => proto::TrackHealth::Tentative,
+        H::Tracking => proto::TrackHealth::Tracking,
+        H::Coasting => proto::TrackHealth::Coasting,
+        H::Lost => proto::TrackHealth::Lost,
+    }
 }
 
 fn robot_state(
@@ -92,6 +106,7 @@ fn robot_state(
         omega,
         visible,
         missing_frames,
+        health: 0,
     }
 }
 
@@ -110,6 +125,7 @@ pub fn truth(w: &WorldState) -> (Vec<proto::RobotState>, proto::BallState) {
             vy: w.ball.vel.y,
             visible: true,
             missing_frames: 0,
+            health: 0,
         },
     )
 }

@@ -148,6 +148,53 @@ fn errors_are_one_clear_line_with_the_right_exit_code() {
             "cannot read config",
         ),
         (vec!["frobnicate".into()], 2, "unrecognized subcommand"),
+        (
+            vec![
+                "filter".into(),
+                "sweep".into(),
+                "--target".into(),
+                "ball".into(),
+            ],
+            2,
+            "invalid value",
+        ),
+        (
+            vec![
+                "filter".into(),
+                "sweep".into(),
+                "--target".into(),
+                "ball-position".into(),
+                "--source".into(),
+                "video".into(),
+            ],
+            2,
+            "needs the video FILE",
+        ),
+        (
+            vec![
+                "filter".into(),
+                "sweep".into(),
+                "--target".into(),
+                "ball-position".into(),
+                "--source".into(),
+                "video".into(),
+                "/nonexistent.mp4".into(),
+                "--thresholds".into(),
+                "/nonexistent.toml".into(),
+            ],
+            2,
+            "cannot read thresholds",
+        ),
+        (
+            vec![
+                "filter".into(),
+                "compare".into(),
+                "--ball".into(),
+                "1.9,0.5".into(),
+            ],
+            2,
+            "stable region",
+        ),
     ];
     for (args, code, needle) in cases {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -187,9 +234,56 @@ fn every_command_has_help_with_an_example() {
         vec!["log", "info", "--help"],
         vec!["export", "--help"],
         vec!["bench", "--help"],
+        vec!["filter", "run", "--help"],
+        vec!["filter", "sweep", "--help"],
+        vec!["filter", "penalty", "--help"],
+        vec!["filter", "trajectory", "--help"],
+        vec!["filter", "compare", "--help"],
     ] {
         let (c, out, _) = robosoc(&args);
         assert_eq!(c, 0);
         assert!(out.contains("Example"), "{args:?}");
     }
+}
+
+#[test]
+fn filter_run_reads_stdin_and_rejects_bad_numbers() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let run = |input: &str| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_robosoc"))
+            .args([
+                "filter", "run", "--g", "0.8", "--h", "0.2", "--dt", "1", "--x0", "0", "--v0", "0",
+                "--json",
+            ])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(input.as_bytes())
+            .unwrap();
+        let out = child.wait_with_output().unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stdout).to_string(),
+            String::from_utf8_lossy(&out.stderr).to_string(),
+        )
+    };
+    // KAT 11.2: the ramp 1..9 ends at x = 8.97568, v = 0.93632.
+    let (c, out, _) = run("1 2 3 4 5 6 7 8 9");
+    assert_eq!(c, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!((v["x"][8][0].as_f64().unwrap() - 8.97568).abs() < 1e-12);
+    assert!((v["v"][8][0].as_f64().unwrap() - 0.93632).abs() < 1e-12);
+    let (c, _, err) = run("1 2 three");
+    assert_eq!(c, 2);
+    assert!(
+        err.contains("value 3 ('three')") && err.lines().count() == 1,
+        "{err}"
+    );
 }

@@ -89,6 +89,13 @@ fn camera_vision_plays_a_match_and_sees_every_robot() {
             }
         }
         assert!(!d.balls.is_empty() || f.frame_number > 0);
+        // The g-h tracker is the default and the log carries each track's health.
+        if f.frame_number > 10 && f.events.is_empty() {
+            assert!(f
+                .tracked_robots
+                .iter()
+                .all(|r| r.health != robosoc_log::proto::TrackHealth::Unspecified as i32));
+        }
         Ok::<(), ()>(())
     })
     .unwrap();
