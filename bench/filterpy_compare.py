@@ -22,13 +22,15 @@ from filterpy.gh import GHFilter, GHKFilter
 TOL = 1e-9
 
 
-def ours(exe, kind, g, h, k, dt, x0, v0, a0, values, dim=1, degrees=False):
+def ours(exe, kind, g, h, k, dt, x0, v0, a0, values, dim=1, degrees=False, last=False):
     args = [exe, "filter", "run", "--kind", kind, "--g", repr(g), "--h", repr(h), "--k",
             repr(k), "--dt", repr(dt), "--dim", str(dim), "--json"]
     fmt = lambda v: ",".join(repr(float(c)) for c in np.atleast_1d(v))
     args += ["--x0", fmt(x0), "--v0", fmt(v0), "--a0", fmt(a0)]
     if degrees:
         args.append("--degrees")
+    if last:
+        args.append("--last")
     text = "\n".join(repr(float(v)) for v in np.ravel(values))
     p = subprocess.run(args, input=text, capture_output=True, text=True)
     if p.returncode != 0:
@@ -78,6 +80,7 @@ def main():
     ap.add_argument("--robosoc", default="target/release/robosoc")
     ap.add_argument("--cases", type=int, default=200)
     ap.add_argument("--seed", type=int, default=2008)
+    ap.add_argument("--timing-steps", type=int, default=200000)
     a = ap.parse_args()
     exe = a.robosoc
     worst_seen = 0.0
@@ -141,6 +144,29 @@ def main():
 
     print(f"filterpy comparison: {n} sequences, robosoc and filterpy agree "
           f"(largest relative difference {worst_seen:.2e}, tolerance {TOL:.0e})")
+
+    # Speed, side by side on one long sequence: filterpy's update loop against our whole
+    # command (process start, reading and parsing the numbers as text, filtering), so the
+    # ratio understates our filter's own speed.
+    import time
+    steps = a.timing_steps
+    values = list(np.cumsum(rng.normal(0.0, 0.01, size=steps)))
+    f = GHFilter(x=0.0, dx=0.0, dt=1.0 / 60.0, g=0.8, h=0.2)
+    t0 = time.perf_counter()
+    for z in values:
+        f.update(z)
+    t_fp = time.perf_counter() - t0
+    text = "\n".join(repr(float(v)) for v in values)
+    args = [exe, "filter", "run", "--kind", "gh", "--g", "0.8", "--h", "0.2", "--dt",
+            repr(1.0 / 60.0), "--x0", "0", "--v0", "0", "--json", "--last"]
+    t0 = time.perf_counter()
+    p = subprocess.run(args, input=text, capture_output=True, text=True)
+    t_us = time.perf_counter() - t0
+    o = json.loads(p.stdout)
+    assert abs(o["x"][-1][0] - f.x) <= TOL * max(1.0, abs(f.x))
+    print(f"speed, {steps} g-h updates: filterpy {t_fp * 1e9 / steps:.0f} ns/update, "
+          f"robosoc filter run (incl. process, text I/O) {t_us * 1e9 / steps:.0f} ns/update: "
+          f"robosoc {t_fp / t_us:.1f}x faster")
 
 
 if __name__ == "__main__":

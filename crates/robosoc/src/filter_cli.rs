@@ -103,6 +103,9 @@ pub struct RunArgs {
     /// Angles in degrees (angle filter).
     #[arg(long)]
     degrees: bool,
+    /// Print only the state after the last measurement.
+    #[arg(long)]
+    last: bool,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -185,6 +188,9 @@ pub struct TrajectoryArgs {
     /// Seed of the first run.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Write Figs 5.34–5.37-style SVG charts (run 1 of each filter) into this directory.
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -228,6 +234,7 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
                 dim: a.dim,
                 initial,
                 degrees: a.degrees,
+                last_only: a.last,
             };
             let mut text = String::new();
             std::io::stdin()
@@ -349,9 +356,11 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
             if a.runs == 0 {
                 return Err(usage("--runs must be at least 1".into()));
             }
-            let b = bar((a.runs * 3 * 3) as u64);
-            let r = filter_experiments::trajectories(a.runs, a.seed, |k| b.set_position(k as u64))
-                .map_err(runtime)?;
+            let b = bar((a.runs * 4 * 3) as u64);
+            let r = filter_experiments::trajectories(a.runs, a.seed, a.plots.as_deref(), |k| {
+                b.set_position(k as u64)
+            })
+            .map_err(runtime)?;
             b.finish_and_clear();
             if a.json {
                 println!(

@@ -119,7 +119,7 @@ impl PenaltyReport {
     pub fn markdown(&self) -> String {
         let mut s = format!(
             "Penalty [§5.5.1]: still ball on the penalty spot, keeper on its line; {} fields \
-             through camera + vision.\nKeeper target by eq 5.15 (fc = 4 frames) and by the \
+             through camera + vision (after a 30-field warm-up).\nKeeper target by eq 5.15 (fc = 4 frames) and by the \
              Fig 5.2 track-ball flow. Max frame-to-frame change (cm), ours (thesis).\n\n\
              | Feedback | max dx (eq 5.15) | max dy (eq 5.15) | max dy (Fig 5.2 flow) |\n|---|---|---|---|\n",
             self.frames
@@ -156,8 +156,9 @@ pub fn penalty(frames: usize, seed: u64) -> Result<PenaltyReport, String> {
         Pose::new(line.keeper_x, 0.0, std::f64::consts::FRAC_PI_2),
     );
     // Record once; every feedback variant sees the same measurements.
-    let mut meas: Vec<Option<(Vec2, Vec2)>> = Vec::with_capacity(frames);
-    for k in 0..frames as u64 {
+    let warmup = crate::filter_sweep::WARMUP;
+    let mut meas: Vec<Option<(Vec2, Vec2)>> = Vec::with_capacity(frames + warmup);
+    for k in 0..(frames + warmup) as u64 {
         let det = rig.observe(k);
         let ball = det.balls.first().map(|b| Vec2::new(b.x, b.y));
         let kp = det
@@ -196,8 +197,9 @@ pub fn penalty(frames: usize, seed: u64) -> Result<PenaltyReport, String> {
             max_dy: 0.0,
             max_dy_flow: 0.0,
         };
-        // The first two targets carry the start-up (no velocity yet); skip them.
-        for w in targets.windows(2).skip(2) {
+        // The filter (and the finite difference) run over a warm-up first, as the thesis's ran
+        // continuously in the control loop.
+        for w in targets.windows(2).skip(warmup) {
             row.max_dx = row.max_dx.max((w[1].0.x - w[0].0.x).abs() * 100.0);
             row.max_dy = row.max_dy.max((w[1].0.y - w[0].0.y).abs() * 100.0);
             row.max_dy_flow = row.max_dy_flow.max((w[1].1 - w[0].1).abs() * 100.0);
@@ -218,6 +220,12 @@ pub struct Run {
     pub error: f64,
     /// Frames until the robot stopped at the destination (or the time limit).
     pub frames: u64,
+    /// True x at frame 60, in the thesis's field coordinates (cm from the corner; Figs 5.34,
+    /// 5.35).
+    pub x_at_60: f64,
+    /// The true path, thesis field coordinates (cm), one point per frame.
+    #[serde(skip)]
+    pub path: Vec<(f64, f64)>,
 }
 
 /// Runs of one feedback variant.
@@ -276,6 +284,13 @@ fn drive(
     let mut still = 0u32;
     let limit = 8 * 60;
     let mut k = 0u64;
+    let (hl, hw) = (
+        0.5 * rig.cfg.field_geometry()?.length,
+        0.5 * rig.cfg.field_geometry()?.width,
+    );
+    let cm = |p: Vec2| ((p.x + hl) * 100.0, (p.y + hw) * 100.0);
+    let mut path = vec![cm(start.position())];
+    let mut x_at_60 = f64::NAN;
     while k < limit {
         let det = rig.observe(k);
         let seen = det
@@ -322,6 +337,10 @@ fn drive(
         let r = s.robot(id).ok_or("robot vanished")?;
         d_true += (r.pose.position() - last_true).norm();
         last_true = r.pose.position();
+        path.push(cm(last_true));
+        if k + 1 == 60 {
+            x_at_60 = cm(last_true).0;
+        }
         let arrived = (pose.position() - target).norm() < params.arrive_radius + 0.005;
         still = if arrived && r.vel.norm() < 0.01 {
             still + 1
@@ -338,6 +357,12 @@ fn drive(
         distance_true: d_true * 100.0,
         error: (last_true - target).norm() * 100.0,
         frames: k,
+        x_at_60: if x_at_60.is_nan() {
+            path.last().map_or(f64::NAN, |p| p.0)
+        } else {
+            x_at_60
+        },
+        path,
     })
 }
 
@@ -346,6 +371,7 @@ fn drive(
 pub fn trajectories(
     runs: usize,
     seed: u64,
+    plots: Option<&std::path::Path>,
     mut progress: impl FnMut(usize),
 ) -> Result<TrajectoryReport, String> {
     let base = MatchConfig {
@@ -360,6 +386,12 @@ pub fn trajectories(
             at(thesis_point(15.0, 65.0, l, w), 0.0),
             thesis_point(130.0, 65.0, l, w),
             1.0,
+        ),
+        (
+            1u32,
+            at(thesis_point(15.0, 65.0, l, w), 0.0),
+            thesis_point(130.0, 65.0, l, w),
+            0.8,
         ),
         (
             2,
@@ -393,6 +425,9 @@ pub fn trajectories(
             sets.push(set);
         }
     }
+    if let Some(dir) = plots {
+        write_trajectory_plots(dir, &sets)?;
+    }
     Ok(TrajectoryReport {
         controller: "the chaser's proportional go-to controller (motion crate, \
                      ProportionalController, cruise 1.0 m/s); the thesis's PD controller \
@@ -400,6 +435,83 @@ pub fn trajectories(
             .into(),
         sets,
     })
+}
+
+fn write_trajectory_plots(dir: &std::path::Path, sets: &[TrajectorySet]) -> Result<(), String> {
+    use robosoc_analysis::{panels_svg, Panel, Series};
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    for (phase, scale, file, title) in [
+        (
+            1,
+            1.0,
+            "trajectory_x_scale1.0.svg",
+            "Phase 1, X against frame, scaleFactor 1.0 [Fig 5.35]",
+        ),
+        (
+            1,
+            0.8,
+            "trajectory_x_scale0.8.svg",
+            "Phase 1, X against frame, scaleFactor 0.8 [Fig 5.34]",
+        ),
+    ] {
+        let series = sets
+            .iter()
+            .filter(|s| s.phase == phase && (s.scale - scale).abs() < 1e-9)
+            .filter_map(|s| {
+                s.runs.first().map(|r| Series {
+                    name: s.filter.clone(),
+                    points: r
+                        .path
+                        .iter()
+                        .enumerate()
+                        .map(|(i, p)| (i as f64, p.0))
+                        .collect(),
+                })
+            })
+            .collect();
+        panels_svg(
+            &dir.join(file),
+            "frame",
+            &[Panel {
+                title: title.into(),
+                y_label: "X (cm)".into(),
+                series,
+            }],
+        )?;
+    }
+    for (scale, file, title) in [
+        (
+            1.0,
+            "trajectory_path_scale1.0.svg",
+            "Phase 2 path, scaleFactor 1.0 [Fig 5.36]",
+        ),
+        (
+            1.2,
+            "trajectory_path_scale1.2.svg",
+            "Phase 2 path, scaleFactor 1.2 [Fig 5.37]",
+        ),
+    ] {
+        let series = sets
+            .iter()
+            .filter(|s| s.phase == 2 && (s.scale - scale).abs() < 1e-9)
+            .filter_map(|s| {
+                s.runs.first().map(|r| Series {
+                    name: s.filter.clone(),
+                    points: r.path.clone(),
+                })
+            })
+            .collect();
+        panels_svg(
+            &dir.join(file),
+            "X (cm)",
+            &[Panel {
+                title: title.into(),
+                y_label: "Y (cm)".into(),
+                series,
+            }],
+        )?;
+    }
+    Ok(())
 }
 
 impl TrajectoryReport {
@@ -428,15 +540,18 @@ impl TrajectoryReport {
         ];
         let phase1: Vec<&TrajectorySet> = self.sets.iter().filter(|x| x.phase == 1).collect();
         if !phase1.is_empty() {
-            s.push_str("Phase 1 — straight line (15, 65) → (130, 65) cm (thesis: at frame 60 ≈ 105 cm travelled at scaleFactor 1.0)\n\n| Filter | d measured (cm) | d true (cm) | error (cm) | frames |\n|---|---|---|---|---|\n");
+            s.push_str("Phase 1 — straight line (15, 65) → (130, 65) cm. Thesis [Figs 5.34, 5.35]: at frame 60, X ≈ 120 cm at scaleFactor 1.0 and ≈ 100 cm at 0.8, filtered 6.77 cm ahead of unfiltered at 0.8.\n\n| scaleFactor | Filter | X at frame 60 (cm) | d measured (cm) | d true (cm) | error (cm) | frames |\n|---|---|---|---|---|---|---|\n");
             for set in phase1 {
+                let x60: Vec<f64> = set.runs.iter().map(|r| r.x_at_60).collect();
                 let d: Vec<f64> = set.runs.iter().map(|r| r.distance_measured).collect();
                 let dt: Vec<f64> = set.runs.iter().map(|r| r.distance_true).collect();
                 let e: Vec<f64> = set.runs.iter().map(|r| r.error).collect();
                 let fr: Vec<f64> = set.runs.iter().map(|r| r.frames as f64).collect();
                 s.push_str(&format!(
-                    "| {} | {:.2} | {:.2} | {:.3} | {:.0} |\n",
+                    "| {:.1} | {} | {:.2} | {:.2} | {:.2} | {:.3} | {:.0} |\n",
+                    set.scale,
                     set.filter,
+                    mean(&x60),
                     mean(&d),
                     mean(&dt),
                     mean(&e),

@@ -33,6 +33,8 @@ pub struct RunSpec {
     pub initial: Option<[Vec<f64>; 3]>,
     /// Angles in degrees on input and output (angle filter only).
     pub degrees: bool,
+    /// Keep only the state after the last measurement.
+    pub last_only: bool,
 }
 
 /// The filter's outputs after each measurement.
@@ -140,7 +142,28 @@ pub fn run(spec: &RunSpec, values: &[f64]) -> Result<RunOutput, String> {
     let mut out = RunOutput::default();
     let s1 = |x: f64| vec![x];
     let s2 = |v: Vec2| vec![v.x, v.y];
-    for m in values.chunks_exact(spec.dim) {
+    let n = values.len() / spec.dim;
+    for (i, m) in values.chunks_exact(spec.dim).enumerate() {
+        if spec.last_only && i + 1 < n {
+            match &mut f {
+                Any::Gh1(f) => {
+                    f.update(m[0]);
+                }
+                Any::Gh2(f) => {
+                    f.update(Vec2::new(m[0], m[1]));
+                }
+                Any::Ghk1(f) => {
+                    f.update(m[0]);
+                }
+                Any::Ghk2(f) => {
+                    f.update(Vec2::new(m[0], m[1]));
+                }
+                Any::Angle(f) => {
+                    f.update(m[0] * scale);
+                }
+            }
+            continue;
+        }
         match &mut f {
             Any::Gh1(f) => {
                 f.update(m[0]);
@@ -222,6 +245,7 @@ mod tests {
             dim: 1,
             initial: Some([vec![160.0], vec![1.0], vec![0.0]]),
             degrees: false,
+            last_only: false,
         };
         let y = parse_numbers(
             "158.0 164.2 160.3 159.9 162.1 164.6 169.6 167.4 166.4 171.0 171.2 172.6",
@@ -230,6 +254,15 @@ mod tests {
         let o = run(&spec, &y).unwrap();
         assert!((o.x[11][0] - 172.6286839929).abs() < 1e-9);
         assert!((o.v[11][0] - 1.7315614651).abs() < 1e-9);
+        let last = run(
+            &RunSpec {
+                last_only: true,
+                ..spec
+            },
+            &y,
+        )
+        .unwrap();
+        assert_eq!((last.x.len(), last.x[0][0]), (1, o.x[11][0]));
     }
 
     #[test]
@@ -241,6 +274,7 @@ mod tests {
             dim: 1,
             initial: Some([vec![170.0], vec![0.0], vec![0.0]]),
             degrees: true,
+            last_only: false,
         };
         let o = run(&spec, &parse_numbers("175, 179, -178, -174, -170").unwrap()).unwrap();
         assert!((o.x[2][0] + 178.4).abs() < 1e-9 && (o.v[4][0] - 4.16).abs() < 1e-9);

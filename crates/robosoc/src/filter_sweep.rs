@@ -68,7 +68,14 @@ pub struct Recording {
     pub samples: Vec<Option<[f64; 3]>>,
     /// Sample time (s).
     pub dt: f64,
+    /// Leading samples the filter runs over before the statistics start.
+    pub warmup: usize,
 }
+
+/// Samples a filter runs before its statistics count: the thesis's filters ran continuously in
+/// the control loop, so its recordings hold no start-up transient (our filter starts on the
+/// first measurement; its second output still jumps by g·r).
+pub const WARMUP: usize = 30;
 
 /// Variation and lag statistics of one channel [eq 5.14, §9.1], in mm or degrees.
 #[derive(Debug, Clone, Copy, Serialize, Default)]
@@ -138,8 +145,10 @@ pub struct SweepReport {
     pub scan: Scan,
     /// Source description.
     pub source: String,
-    /// Samples per recording.
+    /// Samples per recording that the statistics count.
     pub samples: usize,
+    /// Samples the filter ran over before them.
+    pub warmup: usize,
     /// All 99 pairs, g-major.
     pub pairs: Vec<PairResult>,
     /// Table 5.9 (ball target only).
@@ -294,9 +303,10 @@ pub fn sim_recording(
     };
     let mut img = image::RgbImage::new(cfg.camera.width, cfg.camera.height);
     let (w, h) = (cfg.camera.width, cfg.camera.height);
-    let mut out = Vec::with_capacity(samples);
+    let total = samples + WARMUP;
+    let mut out = Vec::with_capacity(total);
     let mut k = 0u64;
-    while out.len() < samples {
+    while out.len() < total {
         state.frame = k;
         state.time = k as f64 * FRAME_DT;
         camera.render_into(&state, Some(&state), &mut img);
@@ -304,7 +314,7 @@ pub fn sim_recording(
             Scan::Fields => {
                 let (a, b) = vision.detect_fields(img.as_raw(), w, h, &model);
                 out.push(measure(&a, object));
-                if out.len() < samples {
+                if out.len() < total {
                     out.push(measure(&b, object));
                 }
             }
@@ -322,6 +332,7 @@ pub fn sim_recording(
             Scan::Fields => FRAME_DT,
             Scan::Frames => 2.0 * FRAME_DT,
         },
+        warmup: WARMUP,
     })
 }
 
@@ -344,14 +355,15 @@ pub fn video_recording(
     };
     let mut vision = thresholds.vision(false)?;
     let cam: &dyn Projection = &cal;
+    let total = samples + WARMUP;
     let mut out = Vec::new();
-    while out.len() < samples {
+    while out.len() < total {
         let Some(img) = src.next_frame()? else { break };
         match scan {
             Scan::Fields => {
                 let (a, b) = vision.detect_fields(img.as_raw(), w, h, cam);
                 out.push(measure(&a, object));
-                if out.len() < samples {
+                if out.len() < total {
                     out.push(measure(&b, object));
                 }
             }
@@ -368,12 +380,15 @@ pub fn video_recording(
             path.display()
         ));
     }
+    // A short recording still warms up, at most a tenth of it.
+    let warmup = WARMUP.min(out.len() / 10);
     Ok(Recording {
         samples: out,
         dt: match scan {
             Scan::Fields => 0.5 / fps,
             Scan::Frames => 1.0 / fps,
         },
+        warmup,
     })
 }
 
@@ -445,11 +460,12 @@ fn diff(a: f64, b: f64, angle: bool) -> f64 {
     }
 }
 
-/// The statistics of eq 5.14 / 5.16 and the lag, over samples where the object was seen.
-pub fn channel_stats(f: &Filtered, angle: bool) -> ChannelStats {
+/// The statistics of eq 5.14 / 5.16 and the lag, over samples from `from` on where the object
+/// was seen.
+pub fn channel_stats(f: &Filtered, angle: bool, from: usize) -> ChannelStats {
     let mut s = ChannelStats::default();
     let (mut n_d, mut n_e) = (0usize, 0usize);
-    for i in 0..f.raw.len() {
+    for i in from.min(f.raw.len())..f.raw.len() {
         let (r, q) = (f.raw[i], f.filtered[i]);
         if r.is_finite() && q.is_finite() {
             let e = diff(r, q, angle).abs();
@@ -484,10 +500,10 @@ fn pair_result(rec: &Recording, target: Target, g: f64, h: f64) -> PairResult {
         g,
         h,
         detected,
-        x: channel_stats(&filter_channel(rec, 0, g, h), false),
-        y: channel_stats(&filter_channel(rec, 1, g, h), false),
+        x: channel_stats(&filter_channel(rec, 0, g, h), false, rec.warmup),
+        y: channel_stats(&filter_channel(rec, 1, g, h), false, rec.warmup),
         theta: (target == Target::RobotAngle)
-            .then(|| channel_stats(&filter_channel(rec, 2, g, h), true)),
+            .then(|| channel_stats(&filter_channel(rec, 2, g, h), true, rec.warmup)),
     }
 }
 
@@ -582,6 +598,7 @@ pub fn sweep(
     };
     let mut k = 0u64;
     let mut n_samples = 0;
+    let mut n_warmup = 0;
     for gi in 1..=9u32 {
         for hi in 0..=10u32 {
             let (g, h) = grid(gi, hi);
@@ -593,7 +610,8 @@ pub fn sweep(
                     &own
                 }
             };
-            n_samples = rec.samples.len();
+            n_samples = rec.samples.len() - rec.warmup;
+            n_warmup = rec.warmup;
             pairs.push(pair_result(rec, target, g, h));
             if plots.is_some()
                 && figure_pairs
@@ -647,7 +665,7 @@ pub fn sweep(
                         .unwrap_or_default()
                 } else {
                     let rec = record(source, target, mode, samples, 1000 + j as u64)?;
-                    channel_stats(&filter_channel(&rec, 1, g, h), false)
+                    channel_stats(&filter_channel(&rec, 1, g, h), false, rec.warmup)
                 };
                 let cell = [
                     stats.max_raw,
@@ -683,6 +701,7 @@ pub fn sweep(
         scan,
         source: source_text,
         samples: n_samples,
+        warmup: n_warmup,
         pairs,
         scan_modes,
         crossings,
@@ -706,15 +725,15 @@ fn write_plots(
             let angle = c == 2;
             let n = f.raw.len();
             // The segment around the largest raw variation, as in the thesis's figures.
-            let (mut at, mut best) = (1usize, -1.0);
-            for i in 1..n {
+            let (mut at, mut best) = (rec.warmup.max(1), -1.0);
+            for i in rec.warmup.max(1)..n {
                 let d = diff(f.raw[i], f.raw[i - 1], angle).abs();
                 if d.is_finite() && d > best {
                     best = d;
                     at = i;
                 }
             }
-            let lo = at.saturating_sub(40);
+            let lo = at.saturating_sub(40).max(rec.warmup);
             let hi = (at + 40).min(n);
             let var = |s: &[f64]| -> Vec<f64> {
                 (lo..hi)
@@ -832,9 +851,9 @@ impl SweepReport {
     /// The thesis's tables with ours beside them: each cell is `ours (thesis)`.
     pub fn markdown(&self) -> String {
         let mut s = format!(
-            "Filter sweep: {:?}, {:?} scan, {} samples per recording, {}.\n\
-             Each cell: ours (thesis). NF = non-filtered, F = filtered.\n\n",
-            self.target, self.scan, self.samples, self.source
+            "Filter sweep: {:?}, {:?} scan, {} samples per recording (after {} the filter runs \
+             over first), {}.\nEach cell: ours (thesis). NF = non-filtered, F = filtered.\n\n",
+            self.target, self.scan, self.samples, self.warmup, self.source
         );
         let diag = anti_diagonal(&self.pairs);
         let detected = crate::filter_sweep::mean_detected(&self.pairs);
@@ -959,7 +978,7 @@ mod tests {
             filtered: vec![0.0; 10],
             raw: raw.clone(),
         };
-        let s = channel_stats(&f, false);
+        let s = channel_stats(&f, false, 0);
         assert_eq!((s.max_raw, s.avg_raw, s.max_filtered), (2.0, 2.0, 0.0));
         assert_eq!((s.max_diff, s.avg_diff), (1.0, 1.0));
         // Angles: 179° → −179° is a 2° step.
@@ -967,8 +986,31 @@ mod tests {
             raw: vec![179.0, -179.0],
             filtered: vec![179.0, -179.5],
         };
-        let s = channel_stats(&a, true);
+        let s = channel_stats(&a, true, 0);
         assert!((s.max_raw - 2.0).abs() < 1e-9 && (s.max_filtered - 1.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn pure_field_alternation_is_reduced_by_the_filters_nyquist_gain() {
+        // A still object seen ±0.5 mm apart in odd and even fields (what the real recording
+        // shows): in steady state the g-h filter passes the alternation with gain
+        // |H(−1)| = (2g − h)/(4 − 2g − h), so g = 0.6, h = 0.4 removes two thirds.
+        let samples: Vec<Option<[f64; 3]>> = (0..300)
+            .map(|i| Some([0.1, if i % 2 == 0 { 0.2005 } else { 0.1995 }, 0.0]))
+            .collect();
+        let rec = Recording {
+            samples,
+            dt: FRAME_DT,
+            warmup: WARMUP,
+        };
+        for (g, h) in [(0.8, 0.2), (0.6, 0.4), (0.5, 0.5)] {
+            let p = pair_result(&rec, Target::BallPosition, g, h);
+            let gain = (2.0 * g - h) / (4.0 - 2.0 * g - h);
+            assert!((p.y.avg_raw - 1.0).abs() < 1e-6);
+            assert!((p.y.avg_filtered - gain).abs() < 1e-3, "{g} {h}: {:?}", p.y);
+            assert!((p.y.max_filtered - gain).abs() < 1e-3);
+            assert!(p.x.max_raw < 1e-9);
+        }
     }
 
     #[test]
