@@ -1,13 +1,26 @@
 //! The motion stage: turns what the strategy wants a robot to do ([`Intent`]) into left and
 //! right wheel speeds for one frame.
 //!
-//! Spec: `motion.md` (thesis ch. 6). This crate defines the stage interface
-//! ([`MotionController`]) and the [`ProportionalController`] baseline used by the `chaser`
-//! team: heading error times a gain for turning, distance-limited forward speed, and driving
-//! backwards when the target is behind (the robots are symmetric). The thesis's PD, TTA and PPA
-//! controllers plug in behind the same trait.
+//! Spec: `motion.md` (thesis ch. 6) and `tracking.md` §4 (the targeting law, eqs 5.1–5.3,
+//! 5.10–5.11, 5.23). The stage interface is [`MotionController`]; the primitives a behaviour
+//! asks for are the [`Intent`]s `Face`, `GoToPose` (go to a pose with a final speed), `Shoot`
+//! and `Stop`. Implementations, chosen by name with [`make_controller`]:
+//!
+//! - `tta`, `tta-long` — the thesis's Triangular Targeting + Proximity Positioning with
+//!   velocity profiling [§6.3–6.6] ([`profile`]);
+//! - `pd` — PD orientation and position control with tiered gains [§6.1–6.2, Table 6.1]
+//!   ([`tiered`], [`controllers`]);
+//! - `turn-move-turn` [Fig 6.16] and `polar` (Astolfi's ρ, α, β controller) — baselines;
+//! - `proportional` — the simple go-to controller the `chaser` team has used from the start.
 
 #![warn(missing_docs)]
+
+pub mod controllers;
+pub mod profile;
+pub mod tiered;
+
+pub use controllers::{ControllerKind, ThesisController, ThesisParams};
+pub use profile::{CrossEffect, ProfileParams};
 
 use robosoc_geom::{angle_diff, normalize_angle, Vec2, WheelSpeeds};
 use robosoc_track::TrackedRobot;
@@ -33,6 +46,22 @@ pub enum Intent {
         /// Target heading (rad).
         angle: f64,
     },
+    /// Arrive at a pose: position and final heading, at a final speed (0 = stop there).
+    GoToPose {
+        /// Target point (m).
+        target: Vec2,
+        /// Heading on arrival (rad).
+        heading: f64,
+        /// Speed on arrival (m/s).
+        final_speed: f64,
+    },
+    /// Come round behind the ball and push it towards `target` (the targeting law).
+    Shoot {
+        /// Ball position (m).
+        ball: Vec2,
+        /// Where the ball should go (m).
+        target: Vec2,
+    },
 }
 
 impl Intent {
@@ -43,6 +72,8 @@ impl Intent {
             Intent::Wheels(_) => "wheels",
             Intent::GoTo { .. } => "go_to",
             Intent::Face { .. } => "face",
+            Intent::GoToPose { .. } => "go_to_pose",
+            Intent::Shoot { .. } => "shoot",
         }
     }
 }
@@ -53,6 +84,43 @@ pub trait MotionController: Send {
     fn name(&self) -> &str;
     /// Wheel speeds that carry out `intent` for a robot in state `robot`.
     fn wheels(&mut self, robot: &TrackedRobot, intent: &Intent) -> WheelSpeeds;
+    /// True once the robot has reached the pose of its last `GoToPose` (where the controller
+    /// knows).
+    fn arrived(&self, _robot: robosoc_geom::RobotId) -> bool {
+        false
+    }
+    /// The virtual target the robot is steering at (TTA), for plots.
+    fn virtual_target(&self, _robot: robosoc_geom::RobotId) -> Option<Vec2> {
+        None
+    }
+}
+
+/// Controllers that can be chosen by name.
+pub const CONTROLLER_NAMES: [&str; 6] = [
+    "proportional",
+    "tta",
+    "tta-long",
+    "pd",
+    "turn-move-turn",
+    "polar",
+];
+
+/// The controller called `name`, with default parameters.
+pub fn make_controller(
+    name: &str,
+    proportional: &ProportionalParams,
+    thesis: &ThesisParams,
+) -> Result<Box<dyn MotionController>, String> {
+    if name == "proportional" {
+        return Ok(Box::new(ProportionalController::new(proportional.clone())));
+    }
+    let kind = ControllerKind::from_name(name).map_err(|_| {
+        format!(
+            "unknown controller '{name}' (expected one of: {})",
+            CONTROLLER_NAMES.join(", ")
+        )
+    })?;
+    Ok(Box::new(ThesisController::new(kind, thesis.clone())))
 }
 
 /// Gains and limits of the proportional baseline.
@@ -112,6 +180,15 @@ impl MotionController for ProportionalController {
             Intent::Stop => (0.0, 0.0),
             Intent::Wheels(w) => return w.saturated(p.max_wheel_speed),
             Intent::Face { angle } => (0.0, p.k_heading * angle_diff(angle, theta)),
+            Intent::GoToPose { target, .. } | Intent::Shoot { ball: target, .. } => {
+                return self.wheels(
+                    robot,
+                    &Intent::GoTo {
+                        target,
+                        speed: p.max_wheel_speed,
+                    },
+                )
+            }
             Intent::GoTo { target, speed } => {
                 let d = target - robot.pose.position();
                 let dist = d.norm();

@@ -79,8 +79,13 @@ pub struct MatchConfig {
     pub tracker: robosoc_track::TrackConfig,
     /// Vision settings.
     pub vision: VisionConfig,
-    /// Motion controller gains.
+    /// Motion controller of both teams: `proportional` (the chaser's simple go-to) or one of
+    /// the thesis's (`tta`, `tta-long`, `pd`, `turn-move-turn`, `polar`).
+    pub controller: String,
+    /// Gains of the proportional controller.
     pub motion: ProportionalParams,
+    /// Parameters of the thesis's controllers ([controllers.profile], .pd, .shoot, .polar).
+    pub controllers: robosoc_motion::ThesisParams,
     /// Physics.
     pub physics: PhysicsParams,
     /// Referee.
@@ -103,7 +108,9 @@ impl Default for MatchConfig {
             tracking: "gh".into(),
             tracker: robosoc_track::TrackConfig::default(),
             vision: VisionConfig::default(),
+            controller: "proportional".into(),
             motion: ProportionalParams::default(),
+            controllers: robosoc_motion::ThesisParams::default(),
             physics: PhysicsParams::default(),
             referee: RefereeConfig::default(),
             camera: CameraConfig::default(),
@@ -182,6 +189,14 @@ impl MatchConfig {
                 return Err(format!("duration must be between 0 and 86400 s, got {d}"));
             }
         }
+        if !robosoc_motion::CONTROLLER_NAMES.contains(&self.controller.as_str()) {
+            return Err(format!(
+                "unknown controller '{}' (expected one of: {})",
+                self.controller,
+                robosoc_motion::CONTROLLER_NAMES.join(", ")
+            ));
+        }
+        self.controllers.profile.validate()?;
         self.tracker.validate()?;
         self.physics.validate()?;
         self.referee.validate()?;

@@ -381,7 +381,11 @@ pub fn video_recording(
         ));
     }
     // A short recording still warms up, at most a tenth of it.
-    let warmup = WARMUP.min(out.len() / 10);
+    let warmup = if out.len() >= total {
+        WARMUP
+    } else {
+        WARMUP.min(out.len() / 10)
+    };
     Ok(Recording {
         samples: out,
         dt: match scan {

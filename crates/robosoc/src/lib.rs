@@ -18,6 +18,8 @@ pub mod filter_experiments;
 pub mod filter_run;
 pub mod filter_sweep;
 pub mod match_loop;
+pub mod motion_cli;
+pub mod motion_trial;
 pub mod record;
 pub mod ring;
 pub mod timing;

@@ -44,6 +44,9 @@ enum Command {
     /// The tracking filters: run one on numbers, the thesis's sweep and experiments (ch. 5).
     #[command(subcommand)]
     Filter(robosoc::filter_cli::FilterCommand),
+    /// Motion control: trials between postures and the chapter 6 experiments.
+    #[command(subcommand)]
+    Motion(robosoc::motion_cli::MotionCommand),
     /// Catadioptric stereo for local vision (thesis §3.9).
     #[command(subcommand)]
     Stereo(StereoCommand),
@@ -84,6 +87,10 @@ struct MatchArgs {
     /// Tracking stage: gh (the thesis's g-h filters, default) or raw (no filter).
     #[arg(long, value_parser = ["gh", "raw"])]
     tracking: Option<String>,
+    /// Motion controller of both teams: proportional (default), tta, tta-long, pd,
+    /// turn-move-turn, polar.
+    #[arg(long)]
+    controller: Option<String>,
     /// Pace the loop at 60 Hz of wall-clock time.
     #[arg(long)]
     realtime: bool,
@@ -394,6 +401,9 @@ fn main() -> ExitCode {
         Command::Filter(f) => {
             robosoc::filter_cli::run(f).map_err(|(code, message)| Failure { code, message })
         }
+        Command::Motion(m) => {
+            robosoc::motion_cli::run(m).map_err(|(code, message)| Failure { code, message })
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -444,6 +454,9 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     }
     if let Some(t) = &a.tracking {
         cfg.tracking = t.clone();
+    }
+    if let Some(c) = &a.controller {
+        cfg.controller = c.clone();
     }
     cfg.realtime |= a.realtime;
     let mut m = Match::new(cfg).map_err(usage)?;

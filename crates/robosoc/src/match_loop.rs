@@ -4,7 +4,7 @@
 use image::RgbImage;
 use robosoc_geom::{RobotId, Side, WorldState, FRAME_DT};
 use robosoc_log::{proto, TrajectoryHasher};
-use robosoc_motion::{MotionController, ProportionalController};
+use robosoc_motion::{make_controller, MotionController};
 use robosoc_play::{make_strategy, Strategy, TeamContext};
 use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
 use robosoc_track::{make_tracker, TrackedWorld, Tracker};
@@ -137,7 +137,7 @@ impl Match {
             Ok(TeamSlot {
                 side,
                 strategy: make_strategy(name).map_err(|e| e.to_string())?,
-                motion: Box::new(ProportionalController::new(cfg.motion.clone())),
+                motion: make_controller(&cfg.controller, &cfg.motion, &cfg.controllers)?,
                 robots: robots.iter().copied().filter(|r| r.side == side).collect(),
             })
         };

@@ -195,6 +195,37 @@ fn errors_are_one_clear_line_with_the_right_exit_code() {
             2,
             "stable region",
         ),
+        (
+            vec![
+                "motion".into(),
+                "trial".into(),
+                "--from".into(),
+                "20,25".into(),
+                "--to".into(),
+                "110,65,0".into(),
+            ],
+            2,
+            "X,Y,DEG",
+        ),
+        (
+            vec![
+                "motion".into(),
+                "trial".into(),
+                "--from".into(),
+                "20,25,90".into(),
+                "--to".into(),
+                "110,65,0".into(),
+                "--controller".into(),
+                "fuzzy".into(),
+            ],
+            2,
+            "unknown controller 'fuzzy'",
+        ),
+        (
+            vec!["match".into(), "--controller".into(), "warp".into()],
+            2,
+            "unknown controller 'warp'",
+        ),
     ];
     for (args, code, needle) in cases {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -239,6 +270,9 @@ fn every_command_has_help_with_an_example() {
         vec!["filter", "penalty", "--help"],
         vec!["filter", "trajectory", "--help"],
         vec!["filter", "compare", "--help"],
+        vec!["motion", "trial", "--help"],
+        vec!["motion", "reproduce", "--help"],
+        vec!["motion", "tune", "--help"],
     ] {
         let (c, out, _) = robosoc(&args);
         assert_eq!(c, 0);

@@ -155,3 +155,14 @@ fn example_config_loads_and_plays() {
         "320x240 interlaced camera still finds the home robots ({robots})"
     );
 }
+
+#[test]
+fn every_controller_plays_a_match() {
+    for c in robosoc_motion::CONTROLLER_NAMES {
+        let mut cfg = config(4, 5.0);
+        cfg.controller = c.to_string();
+        let mut m = Match::new(cfg).unwrap();
+        m.run(|_| Ok::<(), ()>(())).unwrap();
+        assert_eq!(m.summary().frames, 300, "{c}");
+    }
+}
