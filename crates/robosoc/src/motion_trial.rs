@@ -810,7 +810,11 @@ pub fn objective(p: &robosoc_motion::ProfileParams, seed: u64) -> Result<f64, St
 
 /// The thesis's tuning procedure [§6.8] plus a coordinate-descent search.
 pub fn tune(seed: u64, mut progress: impl FnMut(&str)) -> Result<TuneReport, String> {
-    let base = ThesisParams::default();
+    // Both start from the hand defaults: the spec's proposed set.
+    let base = ThesisParams {
+        profile: robosoc_motion::ProfileParams::spec_proposed(),
+        ..ThesisParams::default()
+    };
     let d = f64::to_radians;
     // Step 2: RAC on the 90° turn, decreasing until overshoot begins.
     let mut rac = Vec::new();
