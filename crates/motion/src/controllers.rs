@@ -23,6 +23,10 @@ pub struct PdParams {
     pub k_u: f64,
     /// Derivative gain Ka_d, units per degree per frame [eq 6.4] (thesis best: 0).
     pub ka_d: f64,
+    /// Tiered derivative gain [Fig 6.7]: one Ka_d per tier of `ka` (empty: the constant
+    /// `ka_d`), interpolated linearly between tier starts so a tier change causes no step in
+    /// the output (spec §3.7).
+    pub ka_d_tiers: Vec<f64>,
     /// Tiered position gain on d_e in cm, output in cm/s [eq 6.12].
     pub kd: TieredGain,
     /// Speed-error gain Kd_d [eq 6.10] ((cm/s) per (cm/s)).
@@ -42,6 +46,7 @@ impl Default for PdParams {
             ka_scale: 0.85,
             k_u: 0.022,
             ka_d: 0.0,
+            ka_d_tiers: Vec::new(),
             kd: TieredGain::distance(3.0, 4.0, 1.0),
             kd_d: 0.0,
             phi_m: 45f64.to_radians(),
@@ -55,8 +60,25 @@ impl PdParams {
     /// Wheel-speed difference half (m/s) turning the robot towards an error `e` (rad, positive =
     /// CCW) with derivative damping on the heading rate `rate` (rad per frame) [eqs 6.4–6.7].
     pub fn turn(&self, e: f64, rate: f64) -> f64 {
-        let u = self.ka.output(e.to_degrees().clamp(-90.0, 90.0)) * self.ka_scale;
-        (u - self.ka_d * rate.to_degrees()) * self.k_u
+        let deg = e.to_degrees().clamp(-90.0, 90.0);
+        let u = self.ka.output(deg) * self.ka_scale;
+        (u - self.derivative_gain(deg) * rate.to_degrees()) * self.k_u
+    }
+
+    /// Ka_d at an error of `deg` degrees: the constant, or the tiered values interpolated.
+    pub fn derivative_gain(&self, deg: f64) -> f64 {
+        let g = &self.ka_d_tiers;
+        if g.len() != self.ka.bounds.len() || g.is_empty() {
+            return self.ka_d;
+        }
+        let a = deg.abs();
+        let b = &self.ka.bounds;
+        let k = self.ka.tier(a);
+        if k + 1 >= b.len() {
+            return g[k];
+        }
+        let t = (a - b[k]) / (b[k + 1] - b[k]);
+        g[k] + (g[k + 1] - g[k]) * t
     }
 
     /// The direction factor d [eq 6.11] for an angle error `e` (rad).
@@ -554,6 +576,67 @@ mod tests {
             (-179.9, -1.0),
         ] {
             assert_eq!(p.direction(d(e)), f, "{e}");
+        }
+    }
+
+    #[test]
+    fn tiered_derivative_is_continuous() {
+        let p = PdParams {
+            ka_d_tiers: vec![0.0, 0.1, 0.2, 0.4, 0.4, 0.3, 0.2],
+            ..PdParams::default()
+        };
+        assert_eq!(p.derivative_gain(0.0), 0.0);
+        assert!((p.derivative_gain(20.0) - 0.4).abs() < 1e-12);
+        assert!((p.derivative_gain(3.5) - 0.15).abs() < 1e-12);
+        for b in [2.0, 5.0, 10.0, 30.0, 50.0, 70.0] {
+            assert!((p.derivative_gain(b - 1e-9) - p.derivative_gain(b)).abs() < 1e-6);
+        }
+        // The derivative term brakes a turn in the direction of the rate.
+        let rate = 2f64.to_radians();
+        assert!(p.turn(0.3, rate) < p.turn(0.3, 0.0));
+    }
+
+    fn robot(x: f64, y: f64, theta: f64) -> TrackedRobot {
+        TrackedRobot {
+            id: RobotId::new(robosoc_geom::Side::Home, 0),
+            pose: robosoc_geom::Pose::new(x, y, theta),
+            vel: Vec2::ZERO,
+            omega: 0.0,
+            visible: true,
+            missing_frames: 0,
+            health: Default::default(),
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn outputs_stay_within_the_wheel_limit(
+            x in -0.8f64..0.8, y in -0.7f64..0.7, th in -3.1f64..3.1,
+            tx in -0.8f64..0.8, ty in -0.7f64..0.7, d in -3.1f64..3.1, k in 0usize..5,
+        ) {
+            let (_, kind) = ControllerKind::ALL[k];
+            let mut c = ThesisController::new(kind, ThesisParams::default());
+            let intent = Intent::GoToPose { target: Vec2::new(tx, ty), heading: d, final_speed: 0.0 };
+            for _ in 0..3 {
+                let w = c.wheels(&robot(x, y, th), &intent);
+                proptest::prop_assert!(w.left.abs() <= 1.6 + 1e-9 && w.right.abs() <= 1.6 + 1e-9, "{kind:?} {w:?}");
+                proptest::prop_assert!(w.left.is_finite() && w.right.is_finite());
+            }
+        }
+
+        #[test]
+        fn mirror_symmetry(
+            x in -0.8f64..0.8, y in 0.05f64..0.7, th in -3.0f64..3.0, d in -3.0f64..3.0, k in 0usize..5,
+        ) {
+            // Reflecting the world in the x axis mirrors the command: left and right swap.
+            let (_, kind) = ControllerKind::ALL[k];
+            let mut a = ThesisController::new(kind, ThesisParams::default());
+            let mut b = ThesisController::new(kind, ThesisParams::default());
+            let t = Vec2::new(0.2, 0.0);
+            let wa = a.wheels(&robot(x, y, th), &Intent::GoToPose { target: t, heading: d, final_speed: 0.0 });
+            let wb = b.wheels(&robot(x, -y, -th), &Intent::GoToPose { target: t, heading: -d, final_speed: 0.0 });
+            proptest::prop_assert!((wa.left - wb.right).abs() < 1e-9 && (wa.right - wb.left).abs() < 1e-9,
+                "{kind:?} {wa:?} {wb:?}");
         }
     }
 
