@@ -291,10 +291,11 @@ impl ThesisController {
         &mut self.robots[k].1
     }
 
-    fn face(&self, e: f64, rate: f64) -> WheelSpeeds {
+    fn face(&self, e: f64, rate: f64, omega: f64) -> WheelSpeeds {
         match self.kind {
             ControllerKind::Tta | ControllerKind::TtaLong => {
                 let p = &self.params.profile;
+                let e = normalize_angle(e - omega * p.lead);
                 let va = p.v_angular(e).copysign(e);
                 WheelSpeeds::new(-va, va)
             }
@@ -347,7 +348,8 @@ impl ThesisController {
         let w = match kind {
             ControllerKind::Tta | ControllerKind::TtaLong => {
                 let st = &mut self.state(id).profile;
-                let w = profiled_go_to(&params.profile, st, pos, theta, target, heading);
+                let ahead = normalize_angle(theta + r.omega * params.profile.lead);
+                let w = profiled_go_to(&params.profile, st, pos, ahead, target, heading);
                 let done = st.done;
                 self.state(id).arrived = done;
                 w
@@ -356,7 +358,7 @@ impl ThesisController {
                 if dist < params.pd.arrive {
                     let e = normalize_angle(heading - theta);
                     self.state(id).arrived = e.abs() < 1f64.to_radians();
-                    self.face(e, rate)
+                    self.face(e, rate, r.omega)
                 } else {
                     self.state(id).arrived = false;
                     self.pd_drive(r, target, rate, final_speed)
@@ -377,7 +379,7 @@ impl ThesisController {
                         if e.abs() < 3f64.to_radians() {
                             phase = 1;
                         }
-                        self.face(e, rate)
+                        self.face(e, rate, r.omega)
                     }
                     1 => {
                         if e.abs() > 20f64.to_radians() && dist > 0.05 {
@@ -389,7 +391,7 @@ impl ThesisController {
                         let t = p.turn(e, rate);
                         WheelSpeeds::new(lin - t, lin + t).saturated(p.v_wmax)
                     }
-                    _ => self.face(normalize_angle(heading - theta), rate),
+                    _ => self.face(normalize_angle(heading - theta), rate, r.omega),
                 };
                 let st = self.state(id);
                 st.phase = phase;
@@ -404,7 +406,7 @@ impl ThesisController {
                 let w = if rho < p.arrive {
                     let e = normalize_angle(heading - theta);
                     self.state(id).arrived = e.abs() < 1f64.to_radians();
-                    self.face(e, rate)
+                    self.face(e, rate, r.omega)
                 } else {
                     self.state(id).arrived = false;
                     let mut alpha = normalize_angle(d.y.atan2(d.x) - theta);
@@ -444,7 +446,7 @@ impl MotionController for ThesisController {
         let w = match *intent {
             Intent::Stop => WheelSpeeds::new(0.0, 0.0),
             Intent::Wheels(w) => w.saturated(self.params.pd.v_wmax),
-            Intent::Face { angle } => self.face(angle_diff(angle, theta), rate),
+            Intent::Face { angle } => self.face(angle_diff(angle, theta), rate, robot.omega),
             Intent::GoTo { target, speed } => {
                 let d = target - robot.pose.position();
                 let heading = d.y.atan2(d.x);

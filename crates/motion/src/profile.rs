@@ -64,6 +64,10 @@ pub struct ProfileParams {
     pub hysteresis: f64,
     /// PPA is done when the along-heading error is below this (m).
     pub ppa_tolerance: f64,
+    /// Heading lead (s): the controller steers on θ + ω·lead, the heading the robot will have
+    /// once the motors (first-order lag) have followed the command — beyond the thesis; 0 turns
+    /// it off.
+    pub lead: f64,
 }
 
 impl Default for ProfileParams {
@@ -111,6 +115,7 @@ impl ProfileParams {
             circle: 0.02,
             hysteresis: 0.01,
             ppa_tolerance: 0.0025,
+            lead: 0.0,
         }
     }
 
@@ -148,6 +153,7 @@ impl ProfileParams {
             ("tri_max", self.tri_max),
             ("hysteresis", self.hysteresis),
             ("ppa_tolerance", self.ppa_tolerance),
+            ("lead", self.lead),
             ("v_ak", self.v_ak),
             ("v_min", self.v_min),
         ];
