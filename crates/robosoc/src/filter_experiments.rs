@@ -7,7 +7,7 @@
 
 use robosoc_analysis::{mean, sample_std};
 use robosoc_geom::{Pose, RobotId, Side, Vec2, WheelSpeeds, FRAME_DT};
-use robosoc_motion::{Intent, MotionController, ProportionalController, ProportionalParams};
+use robosoc_motion::{ControllerKind, Intent, MotionController, ThesisController, ThesisParams};
 use robosoc_sim::{Camera, CameraConfig, Simulator};
 use robosoc_track::intercept::{frame_correction, keeper_target, KeeperLine};
 use robosoc_track::{AngleFilter, GhFilter, TrackedRobot};
@@ -273,8 +273,8 @@ fn drive(
     let mut rig = Rig::new(seed, &[id])?;
     rig.sim.place_robot(id, start);
     rig.sim.place_ball(Vec2::new(0.7, 0.6), Vec2::ZERO);
-    let params = ProportionalParams::default();
-    let mut ctl = ProportionalController::new(params.clone());
+    // The motion stage's PD position controller [eqs 6.8-6.12] with Table 6.1 turning gains.
+    let mut ctl = ThesisController::new(ControllerKind::Pd, ThesisParams::default());
     let mut pf = filter.map(|(g, h)| GhFilter::<Vec2>::new(g, h, FRAME_DT));
     let mut af = filter.map(|(g, h)| AngleFilter::new(g, h, FRAME_DT));
     let mut last_meas: Option<Vec2> = None;
@@ -324,7 +324,14 @@ fn drive(
             missing_frames: 0,
             health: Default::default(),
         };
-        let w = ctl.wheels(&tracked, &Intent::GoTo { target, speed: 1.0 });
+        let w = ctl.wheels(
+            &tracked,
+            &Intent::GoToPose {
+                target,
+                heading: 0.0,
+                final_speed: 0.0,
+            },
+        );
         rig.sim.set_command(
             id,
             WheelSpeeds {
@@ -341,7 +348,9 @@ fn drive(
         if k + 1 == 60 {
             x_at_60 = cm(last_true).0;
         }
-        let arrived = (pose.position() - target).norm() < params.arrive_radius + 0.005;
+        // Tables 5.5-5.8 measure the way to the destination: the run ends once the fed-back
+        // position is there and the robot has stopped, before any final turn on the spot.
+        let arrived = (pose.position() - target).norm() < 0.0075;
         still = if arrived && r.vel.norm() < 0.01 {
             still + 1
         } else {
@@ -429,9 +438,8 @@ pub fn trajectories(
         write_trajectory_plots(dir, &sets)?;
     }
     Ok(TrajectoryReport {
-        controller: "the chaser's proportional go-to controller (motion crate, \
-                     ProportionalController, cruise 1.0 m/s); the thesis's PD controller \
-                     arrives with the motion issue"
+        controller: "the motion stage's PD position controller (tiered Kd_p 3/4/1, Table 6.1 \
+                     turning gains x 0.85, final heading 0°)"
             .into(),
         sets,
     })
