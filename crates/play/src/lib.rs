@@ -5,11 +5,15 @@
 //! registry that picks teams by name ([`make_strategy`]) and two baselines kept for good as
 //! opponents and reference points: [`Chaser`] (keeper follows the ball on its goal line, field
 //! players drive at the ball and push it towards the opponent goal) and [`Idle`] (everyone
-//! stands still). The thesis's STBC team plugs in behind the same trait.
+//! stands still). [`stbc`] is the thesis's State Transition Based Control engine [§4.1–4.2]
+//! (state tables, sensor and behavioural hysteresis, hierarchy with sub-state reset, state
+//! paths and transition counts) on which the thesis's team is being built; the team itself
+//! plugs in behind the same trait.
 
 #![warn(missing_docs)]
 
 mod chaser;
+pub mod stbc;
 
 pub use chaser::{Chaser, ChaserParams};
 
