@@ -7,12 +7,14 @@
 //! players drive at the ball and push it towards the opponent goal) and [`Idle`] (everyone
 //! stands still). [`stbc`] is the thesis's State Transition Based Control engine [§4.1–4.2]
 //! (state tables, sensor and behavioural hysteresis, hierarchy with sub-state reset, state
-//! paths and transition counts) on which the thesis's team is being built; the team itself
-//! plugs in behind the same trait.
+//! paths and transition counts) on which the thesis's team is being built; [`goalie`] is the
+//! Appendix A goalkeeper on it (transition tables G1–G20, timer C1–C4 and targets T1–T16 of
+//! the spec as tests). The team itself plugs in behind the same trait.
 
 #![warn(missing_docs)]
 
 mod chaser;
+pub mod goalie;
 pub mod stbc;
 
 pub use chaser::{Chaser, ChaserParams};
