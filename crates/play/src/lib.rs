@@ -9,12 +9,14 @@
 //! (state tables, sensor and behavioural hysteresis, hierarchy with sub-state reset, state
 //! paths and transition counts) on which the thesis's team is being built; [`goalie`] is the
 //! Appendix A goalkeeper on it (transition tables G1–G20, timer C1–C4 and targets T1–T16 of
-//! the spec as tests). The team itself plugs in behind the same trait.
+//! the spec as tests), and [`roles`] the two-field-robot role selection of Table 4.5 (rows
+//! R1–R9 as tests). The team itself plugs in behind the same trait.
 
 #![warn(missing_docs)]
 
 mod chaser;
 pub mod goalie;
+pub mod roles;
 pub mod stbc;
 
 pub use chaser::{Chaser, ChaserParams};
