@@ -10,7 +10,8 @@
 //! paths and transition counts) on which the thesis's team is being built; [`goalie`] is the
 //! Appendix A goalkeeper on it (transition tables G1–G20, timer C1–C4 and targets T1–T16 of
 //! the spec as tests), and [`roles`] the two-field-robot role selection of Table 4.5 (rows
-//! R1–R9 as tests). The team itself plugs in behind the same trait.
+//! R1–R9 as tests), and [`zones`] the defender's and attacker's zone machines with back-off
+//! (rows D1–D8, O1–O5). The team itself plugs in behind the same trait.
 
 #![warn(missing_docs)]
 
@@ -18,6 +19,7 @@ mod chaser;
 pub mod goalie;
 pub mod roles;
 pub mod stbc;
+pub mod zones;
 
 pub use chaser::{Chaser, ChaserParams};
 
