@@ -11,11 +11,13 @@
 //! Appendix A goalkeeper on it (transition tables G1–G20, timer C1–C4 and targets T1–T16 of
 //! the spec as tests), and [`roles`] the two-field-robot role selection of Table 4.5 (rows
 //! R1–R9 as tests), and [`zones`] the defender's and attacker's zone machines with back-off
-//! (rows D1–D8, O1–O5). The team itself plugs in behind the same trait.
+//! (rows D1–D8, O1–O5), and [`cshoot`] the CShoot and Clear Ball sub-machines (rows K1–K9,
+//! CB1–CB3). The team itself plugs in behind the same trait.
 
 #![warn(missing_docs)]
 
 mod chaser;
+pub mod cshoot;
 pub mod goalie;
 pub mod roles;
 pub mod stbc;
