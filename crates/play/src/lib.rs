@@ -12,7 +12,8 @@
 //! the spec as tests), and [`roles`] the two-field-robot role selection of Table 4.5 (rows
 //! R1–R9 as tests), and [`zones`] the defender's and attacker's zone machines with back-off
 //! (rows D1–D8, O1–O5), and [`cshoot`] the CShoot and Clear Ball sub-machines (rows K1–K9,
-//! CB1–CB3). The team itself plugs in behind the same trait.
+//! CB1–CB3). [`StbcTeam`] (`stbc`) wires them into a team — a first version: the formation
+//! behaviours and the positioning / obstacle-avoidance sub-machines are still to come.
 
 #![warn(missing_docs)]
 
@@ -21,9 +22,11 @@ pub mod cshoot;
 pub mod goalie;
 pub mod roles;
 pub mod stbc;
+mod team;
 pub mod zones;
 
 pub use chaser::{Chaser, ChaserParams};
+pub use team::{StbcParams, StbcTeam};
 
 use robosoc_geom::{FieldGeometry, RobotId, Side};
 use robosoc_motion::Intent;
@@ -85,13 +88,14 @@ impl fmt::Display for UnknownStrategy {
 impl std::error::Error for UnknownStrategy {}
 
 /// Every registered team name.
-pub const STRATEGY_NAMES: [&str; 2] = ["chaser", "idle"];
+pub const STRATEGY_NAMES: [&str; 3] = ["chaser", "idle", "stbc"];
 
 /// Builds a registered team by name.
 pub fn make_strategy(name: &str) -> Result<Box<dyn Strategy>, UnknownStrategy> {
     match name {
         "chaser" => Ok(Box::new(Chaser::new(ChaserParams::default()))),
         "idle" => Ok(Box::new(Idle)),
+        "stbc" => Ok(Box::new(StbcTeam::new(StbcParams::default()))),
         other => Err(UnknownStrategy(other.to_string())),
     }
 }

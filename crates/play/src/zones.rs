@@ -93,7 +93,9 @@ fn enters_low(c: &ZoneCtx) -> bool {
 fn enters_high(c: &ZoneCtx) -> bool {
     c.ball_x > c.p.x_high + c.p.sensor
 }
-fn yield_to_mate(c: &ZoneCtx) -> bool {
+/// The back-off rule of S2S4: the teammate is kicking and has the better position (a tie goes
+/// to the lower id).
+pub fn yield_to_mate(c: &ZoneCtx) -> bool {
     c.mate_kicking
         && (c.cost_mate < c.cost_self || (c.cost_mate == c.cost_self && !c.self_id_lower))
 }

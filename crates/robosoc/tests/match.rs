@@ -166,3 +166,31 @@ fn every_controller_plays_a_match() {
         assert_eq!(m.summary().frames, 300, "{c}");
     }
 }
+
+#[test]
+fn stbc_team_plays_with_camera_vision_and_logs_state_paths() {
+    let mut cfg = config(3, 10.0);
+    cfg.home = "stbc".into();
+    cfg.vision.kind = VisionKind::Camera;
+    let mut m = Match::new(cfg).unwrap();
+    let mut keeper_states = std::collections::BTreeSet::new();
+    let mut field_paths = 0;
+    m.run(|f| {
+        for c in f.commands.iter().filter(|c| c.team == 1) {
+            assert!(c.state_path.starts_with("Stbc/"), "{}", c.state_path);
+            if c.id == 0 {
+                keeper_states.insert(c.state_path.clone());
+            } else if c.state_path.starts_with("Stbc/Roles/") {
+                field_paths += 1;
+            }
+        }
+        Ok::<(), ()>(())
+    })
+    .unwrap();
+    assert_eq!(m.summary().frames, 600);
+    assert!(
+        keeper_states.iter().all(|p| p.starts_with("Stbc/Goalie/")),
+        "{keeper_states:?}"
+    );
+    assert!(field_paths > 1000, "{field_paths}");
+}

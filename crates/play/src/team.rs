@@ -1,0 +1,395 @@
+//! The `stbc` team: the thesis's machines wired into a [`Strategy`] — the Appendix A goalkeeper
+//! (robot 0), role selection between the field robots (Table 4.5), each field robot's defender
+//! or attacker zone machine with back-off, and CShoot for the kicking states.
+//!
+//! The machines work in the thesis frame (cm, home goal line at x = 0, y from 0 to W, velocities
+//! in cm/frame, degrees); this adapter converts the team frame (SI, centre origin, own goal at
+//! −x) at the edge.
+//!
+//! More than two field robots (5 v 5): the field robots are ordered by y each cycle; the upper
+//! half take robot 1's role (the y > Y_HALF side), the lower half robot 2's — the thesis says
+//! the scheme generalises but does not say how (documented choice).
+
+use crate::cshoot::{self, behind_position, shoot_inputs};
+use crate::goalie::{Goalie, GoalieCommand, GoalieField, GoalieInput, GoalieParams};
+use crate::roles::{Role, RoleParams, RoleSelector};
+use crate::stbc::{join_paths, StateMachine};
+use crate::zones::{self, position_cost, ZoneCtx, ZoneParams};
+use crate::{Decision, Strategy, TeamContext};
+use robosoc_geom::{normalize_angle, RobotId, Vec2, FRAME_DT};
+use robosoc_motion::Intent;
+use std::f64::consts::FRAC_PI_2;
+
+/// Every tunable of the team, as the thesis's GUI exposes them [Fig 4.20].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StbcParams {
+    /// Goalkeeper settings.
+    pub goalie: GoalieParams,
+    /// Role-selection lines (None: the field's proposed defaults).
+    pub roles: Option<RoleParams>,
+    /// Defence lines (None: the field's proposed defaults).
+    pub defence: Option<ZoneParams>,
+    /// Offence lines (None: the field's proposed defaults).
+    pub offence: Option<ZoneParams>,
+}
+
+struct FieldRobot {
+    id: RobotId,
+    role: Option<Role>,
+    zone: StateMachine<ZoneCtx>,
+    shoot: StateMachine<cshoot::ShootCtx>,
+}
+
+/// The thesis team.
+pub struct StbcTeam {
+    params: StbcParams,
+    goalie: Option<Goalie>,
+    roles: Option<RoleSelector>,
+    robots: Vec<FieldRobot>,
+}
+
+impl StbcTeam {
+    /// A team in S0 everywhere.
+    pub fn new(params: StbcParams) -> Self {
+        StbcTeam {
+            params,
+            goalie: None,
+            roles: None,
+            robots: Vec::new(),
+        }
+    }
+
+    /// Total transitions of every machine (chattering shows here).
+    pub fn transitions(&self) -> u64 {
+        self.goalie
+            .as_ref()
+            .map_or(0, |g| g.machine().transitions())
+            + self.roles.as_ref().map_or(0, |r| r.machine().transitions())
+            + self
+                .robots
+                .iter()
+                .map(|r| r.zone.transitions() + r.shoot.transitions())
+                .sum::<u64>()
+    }
+}
+
+/// Team frame (m, centre origin) ↔ thesis frame (cm, corner origin).
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    hl: f64,
+    hw: f64,
+}
+
+impl Frame {
+    fn cm(&self, p: Vec2) -> (f64, f64) {
+        ((p.x + self.hl) * 100.0, (p.y + self.hw) * 100.0)
+    }
+    fn m(&self, p: (f64, f64)) -> Vec2 {
+        Vec2::new(p.0 / 100.0 - self.hl, p.1 / 100.0 - self.hw)
+    }
+}
+
+/// The heading of ±90° nearer the robot's (the keeper is symmetric).
+fn keeper_heading(theta: f64) -> f64 {
+    if normalize_angle(theta - FRAC_PI_2).abs() <= FRAC_PI_2 {
+        FRAC_PI_2
+    } else {
+        -FRAC_PI_2
+    }
+}
+
+fn clamp_in(p: (f64, f64), length: f64, width: f64, half: f64) -> (f64, f64) {
+    (
+        p.0.clamp(half, length - half),
+        p.1.clamp(half, width - half),
+    )
+}
+
+impl Strategy for StbcTeam {
+    fn name(&self) -> &str {
+        "stbc"
+    }
+
+    fn reset(&mut self) {
+        self.goalie = None;
+        self.roles = None;
+        self.robots.clear();
+    }
+
+    fn decide(&mut self, ctx: &TeamContext<'_>) -> Vec<Decision> {
+        let f = ctx.field;
+        let fr = Frame {
+            hl: f.length / 2.0,
+            hw: f.width / 2.0,
+        };
+        let (length, width) = (f.length * 100.0, f.width * 100.0);
+        let rw = ctx.robot_size * 100.0;
+        let y_half = width / 2.0;
+        let target = (length, y_half);
+        let mut out = Vec::with_capacity(ctx.robots.len());
+        let Some(ball) = ctx.world.ball else {
+            return ctx
+                .robots
+                .iter()
+                .map(|&id| Decision {
+                    id,
+                    intent: Intent::Stop,
+                    state_path: "Stbc/NoBall".into(),
+                })
+                .collect();
+        };
+        let b = fr.cm(ball.pos);
+        let bv = (ball.vel.x * 100.0 * FRAME_DT, ball.vel.y * 100.0 * FRAME_DT);
+        let pose = |id: RobotId| ctx.world.robot(id).map(|r| r.pose);
+        // Goalkeeper: robot 0.
+        let keeper_id = ctx.robots.first().copied();
+        let field_ids: Vec<RobotId> = ctx.robots.iter().skip(1).copied().collect();
+        if let Some(kid) = keeper_id {
+            let g = self.goalie.get_or_insert_with(|| {
+                let ga = (f.goal_area_depth * 100.0, y_half - f.goal_area_width * 50.0);
+                Goalie::new(
+                    &GoalieField {
+                        length,
+                        width,
+                        nearpoint: ga,
+                    },
+                    GoalieParams {
+                        robot_width: rw,
+                        ..self.params.goalie.clone()
+                    },
+                )
+            });
+            match pose(kid) {
+                Some(kp) => {
+                    let inp = GoalieInput {
+                        ball: b,
+                        ball_vel: bv,
+                        keeper: fr.cm(kp.position()),
+                        keeper_deg: kp.theta.to_degrees(),
+                        teammates: field_ids
+                            .iter()
+                            .filter_map(|&id| pose(id).map(|p| fr.cm(p.position())))
+                            .collect(),
+                        penalty_against: false,
+                        clicked_y: None,
+                    };
+                    let (cmd, path) = g.step(inp);
+                    let heading = keeper_heading(kp.theta);
+                    let intent = match cmd {
+                        GoalieCommand::Turn => Intent::Face { angle: heading },
+                        GoalieCommand::Position { target, .. } => Intent::GoToPose {
+                            target: fr.m(target),
+                            heading,
+                            final_speed: 0.0,
+                        },
+                    };
+                    out.push(Decision {
+                        id: kid,
+                        intent,
+                        state_path: format!("Stbc/{path}"),
+                    });
+                }
+                None => out.push(Decision {
+                    id: kid,
+                    intent: Intent::Stop,
+                    state_path: "Stbc/Goalie/Unseen".into(),
+                }),
+            }
+        }
+        // Role selection for the field robots.
+        let rp = self
+            .params
+            .roles
+            .unwrap_or_else(|| RoleParams::for_field(length, width));
+        let sel = self.roles.get_or_insert_with(|| RoleSelector::new(rp));
+        sel.params = rp;
+        let ((r1, r2), _) = sel.step(b);
+        let roles_path = sel.machine().path();
+        let mut ordered: Vec<(RobotId, f64)> = field_ids
+            .iter()
+            .map(|&id| (id, pose(id).map_or(0.0, |p| p.y)))
+            .collect();
+        ordered.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        let upper = ordered.len().div_ceil(2);
+        let def = self
+            .params
+            .defence
+            .unwrap_or_else(|| ZoneParams::defence(length));
+        let off = self
+            .params
+            .offence
+            .unwrap_or_else(|| ZoneParams::offence(length));
+        // Evaluate in id order; each robot sees the state its teammates were given this cycle.
+        let mut kicking: Vec<(RobotId, f64)> = Vec::new();
+        let prev_kicking: Vec<RobotId> = self
+            .robots
+            .iter()
+            .filter(|r| r.zone.state() == zones::state::KICK)
+            .map(|r| r.id)
+            .collect();
+        let mut evaluated: Vec<RobotId> = Vec::new();
+        let mut ids = field_ids.clone();
+        ids.sort();
+        for id in ids {
+            let rank = ordered.iter().position(|(r, _)| *r == id).unwrap_or(0);
+            let role = if rank < upper { r1 } else { r2 };
+            let k = match self.robots.iter().position(|r| r.id == id) {
+                Some(k) => k,
+                None => {
+                    self.robots.push(FieldRobot {
+                        id,
+                        role: None,
+                        zone: zones::defence(),
+                        shoot: cshoot::machine(),
+                    });
+                    self.robots.len() - 1
+                }
+            };
+            let Some(p) = pose(id) else {
+                out.push(Decision {
+                    id,
+                    intent: Intent::Stop,
+                    state_path: format!("Stbc/{roles_path}/Unseen"),
+                });
+                continue;
+            };
+            let me = fr.cm(p.position());
+            let fr_robot = &mut self.robots[k];
+            // A role change resets the robot's behaviour machines (spec §2.6).
+            if fr_robot.role != Some(role) {
+                fr_robot.zone = match role {
+                    Role::D => zones::defence(),
+                    Role::A => zones::offence(),
+                };
+                fr_robot.shoot = cshoot::machine();
+                fr_robot.role = Some(role);
+            }
+            let zp = match role {
+                Role::D => def,
+                Role::A => off,
+            };
+            let c_self = position_cost(me, b, target);
+            let mate = field_ids
+                .iter()
+                .filter(|m| **m != id)
+                .filter_map(|&m| {
+                    pose(m).map(|q| (m, position_cost(fr.cm(q.position()), b, target)))
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let mate_kicking = mate
+                .map(|(m, _)| {
+                    if evaluated.contains(&m) {
+                        kicking.iter().any(|(k, _)| *k == m)
+                    } else {
+                        prev_kicking.contains(&m)
+                    }
+                })
+                .unwrap_or(false);
+            let mut zc = ZoneCtx {
+                p: zp,
+                ball_x: b.0,
+                cost_self: c_self,
+                cost_mate: mate.map_or(f64::INFINITY, |m| m.1),
+                mate_kicking,
+                self_id_lower: mate.is_none_or(|(m, _)| id < m),
+            };
+            let before = fr_robot.zone.state();
+            fr_robot.zone.step(&mut zc);
+            // A robot that has just entered its kicking zone while a better-placed teammate is
+            // already kicking backs off at once rather than one cycle later.
+            if before != zones::state::KICK
+                && fr_robot.zone.state() == zones::state::KICK
+                && zones::yield_to_mate(&zc)
+            {
+                fr_robot.zone.set_state(zones::state::BO);
+            }
+            if fr_robot.zone.state() != before {
+                fr_robot.shoot = cshoot::machine();
+            }
+            let zstate = fr_robot.zone.state();
+            let sgn = |v: f64| if v >= 0.0 { 1.0 } else { -1.0 };
+            let face_ball = |from: (f64, f64)| (b.1 - from.1).atan2(b.0 - from.0);
+            let go = |t: (f64, f64), heading: f64| Intent::GoToPose {
+                target: fr.m(clamp_in(t, length, width, rw / 2.0)),
+                heading,
+                final_speed: 0.0,
+            };
+            let (intent, leaf) = match zstate {
+                zones::state::KICK => {
+                    kicking.push((id, c_self));
+                    let sc = shoot_inputs(me, p.theta.to_degrees(), b, target, (length, width), rw);
+                    let mut scx = sc;
+                    fr_robot.shoot.step(&mut scx);
+                    let u = {
+                        let (ux, uy) = (target.0 - b.0, target.1 - b.1);
+                        let n = ux.hypot(uy).max(1e-9);
+                        (ux / n, uy / n)
+                    };
+                    let aim = u.1.atan2(u.0);
+                    let intent = match fr_robot.shoot.state() {
+                        cshoot::state::SHOOT => Intent::Shoot {
+                            ball: ball.pos,
+                            target: fr.m(target),
+                        },
+                        cshoot::state::SIDE => {
+                            // 15 cm beside the ball on the robot's side, 5 cm back.
+                            let side = sgn((me.0 - b.0) * -u.1 + (me.1 - b.1) * u.0);
+                            let t = (
+                                b.0 - 5.0 * u.0 - 15.0 * side * u.1,
+                                b.1 - 5.0 * u.1 + 15.0 * side * u.0,
+                            );
+                            go(t, aim)
+                        }
+                        cshoot::state::DRIBBLE => Intent::GoTo {
+                            target: fr.m(clamp_in((b.0 + 20.0, b.1), length, width, rw / 2.0)),
+                            speed: 1.0,
+                        },
+                        _ => go(behind_position(b, target), aim),
+                    };
+                    (intent, fr_robot.shoot.path())
+                }
+                zones::state::LOW => {
+                    let t = match role {
+                        Role::D => {
+                            let in_clear = b.0 <= 18.0 && (b.1 - y_half).abs() < 45.0;
+                            if in_clear {
+                                (zp.x_low + 10.0, y_half - 30.0 * sgn(b.1 - y_half))
+                            } else {
+                                (zp.x_low + 10.0, b.1)
+                            }
+                        }
+                        Role::A => (zp.x_low + 10.0, y_half - width / 4.0 * sgn(b.1 - y_half)),
+                    };
+                    (go(t, face_ball(t)), String::new())
+                }
+                zones::state::HIGH => {
+                    let t = match role {
+                        Role::D => (b.0 - 30.0, (b.1 + y_half) / 2.0),
+                        Role::A => (zp.x_high - 20.0, y_half),
+                    };
+                    (go(t, face_ball(t)), String::new())
+                }
+                _ => {
+                    // Back off: on the line from the ball to the home goal centre.
+                    let (dx, dy) = (0.0 - b.0, y_half - b.1);
+                    let n = dx.hypot(dy).max(1e-9);
+                    let t = (b.0 + zp.back_off * dx / n, b.1 + zp.back_off * dy / n);
+                    (go(t, face_ball(t)), String::new())
+                }
+            };
+            let path = join_paths(&[
+                "Stbc".into(),
+                roles_path.clone(),
+                fr_robot.zone.path(),
+                leaf,
+            ]);
+            evaluated.push(id);
+            out.push(Decision {
+                id,
+                intent,
+                state_path: path,
+            });
+        }
+        out
+    }
+}
