@@ -12,13 +12,15 @@
 //! the spec as tests), and [`roles`] the two-field-robot role selection of Table 4.5 (rows
 //! R1–R9 as tests), and [`zones`] the defender's and attacker's zone machines with back-off
 //! (rows D1–D8, O1–O5), and [`cshoot`] the CShoot and Clear Ball sub-machines (rows K1–K9,
-//! CB1–CB3). [`StbcTeam`] (`stbc`) wires them into a team — a first version: the formation
+//! CB1–CB3), and [`formation`] turning on the spot, the moving contingent and the synchronised
+//! about-turn (Tables 4.8–4.10; rows Q1–Q2, M1–M5, A1–A6). [`StbcTeam`] (`stbc`) wires them into a team — a first version: the formation
 //! behaviours and the positioning / obstacle-avoidance sub-machines are still to come.
 
 #![warn(missing_docs)]
 
 mod chaser;
 pub mod cshoot;
+pub mod formation;
 pub mod goalie;
 pub mod roles;
 pub mod stbc;
