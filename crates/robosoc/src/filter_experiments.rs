@@ -8,7 +8,7 @@
 use robosoc_analysis::{mean, sample_std};
 use robosoc_geom::{Pose, RobotId, Side, Vec2, WheelSpeeds, FRAME_DT};
 use robosoc_motion::{ControllerKind, Intent, MotionController, ThesisController, ThesisParams};
-use robosoc_sim::{Camera, CameraConfig, Simulator};
+use robosoc_sim::{Camera, Simulator};
 use robosoc_track::intercept::{frame_correction, keeper_target, KeeperLine};
 use robosoc_track::{AngleFilter, GhFilter, TrackedRobot};
 use robosoc_vision::{CameraVision, DetectionFrame};
@@ -36,27 +36,16 @@ struct Rig {
 
 impl Rig {
     fn new(seed: u64, robots: &[RobotId]) -> Result<Self, String> {
-        let cfg = MatchConfig {
+        let mut cfg = MatchConfig {
             seed,
             field_preset: "thesis".into(),
             robots_per_team: Some(1),
-            camera: CameraConfig::default(),
             ..MatchConfig::default()
         };
-        let field = cfg.field_geometry()?;
-        let camera = Camera::new(
-            cfg.camera.clone(),
-            &field,
-            cfg.physics.robot.size,
-            cfg.physics.ball.radius,
-            seed,
-        )?;
-        let mut vc = cfg.vision.camera.clone();
-        vc.robot_height = cfg.camera.robot_height;
-        vc.ball_radius = cfg.physics.ball.radius;
-        vc.incremental = false;
-        let vision = CameraVision::new(vc, crate::vision_tools::jacket_colours(&cfg))?;
-        let sim = Simulator::new(field, cfg.physics.clone(), robots);
+        cfg.vision.camera.incremental = false;
+        let camera = crate::vision_tools::camera(&cfg)?;
+        let vision = crate::vision_tools::camera_vision(&cfg)?;
+        let sim = Simulator::new(cfg.field_geometry()?, cfg.physics.clone(), robots);
         let image = image::RgbImage::new(cfg.camera.width, cfg.camera.height);
         Ok(Rig {
             cfg,

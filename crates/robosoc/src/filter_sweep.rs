@@ -228,7 +228,7 @@ const SIM_ROBOT: Pose = Pose {
 };
 
 fn sim_setup(seed: u64) -> Result<(MatchConfig, Camera, CameraVision), String> {
-    let cfg = MatchConfig {
+    let mut cfg = MatchConfig {
         seed,
         field_preset: "thesis".into(),
         robots_per_team: Some(1),
@@ -238,19 +238,9 @@ fn sim_setup(seed: u64) -> Result<(MatchConfig, Camera, CameraVision), String> {
         },
         ..MatchConfig::default()
     };
-    let field = cfg.field_geometry()?;
-    let camera = Camera::new(
-        cfg.camera.clone(),
-        &field,
-        cfg.physics.robot.size,
-        cfg.physics.ball.radius,
-        seed,
-    )?;
-    let mut vc = cfg.vision.camera.clone();
-    vc.robot_height = cfg.camera.robot_height;
-    vc.ball_radius = cfg.physics.ball.radius;
-    vc.incremental = false;
-    let vision = CameraVision::new(vc, crate::vision_tools::jacket_colours(&cfg))?;
+    cfg.vision.camera.incremental = false;
+    let camera = crate::vision_tools::camera(&cfg)?;
+    let vision = crate::vision_tools::camera_vision(&cfg)?;
     Ok((cfg, camera, vision))
 }
 

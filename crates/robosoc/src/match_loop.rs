@@ -8,7 +8,7 @@ use robosoc_motion::{make_controller, MotionController};
 use robosoc_play::{make_strategy, Strategy, TeamContext};
 use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
 use robosoc_track::{make_tracker, TrackedWorld, Tracker};
-use robosoc_vision::{CameraVision, IdealVision, Prediction, Vision, VisionInput};
+use robosoc_vision::{IdealVision, Prediction, Vision, VisionInput};
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
@@ -113,24 +113,10 @@ impl Match {
             .flat_map(|&s| (0..n as u8).map(move |k| RobotId::new(s, k)))
             .collect();
         let sim = Simulator::new(field.clone(), cfg.physics.clone(), &robots);
-        let camera = Camera::new(
-            cfg.camera.clone(),
-            &field,
-            cfg.physics.robot.size,
-            cfg.physics.ball.radius,
-            cfg.seed,
-        )?;
+        let camera = crate::vision_tools::camera(&cfg)?;
         let vision: Box<dyn Vision> = match cfg.vision.kind {
             VisionKind::Ideal => Box::new(IdealVision::new(cfg.vision.ideal.clone(), cfg.seed)?),
-            VisionKind::Camera => {
-                let mut vc = cfg.vision.camera.clone();
-                vc.robot_height = cfg.camera.robot_height;
-                vc.ball_radius = cfg.physics.ball.radius;
-                Box::new(CameraVision::new(
-                    vc,
-                    crate::vision_tools::jacket_colours(&cfg),
-                )?)
-            }
+            VisionKind::Camera => Box::new(crate::vision_tools::camera_vision(&cfg)?),
         };
         let tracker: Box<dyn Tracker> = make_tracker(&cfg.tracking, &cfg.tracker)?;
         let slot = |side: Side, name: &str| -> Result<TeamSlot, String> {

@@ -7,9 +7,9 @@ use image::RgbImage;
 use robosoc_analysis::{mean, panels_svg, sample_std, Panel, Series};
 use robosoc_geom::{angle_diff, normalize_angle, Pose, RobotId, Side, Vec2, FRAME_DT};
 use robosoc_motion::{make_controller, Intent, MotionController, ThesisParams};
-use robosoc_sim::{Camera, Simulator};
+use robosoc_sim::Simulator;
 use robosoc_track::{GhTracker, TrackConfig, Tracker};
-use robosoc_vision::{CameraVision, DetectionFrame, Prediction};
+use robosoc_vision::{DetectionFrame, Prediction};
 use serde::Serialize;
 use std::path::Path;
 
@@ -125,17 +125,8 @@ pub fn run_trial(spec: &TrialSpec, seed: u64) -> Result<Trial, String> {
     let goal = to_world(spec.to);
     sim.place_robot(id, start);
     sim.place_ball(Vec2::new(hl - 0.10, hw - 0.10), Vec2::ZERO);
-    let mut camera = Camera::new(
-        cfg.camera.clone(),
-        &field,
-        cfg.physics.robot.size,
-        cfg.physics.ball.radius,
-        seed,
-    )?;
-    let mut vc = cfg.vision.camera.clone();
-    vc.robot_height = cfg.camera.robot_height;
-    vc.ball_radius = cfg.physics.ball.radius;
-    let mut vision = CameraVision::new(vc, crate::vision_tools::jacket_colours(&cfg))?;
+    let mut camera = crate::vision_tools::camera(&cfg)?;
+    let mut vision = crate::vision_tools::camera_vision(&cfg)?;
     let mut tracker = GhTracker::new(TrackConfig::default());
     let mut ctl: Box<dyn MotionController> =
         make_controller(&spec.controller, &cfg.motion, &spec.params)?;

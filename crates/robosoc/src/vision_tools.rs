@@ -43,6 +43,20 @@ pub fn jacket_colours(cfg: &MatchConfig) -> JacketColours {
     }
 }
 
+/// The synthetic camera of a match configuration (its field, robot and ball sizes, seed).
+pub fn camera(cfg: &MatchConfig) -> Result<Camera, String> {
+    camera_at(cfg, cfg.camera.clone(), cfg.seed)
+}
+
+/// The colour vision for the camera of `cfg` (`cfg.vision.camera` with the camera's robot
+/// height and the ball's radius filled in).
+pub fn camera_vision(cfg: &MatchConfig) -> Result<CameraVision, String> {
+    let mut vc = cfg.vision.camera.clone();
+    vc.robot_height = cfg.camera.robot_height;
+    vc.ball_radius = cfg.physics.ball.radius;
+    CameraVision::new(vc, jacket_colours(cfg))
+}
+
 /// The synthetic camera over the field of `base`, configured by `cfg`.
 fn camera_at(base: &MatchConfig, cfg: CameraConfig, seed: u64) -> Result<Camera, String> {
     Camera::new(
