@@ -339,35 +339,41 @@ impl ThesisController {
     ) -> WheelSpeeds {
         let pos = r.pose.position();
         let theta = r.pose.theta;
-        let kind = self.kind;
-        let params = self.params.clone();
-        let id = r.id;
-        let prev = self.state(id).prev_theta.unwrap_or(theta);
+        // Work on a copy of the robot's state so the parameters can be borrowed, not cloned,
+        // every frame; it is written back at the end.
+        let mut st = *self.state(r.id);
+        let params = &self.params;
+        let prev = st.prev_theta.unwrap_or(theta);
         let rate = angle_diff(theta, prev);
         let dist = (target - pos).norm();
-        let w = match kind {
+        let w = match self.kind {
             ControllerKind::Tta | ControllerKind::TtaLong => {
-                let st = &mut self.state(id).profile;
                 let ahead = normalize_angle(theta + r.omega * params.profile.lead);
-                let w = profiled_go_to(&params.profile, st, pos, ahead, target, heading);
-                let done = st.done;
-                self.state(id).arrived = done;
+                let w = profiled_go_to(
+                    &params.profile,
+                    &mut st.profile,
+                    pos,
+                    ahead,
+                    target,
+                    heading,
+                );
+                st.arrived = st.profile.done;
                 w
             }
             ControllerKind::Pd => {
                 if dist < params.pd.arrive {
                     let e = normalize_angle(heading - theta);
-                    self.state(id).arrived = e.abs() < 1f64.to_radians();
+                    st.arrived = e.abs() < 1f64.to_radians();
                     self.face(e, rate, r.omega)
                 } else {
-                    self.state(id).arrived = false;
+                    st.arrived = false;
                     self.pd_drive(r, target, rate, final_speed)
                 }
             }
             ControllerKind::TurnMoveTurn => {
                 let d = target - pos;
                 let bearing = d.y.atan2(d.x);
-                let mut phase = self.state(id).phase;
+                let mut phase = st.phase;
                 if dist < params.pd.arrive {
                     phase = 2;
                 } else if phase == 2 && dist > 3.0 * params.pd.arrive {
@@ -393,7 +399,6 @@ impl ThesisController {
                     }
                     _ => self.face(normalize_angle(heading - theta), rate, r.omega),
                 };
-                let st = self.state(id);
                 st.phase = phase;
                 st.arrived =
                     phase == 2 && normalize_angle(heading - theta).abs() < 1f64.to_radians();
@@ -403,12 +408,12 @@ impl ThesisController {
                 let p = &params.polar;
                 let d = target - pos;
                 let rho = d.norm();
-                let w = if rho < p.arrive {
+                if rho < p.arrive {
                     let e = normalize_angle(heading - theta);
-                    self.state(id).arrived = e.abs() < 1f64.to_radians();
+                    st.arrived = e.abs() < 1f64.to_radians();
                     self.face(e, rate, r.omega)
                 } else {
-                    self.state(id).arrived = false;
+                    st.arrived = false;
                     let mut alpha = normalize_angle(d.y.atan2(d.x) - theta);
                     let mut sign = 1.0;
                     // Reverse when the goal is behind: the robot is symmetric.
@@ -425,11 +430,11 @@ impl ThesisController {
                     let v = (p.k_rho * rho).min(p.v_max) * sign;
                     let omega = p.k_alpha * alpha + p.k_beta * beta;
                     WheelSpeeds::from_unicycle(v, omega, p.wheel_base).saturated(p.v_wmax)
-                };
-                w
+                }
             }
         };
-        self.state(id).prev_theta = Some(theta);
+        st.prev_theta = Some(theta);
+        *self.state(r.id) = st;
         w
     }
 }
