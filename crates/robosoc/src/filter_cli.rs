@@ -295,25 +295,11 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
             )
             .map_err(runtime)?;
             b.finish_and_clear();
-            if a.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).map_err(|e| runtime(e.to_string()))?
-                );
-            } else {
-                print!("{}", report.markdown());
-            }
+            crate::report::print_report(a.json, &report, |r| r.markdown())?;
         }
         FilterCommand::Penalty(a) => {
             let r = filter_experiments::penalty(a.frames, a.seed).map_err(runtime)?;
-            if a.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&r).map_err(|e| runtime(e.to_string()))?
-                );
-            } else {
-                print!("{}", r.markdown());
-            }
+            crate::report::print_report(a.json, &r, |r| r.markdown())?;
         }
         FilterCommand::Compare(a) => {
             let d = robosoc_track::TrackConfig::default();
@@ -362,14 +348,7 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
             })
             .map_err(runtime)?;
             b.finish_and_clear();
-            if a.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&r).map_err(|e| runtime(e.to_string()))?
-                );
-            } else {
-                print!("{}", r.markdown());
-            }
+            crate::report::print_report(a.json, &r, |r| r.markdown())?;
         }
     }
     Ok(())

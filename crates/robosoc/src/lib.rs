@@ -21,6 +21,7 @@ pub mod match_loop;
 pub mod motion_cli;
 pub mod motion_trial;
 pub mod record;
+pub mod report;
 pub mod ring;
 pub mod timing;
 #[cfg(feature = "v4l2")]

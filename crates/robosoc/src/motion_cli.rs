@@ -197,14 +197,7 @@ pub fn run(cmd: MotionCommand) -> Result<(), (u8, String)> {
                 std::fs::write(p, text)
                     .map_err(|e| (1, format!("cannot write {}: {e}", p.display())))?;
             }
-            if a.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&r).map_err(|e| (1, e.to_string()))?
-                );
-            } else {
-                print!("{}", r.markdown());
-            }
+            crate::report::print_report(a.json, &r, |r| r.markdown())?;
         }
         MotionCommand::Reproduce(a) => {
             if a.runs == 0 {
@@ -215,14 +208,7 @@ pub fn run(cmd: MotionCommand) -> Result<(), (u8, String)> {
             })
             .map_err(|e| (1, e))?;
             eprint!("\r{:<40}\r", "");
-            if a.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&r).map_err(|e| (1, e.to_string()))?
-                );
-            } else {
-                print!("{}", r.markdown());
-            }
+            crate::report::print_report(a.json, &r, |r| r.markdown())?;
         }
     }
     Ok(())

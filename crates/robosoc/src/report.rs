@@ -1,0 +1,19 @@
+//! Printing a command's result: pretty JSON with `--json`, its text table otherwise.
+
+use serde::Serialize;
+
+/// Prints `value` as pretty JSON when `json`, else the text `text` makes; the error carries
+/// exit code 1.
+pub fn print_report<T: Serialize>(
+    json: bool,
+    value: &T,
+    text: impl FnOnce(&T) -> String,
+) -> Result<(), (u8, String)> {
+    if json {
+        let s = serde_json::to_string_pretty(value).map_err(|e| (1u8, e.to_string()))?;
+        println!("{s}");
+    } else {
+        print!("{}", text(value));
+    }
+    Ok(())
+}
