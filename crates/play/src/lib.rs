@@ -13,15 +13,18 @@
 //! R1–R9 as tests), and [`zones`] the defender's and attacker's zone machines with back-off
 //! (rows D1–D8, O1–O5), and [`cshoot`] the CShoot and Clear Ball sub-machines (rows K1–K9,
 //! CB1–CB3), and [`formation`] turning on the spot, the moving contingent and the synchronised
-//! about-turn (Tables 4.8–4.10; rows Q1–Q2, M1–M5, A1–A6). [`StbcTeam`] (`stbc`) wires them into a team — a first version: the formation
-//! behaviours and the positioning / obstacle-avoidance sub-machines are still to come.
+//! about-turn (Tables 4.8–4.10; rows Q1–Q2, M1–M5, A1–A6), and [`avoid`] obstacle avoidance by side
+//! positions (Fig 4.17; rows V1–V4), and [`placement`] the group auto placement (Table 4.7; rows
+//! P1–P3) that drives the referee's set pieces. [`StbcTeam`] (`stbc`) wires them into a team.
 
 #![warn(missing_docs)]
 
+pub mod avoid;
 mod chaser;
 pub mod cshoot;
 pub mod formation;
 pub mod goalie;
+pub mod placement;
 pub mod roles;
 pub mod stbc;
 mod team;

@@ -1,0 +1,209 @@
+//! Obstacle avoidance by side positions [Fig 4.17, spec `behaviour.md` §12]: S1 goes to the
+//! final destination, S2 to a side position beside the obstacle in the way. Arrival is left to
+//! the positioning primitive. Distances in cm (any consistent unit works: the method depends
+//! neither on the robot's shape nor on its kinematics).
+
+use crate::stbc::{Arc, StateDef, StateMachine};
+
+/// Thresholds (proposed defaults: in the way below 10 cm, clear above 13 cm, side offset 15 cm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AvoidParams {
+    /// An obstacle closer than this to the path is in the way.
+    pub in_way: f64,
+    /// Once avoiding, the obstacle stays in the way until it is farther than this (hysteresis).
+    pub clear: f64,
+    /// Distance of the side position from the obstacle.
+    pub side_offset: f64,
+}
+
+impl Default for AvoidParams {
+    fn default() -> Self {
+        AvoidParams {
+            in_way: 10.0,
+            clear: 13.0,
+            side_offset: 15.0,
+        }
+    }
+}
+
+/// Inputs and output of one robot's avoidance machine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AvoidCtx {
+    /// Thresholds.
+    pub p: AvoidParams,
+    /// The robot.
+    pub robot: (f64, f64),
+    /// Its final destination.
+    pub target: (f64, f64),
+    /// Obstacles (other robots, the ball).
+    pub obstacles: Vec<(f64, f64)>,
+    /// Where to go this cycle (the destination or a side position).
+    pub waypoint: (f64, f64),
+}
+
+impl AvoidCtx {
+    /// A context with the default thresholds.
+    pub fn new(robot: (f64, f64), target: (f64, f64), obstacles: Vec<(f64, f64)>) -> Self {
+        AvoidCtx {
+            p: AvoidParams::default(),
+            robot,
+            target,
+            obstacles,
+            waypoint: target,
+        }
+    }
+}
+
+/// Where `o` projects on the segment robot → target: (parameter along it, perpendicular distance).
+fn projection(robot: (f64, f64), target: (f64, f64), o: (f64, f64)) -> (f64, f64) {
+    let (dx, dy) = (target.0 - robot.0, target.1 - robot.1);
+    let len2 = dx * dx + dy * dy;
+    if len2 <= 1e-12 {
+        return (f64::NAN, f64::INFINITY);
+    }
+    let t = ((o.0 - robot.0) * dx + (o.1 - robot.1) * dy) / len2;
+    let dist = ((o.0 - robot.0) * dy - (o.1 - robot.1) * dx).abs() / len2.sqrt();
+    (t, dist)
+}
+
+/// The nearest obstacle (along the path) strictly between the ends of the segment and closer
+/// to it than `limit`.
+pub fn blocking(c: &AvoidCtx, limit: f64) -> Option<(f64, f64)> {
+    c.obstacles
+        .iter()
+        .map(|&o| (o, projection(c.robot, c.target, o)))
+        .filter(|(_, (t, d))| *t > 0.0 && *t < 1.0 && *d < limit)
+        .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
+        .map(|(o, _)| o)
+}
+
+/// The side position: `side_offset` from the obstacle, perpendicular to the line from the
+/// obstacle towards the destination, on the robot's side (the left normal when on the line).
+pub fn side_position(
+    robot: (f64, f64),
+    target: (f64, f64),
+    obstacle: (f64, f64),
+    offset: f64,
+) -> (f64, f64) {
+    let (ux, uy) = (target.0 - obstacle.0, target.1 - obstacle.1);
+    let n = ux.hypot(uy).max(1e-12);
+    let left = (-uy / n, ux / n);
+    let side = (robot.0 - obstacle.0) * left.0 + (robot.1 - obstacle.1) * left.1;
+    let s = if side < 0.0 { -1.0 } else { 1.0 };
+    (
+        obstacle.0 + offset * s * left.0,
+        obstacle.1 + offset * s * left.1,
+    )
+}
+
+fn in_way(c: &AvoidCtx) -> bool {
+    blocking(c, c.p.in_way).is_some()
+}
+
+fn still_in_way(c: &AvoidCtx) -> bool {
+    blocking(c, c.p.clear).is_some()
+}
+
+/// States of the avoidance machine.
+pub mod state {
+    /// Initialisation.
+    pub const S0: usize = 0;
+    /// Going to the final destination.
+    pub const FINAL: usize = 1;
+    /// Going to the side position.
+    pub const SIDE: usize = 2;
+}
+
+/// The avoidance machine of Fig 4.17 (arcs S0S1, S0S2, S1S2, S2S1).
+pub fn machine() -> StateMachine<AvoidCtx> {
+    StateMachine::new(
+        "Avoid",
+        vec![
+            StateDef::init(vec![
+                Arc::new("S0S2", state::SIDE, in_way),
+                Arc::new("S0S1", state::FINAL, |c: &AvoidCtx| !in_way(c)),
+            ]),
+            StateDef::new(
+                "GoToFinal",
+                |c: &mut AvoidCtx| c.waypoint = c.target,
+                vec![Arc::new("S1S2", state::SIDE, in_way)],
+            ),
+            StateDef::new(
+                "GoToSide",
+                |c: &mut AvoidCtx| {
+                    c.waypoint = match blocking(c, c.p.clear) {
+                        Some(o) => side_position(c.robot, c.target, o, c.p.side_offset),
+                        None => c.target,
+                    }
+                },
+                vec![Arc::new("S2S1", state::FINAL, |c: &AvoidCtx| {
+                    !still_in_way(c)
+                })],
+            ),
+        ],
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ROBOT: (f64, f64) = (20.0, 65.0);
+    const TARGET: (f64, f64) = (100.0, 65.0);
+
+    fn run(m: &mut StateMachine<AvoidCtx>, obstacle: (f64, f64)) -> AvoidCtx {
+        let mut c = AvoidCtx::new(ROBOT, TARGET, vec![obstacle]);
+        m.step(&mut c);
+        c
+    }
+
+    #[test]
+    fn v1_obstacle_on_the_path_sends_the_robot_to_the_low_side() {
+        let mut m = machine();
+        let c = run(&mut m, (60.0, 66.0));
+        assert_eq!(m.state(), state::SIDE);
+        assert!((c.waypoint.0 - 59.6).abs() < 0.05, "{:?}", c.waypoint);
+        assert!((c.waypoint.1 - 51.0).abs() < 0.05, "{:?}", c.waypoint);
+    }
+
+    #[test]
+    fn v2_obstacle_15_cm_off_the_path_is_ignored() {
+        let mut m = machine();
+        let c = run(&mut m, (60.0, 80.0));
+        assert_eq!(m.state(), state::FINAL);
+        assert_eq!(c.waypoint, TARGET);
+    }
+
+    #[test]
+    fn v3_hysteresis_keeps_avoiding_until_13_cm() {
+        for (off, expect) in [(12.0, state::SIDE), (13.1, state::FINAL)] {
+            let mut m = machine();
+            m.set_state(state::SIDE);
+            run(&mut m, (60.0, 65.0 + off));
+            assert_eq!(m.state(), expect, "offset {off}");
+        }
+    }
+
+    #[test]
+    fn v4_obstacle_behind_the_robot_is_ignored() {
+        let mut m = machine();
+        m.set_state(state::FINAL);
+        run(&mut m, (10.0, 65.0));
+        assert_eq!(m.state(), state::FINAL);
+    }
+
+    #[test]
+    fn on_the_line_the_left_normal_is_used() {
+        let s = side_position(ROBOT, TARGET, (60.0, 65.0), 15.0);
+        assert!(
+            (s.0 - 60.0).abs() < 1e-9 && (s.1 - 80.0).abs() < 1e-9,
+            "{s:?}"
+        );
+    }
+
+    #[test]
+    fn nearest_blocking_obstacle_is_avoided_first() {
+        let c = AvoidCtx::new(ROBOT, TARGET, vec![(80.0, 66.0), (40.0, 64.0)]);
+        assert_eq!(blocking(&c, 10.0), Some((40.0, 64.0)));
+    }
+}
