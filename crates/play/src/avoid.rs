@@ -39,6 +39,13 @@ pub struct AvoidCtx {
     pub obstacles: Vec<(f64, f64)>,
     /// Where to go this cycle (the destination or a side position).
     pub waypoint: (f64, f64),
+    /// Obstacles whose side position has been reached: the detour round them is complete, so
+    /// they no longer count as in the way (keep this between cycles; clear it with a new
+    /// destination).
+    pub passed: Vec<(f64, f64)>,
+    /// Where robots may go (min corner, max corner): a side position outside is taken on the
+    /// obstacle's other side instead, and waypoints are kept inside.
+    pub bounds: Option<((f64, f64), (f64, f64))>,
 }
 
 impl AvoidCtx {
@@ -50,6 +57,8 @@ impl AvoidCtx {
             target,
             obstacles,
             waypoint: target,
+            passed: Vec::new(),
+            bounds: None,
         }
     }
 }
@@ -67,10 +76,18 @@ fn projection(robot: (f64, f64), target: (f64, f64), o: (f64, f64)) -> (f64, f64
 }
 
 /// The nearest obstacle (along the path) strictly between the ends of the segment and closer
-/// to it than `limit`.
+/// to it than `limit`. An obstacle nearer the destination than the side offset is not in the
+/// way but at the destination: no side position can get round it, so it is left to the
+/// positioning primitive (our addition — without it a robot whose destination is next to the
+/// ball stops at the side position for good, the obstacle still inside the 13 cm band).
 pub fn blocking(c: &AvoidCtx, limit: f64) -> Option<(f64, f64)> {
+    let target = c.target;
+    let offset = c.p.side_offset;
+    let near = |a: &(f64, f64), b: &(f64, f64)| (a.0 - b.0).hypot(a.1 - b.1);
     c.obstacles
         .iter()
+        .filter(|o| near(o, &target) >= offset)
+        .filter(|o| c.passed.iter().all(|p| near(o, p) >= 3.0))
         .map(|&o| (o, projection(c.robot, c.target, o)))
         .filter(|(_, (t, d))| *t > 0.0 && *t < 1.0 && *d < limit)
         .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
@@ -131,9 +148,28 @@ pub fn machine() -> StateMachine<AvoidCtx> {
             StateDef::new(
                 "GoToSide",
                 |c: &mut AvoidCtx| {
-                    c.waypoint = match blocking(c, c.p.clear) {
-                        Some(o) => side_position(c.robot, c.target, o, c.p.side_offset),
-                        None => c.target,
+                    c.waypoint = c.target;
+                    if let Some(o) = blocking(c, c.p.clear) {
+                        let mut s = side_position(c.robot, c.target, o, c.p.side_offset);
+                        if let Some((lo, hi)) = c.bounds {
+                            let inside = |p: (f64, f64)| {
+                                p.0 >= lo.0 && p.0 <= hi.0 && p.1 >= lo.1 && p.1 <= hi.1
+                            };
+                            if !inside(s) {
+                                // The other side of the obstacle, then clamped.
+                                let other = (2.0 * o.0 - s.0, 2.0 * o.1 - s.1);
+                                let pick = if inside(other) { other } else { s };
+                                s = (pick.0.clamp(lo.0, hi.0), pick.1.clamp(lo.1, hi.1));
+                            }
+                        }
+                        // Behavioural hysteresis: with the side position reached (2 cm) the
+                        // detour is complete even if the obstacle is still inside the 13 cm
+                        // band from here; without this the robot chatters at the side position.
+                        if (s.0 - c.robot.0).hypot(s.1 - c.robot.1) < 2.0 {
+                            c.passed.push(o);
+                        } else {
+                            c.waypoint = s;
+                        }
                     }
                 },
                 vec![Arc::new("S2S1", state::FINAL, |c: &AvoidCtx| {
@@ -190,6 +226,30 @@ mod tests {
         m.set_state(state::FINAL);
         run(&mut m, (10.0, 65.0));
         assert_eq!(m.state(), state::FINAL);
+    }
+
+    #[test]
+    fn reaching_the_side_position_completes_the_detour() {
+        // Destination 20 cm past the obstacle: from the side position the obstacle is 12 cm off
+        // the new path, inside the 13 cm band, yet the detour is done.
+        let mut m = machine();
+        m.set_state(state::SIDE);
+        let mut c = AvoidCtx::new((60.0, 50.0), (80.0, 65.0), vec![(60.0, 65.0)]);
+        m.step(&mut c);
+        assert_eq!(c.passed, vec![(60.0, 65.0)]);
+        assert_eq!(c.waypoint, (80.0, 65.0));
+        // A little nearer the obstacle than the side position, it stays passed.
+        c.robot = (61.0, 53.0);
+        m.step(&mut c);
+        assert_eq!(m.state(), state::FINAL);
+        m.step(&mut c);
+        assert_eq!(m.state(), state::FINAL);
+    }
+
+    #[test]
+    fn an_obstacle_at_the_destination_is_left_to_the_positioning_primitive() {
+        let c = AvoidCtx::new(ROBOT, TARGET, vec![(90.0, 66.0)]);
+        assert_eq!(blocking(&c, 10.0), None);
     }
 
     #[test]

@@ -74,6 +74,42 @@ pub trait Strategy: Send {
     fn decide(&mut self, ctx: &TeamContext<'_>) -> Vec<Decision>;
     /// Forgets internal state (kick-off, half time).
     fn reset(&mut self) {}
+    /// A referee decision, as this team sees it (called before the next `decide`).
+    fn on_event(&mut self, _event: GameEvent) {}
+    /// Replaces the team's tunables from a TOML parameter set while it plays; teams without
+    /// tunables refuse.
+    fn set_params_toml(&mut self, _toml: &str) -> Result<(), String> {
+        Err(format!("team '{}' has no tunable parameters", self.name()))
+    }
+    /// The team's current tunables as TOML (empty when it has none).
+    fn params_toml(&self) -> String {
+        String::new()
+    }
+}
+
+/// A referee decision in a team's terms (the stage's own plain type, so `play` does not depend
+/// on the simulator's referee).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GameEvent {
+    /// A kick-off is being set up; `ours` when this team takes it.
+    KickOff {
+        /// This team kicks off.
+        ours: bool,
+    },
+    /// A free ball is being set up.
+    FreeBall,
+    /// A penalty kick is being set up; `ours` when this team takes it.
+    Penalty {
+        /// This team kicks.
+        ours: bool,
+    },
+    /// A goal; `ours` when this team scored.
+    Goal {
+        /// This team scored.
+        ours: bool,
+    },
+    /// The set piece is in place and play resumes.
+    PlayResumes,
 }
 
 /// Error for a team name that is not registered.

@@ -72,14 +72,19 @@ pub fn machine() -> StateMachine<PlacementCtx> {
     )
 }
 
+/// One robot's avoidance machine and the obstacles it has already gone round.
+type RobotAvoid = (RobotId, StateMachine<AvoidCtx>, Vec<(f64, f64)>);
+
 /// Places a group of robots at preset poses (team or world frame: any one frame, SI units).
 pub struct AutoPlacement {
     /// Thresholds of the group machine.
     pub params: FormationParams,
     /// Thresholds of each robot's avoidance machine (cm).
     pub avoid: AvoidParams,
+    /// Where robots may drive (min and max corner, m), e.g. the field less half a robot.
+    pub bounds: Option<(Vec2, Vec2)>,
     group: StateMachine<PlacementCtx>,
-    robots: Vec<(RobotId, StateMachine<AvoidCtx>)>,
+    robots: Vec<RobotAvoid>,
 }
 
 impl Default for AutoPlacement {
@@ -98,6 +103,7 @@ impl AutoPlacement {
         AutoPlacement {
             params,
             avoid,
+            bounds: None,
             group: machine(),
             robots: Vec::new(),
         }
@@ -153,7 +159,7 @@ impl AutoPlacement {
             let k = match self.robots.iter().position(|r| r.0 == id) {
                 Some(k) => k,
                 None => {
-                    self.robots.push((id, avoid::machine()));
+                    self.robots.push((id, avoid::machine(), Vec::new()));
                     self.robots.len() - 1
                 }
             };
@@ -172,9 +178,13 @@ impl AutoPlacement {
                     target: cm(t.position()),
                     obstacles,
                     waypoint: cm(t.position()),
+                    passed: std::mem::take(&mut self.robots[k].2),
+                    bounds: self.bounds.map(|(lo, hi)| (cm(lo), cm(hi))),
                 };
                 let m = &mut self.robots[k].1;
                 m.step(&mut ac);
+                self.robots[k].2 = ac.passed;
+                let m = &self.robots[k].1;
                 let wp = Vec2::new(ac.waypoint.0 / 100.0, ac.waypoint.1 / 100.0);
                 (
                     Intent::GoTo {

@@ -5,7 +5,8 @@ use image::RgbImage;
 use robosoc_geom::{RobotId, Side, WorldState, FRAME_DT};
 use robosoc_log::{proto, TrajectoryHasher};
 use robosoc_motion::{make_controller, MotionController};
-use robosoc_play::{make_strategy, Strategy, TeamContext};
+use robosoc_play::placement::AutoPlacement;
+use robosoc_play::{make_strategy, Decision, GameEvent, Strategy, TeamContext};
 use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
 use robosoc_track::{make_tracker, TrackedWorld, Tracker};
 use robosoc_vision::{IdealVision, Prediction, Vision, VisionInput};
@@ -21,6 +22,8 @@ struct TeamSlot {
     strategy: Box<dyn Strategy>,
     motion: Box<dyn MotionController>,
     robots: Vec<RobotId>,
+    /// The team's auto placement while the referee runs a `robots` placement.
+    placer: Option<AutoPlacement>,
 }
 
 /// A match in progress.
@@ -125,6 +128,7 @@ impl Match {
                 strategy: make_strategy(name).map_err(|e| e.to_string())?,
                 motion: make_controller(&cfg.controller, &cfg.motion, &cfg.controllers)?,
                 robots: robots.iter().copied().filter(|r| r.side == side).collect(),
+                placer: None,
             })
         };
         let teams = [slot(Side::Home, &cfg.home)?, slot(Side::Away, &cfg.away)?];
@@ -271,6 +275,7 @@ impl Match {
         // 4–5. Strategy and motion, per team in its own frame.
         let mut commands = Vec::new();
         let (mut strategy_s, mut motion_s) = (0.0, 0.0);
+        let placing = self.referee.placement().map(|t| t.to_vec());
         for slot in &mut self.teams {
             let frame_of_team = self.referee.team_frame(slot.side);
             let view: TrackedWorld = tracked.to_team_frame(frame_of_team);
@@ -282,7 +287,19 @@ impl Match {
                 robot_size: self.cfg.physics.robot.size,
                 ball_radius: self.cfg.physics.ball.radius,
             };
-            let decisions = slot.strategy.decide(&ctx);
+            let decisions = match &placing {
+                Some(targets) => {
+                    let f = self.sim.field();
+                    let m = self.cfg.physics.robot.size * 0.75;
+                    let hi = robosoc_geom::Vec2::new(f.half_length() - m, f.width / 2.0 - m);
+                    let bounds = (-hi, hi);
+                    place(slot, &view, targets, frame_of_team, bounds)
+                }
+                None => {
+                    slot.placer = None;
+                    slot.strategy.decide(&ctx)
+                }
+            };
             strategy_s += lap(&mut clock);
             for d in decisions {
                 let wheels = match view.robot(d.id) {
@@ -316,6 +333,7 @@ impl Match {
                 RefereeEventKind::KickOff { .. }
                     | RefereeEventKind::FreeBall { .. }
                     | RefereeEventKind::Penalty { .. }
+                    | RefereeEventKind::PlacementDone { .. }
             )
         }) {
             // Teleported robots must not look like impossible jumps to the tracker.
@@ -323,6 +341,13 @@ impl Match {
             self.predictions.clear();
             for slot in &mut self.teams {
                 slot.strategy.reset();
+            }
+        }
+        for e in &new_events {
+            for slot in &mut self.teams {
+                if let Some(g) = game_event(&e.kind, slot.side) {
+                    slot.strategy.on_event(g);
+                }
             }
         }
         t.stages[6] = lap(&mut clock);
@@ -438,6 +463,67 @@ impl Match {
                 .summary(self.wall.as_secs_f64(), frames as f64 * FRAME_DT),
         }
     }
+}
+
+/// The referee's decision in a team's terms.
+fn game_event(kind: &RefereeEventKind, side: Side) -> Option<GameEvent> {
+    Some(match *kind {
+        RefereeEventKind::KickOff { side: s } => GameEvent::KickOff { ours: s == side },
+        RefereeEventKind::FreeBall { .. } => GameEvent::FreeBall,
+        RefereeEventKind::Penalty { kicker } => GameEvent::Penalty {
+            ours: kicker == side,
+        },
+        RefereeEventKind::Goal { scorer } => GameEvent::Goal {
+            ours: scorer == side,
+        },
+        RefereeEventKind::PlacementDone { .. } => GameEvent::PlayResumes,
+        _ => return None,
+    })
+}
+
+/// A team's decisions during a `robots` placement: Table 4.7's auto placement to the
+/// referee's targets, avoiding every other robot and the ball.
+fn place(
+    slot: &mut TeamSlot,
+    view: &TrackedWorld,
+    targets: &[(RobotId, robosoc_geom::Pose)],
+    frame: robosoc_geom::TeamFrame,
+    bounds: (robosoc_geom::Vec2, robosoc_geom::Vec2),
+) -> Vec<Decision> {
+    let placer = slot.placer.get_or_insert_with(AutoPlacement::default);
+    placer.bounds = Some(bounds);
+    let own: Vec<(RobotId, robosoc_geom::Pose)> = slot
+        .robots
+        .iter()
+        .filter_map(|&id| view.robot(id).map(|r| (id, r.pose)))
+        .collect();
+    let team_targets: Vec<(RobotId, robosoc_geom::Pose)> = targets
+        .iter()
+        .filter(|(id, _)| id.side == slot.side)
+        .map(|&(id, p)| (id, frame.pose_to_team(p)))
+        .collect();
+    let others: Vec<robosoc_geom::Vec2> = view
+        .robots
+        .iter()
+        .filter(|r| r.id.side != slot.side)
+        .map(|r| r.pose.position())
+        .chain(view.ball.map(|b| b.pos))
+        .collect();
+    let mut out = placer.step(&own, &team_targets, &others);
+    // Robots the tracker has lost this frame still get a command.
+    for &id in &slot.robots {
+        if !out.iter().any(|d| d.id == id) {
+            out.push(Decision {
+                id,
+                intent: robosoc_motion::Intent::Stop,
+                state_path: "AutoPlacement/Unseen".into(),
+            });
+        }
+    }
+    for d in &mut out {
+        d.state_path = format!("Referee/{}", d.state_path);
+    }
+    out
 }
 
 fn lap(clock: &mut Instant) -> f64 {

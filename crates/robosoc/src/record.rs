@@ -159,7 +159,7 @@ pub fn event(e: &RefereeEvent, half: u32) -> proto::RefereeEvent {
         }
         RefereeEventKind::Penalty { kicker } => p.team = team(kicker),
         RefereeEventKind::HalfEnd { half } => p.half = half,
-        RefereeEventKind::FullTime => {}
+        RefereeEventKind::PlacementDone { .. } | RefereeEventKind::FullTime => {}
     }
     p
 }

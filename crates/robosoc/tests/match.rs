@@ -194,3 +194,54 @@ fn stbc_team_plays_with_camera_vision_and_logs_state_paths() {
     );
     assert!(field_paths > 1000, "{field_paths}");
 }
+
+#[test]
+fn robots_drive_themselves_to_set_pieces_with_auto_placement() {
+    let mut cfg = config(3, 60.0);
+    cfg.home = "stbc".into();
+    cfg.referee.placement = robosoc_sim::PlacementMode::Robots;
+    let mut m = Match::new(cfg).unwrap();
+    let (mut placing, mut placements, mut set_pieces, mut placed_frames) = (false, 0, 0, 0);
+    let mut mark = None;
+    m.run(|f| {
+        for e in &f.events {
+            match e.kind.as_str() {
+                "kick_off" | "free_ball" => {
+                    set_pieces += 1;
+                    placing = true;
+                    mark = Some((e.x, e.y)); // (0, 0) for a kick-off
+                }
+                "placement_done" => {
+                    placements += 1;
+                    placing = false;
+                }
+                _ => {}
+            }
+        }
+        if placing && !f.events.iter().any(|e| e.kind != "placement_done") {
+            placed_frames += 1;
+            // Every robot is driven by the placement machine and the ball is held on its mark.
+            assert!(
+                f.commands
+                    .iter()
+                    .all(|c| c.state_path.starts_with("Referee/AutoPlacement")),
+                "frame {}: {:?}",
+                f.frame_number,
+                f.commands
+            );
+            let b = f.truth_ball.as_ref().unwrap();
+            let (mx, my) = mark.unwrap();
+            assert!(
+                (b.x - mx).hypot(b.y - my) < 1e-6,
+                "ball moved during placement"
+            );
+        }
+        Ok::<(), ()>(())
+    })
+    .unwrap();
+    assert!(
+        set_pieces >= 1 && placements >= set_pieces - 1,
+        "{set_pieces} {placements}"
+    );
+    assert!(placed_frames > 30, "{placed_frames}");
+}

@@ -22,4 +22,4 @@ pub use camera::{
     RobotTruth,
 };
 pub use physics::{BallParams, PhysicsParams, RobotParams, Simulator};
-pub use referee::{Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score};
+pub use referee::{PlacementMode, Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score};

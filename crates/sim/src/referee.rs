@@ -20,6 +20,26 @@ pub struct RefereeConfig {
     pub swap_sides_at_half: bool,
     /// Distance (m) from the ball at which the free-ball robots are placed.
     pub free_ball_distance: f64,
+    /// How robots reach their set-piece positions: `teleport` (instantly) or `robots` (the
+    /// teams drive there with auto placement, Table 4.7, while the ball is held on its mark).
+    pub placement: PlacementMode,
+    /// Longest a `robots` placement may take (s); robots not placed by then are moved by hand.
+    pub placement_timeout: f64,
+    /// A robot is placed when it is closer than this to its position (m)...
+    pub placement_tolerance: f64,
+    /// ...and its heading within this many degrees (the spec's d_MAX and θ_MAX).
+    pub placement_angle_tolerance_deg: f64,
+}
+
+/// How robots reach set-piece positions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlacementMode {
+    /// The referee moves them instantly.
+    #[default]
+    Teleport,
+    /// The teams drive there themselves.
+    Robots,
 }
 
 impl Default for RefereeConfig {
@@ -31,6 +51,10 @@ impl Default for RefereeConfig {
             stuck_radius: 0.05,
             swap_sides_at_half: true,
             free_ball_distance: 0.20,
+            placement: PlacementMode::Teleport,
+            placement_timeout: 5.0,
+            placement_tolerance: 0.02,
+            placement_angle_tolerance_deg: 6.0,
         }
     }
 }
@@ -49,6 +73,17 @@ impl RefereeConfig {
         }
         if !(self.stuck_time.is_finite() && self.stuck_time > 0.0) {
             return Err("referee.stuck_time must be positive".into());
+        }
+        if !(self.placement_timeout.is_finite() && self.placement_timeout > 0.0) {
+            return Err("referee.placement_timeout must be positive".into());
+        }
+        if !(self.placement_tolerance.is_finite() && self.placement_tolerance > 0.0) {
+            return Err("referee.placement_tolerance must be positive".into());
+        }
+        if !(self.placement_angle_tolerance_deg.is_finite()
+            && self.placement_angle_tolerance_deg > 0.0)
+        {
+            return Err("referee.placement_angle_tolerance_deg must be positive".into());
         }
         Ok(())
     }
@@ -99,6 +134,11 @@ pub enum RefereeEventKind {
         /// Team taking the penalty.
         kicker: Side,
     },
+    /// A `robots` placement ended and play resumes.
+    PlacementDone {
+        /// True when the timeout ran out and the referee moved the remaining robots.
+        timed_out: bool,
+    },
     /// A half ended.
     HalfEnd {
         /// 1-based half number.
@@ -130,6 +170,7 @@ impl RefereeEvent {
             RefereeEventKind::Goal { .. } => "goal",
             RefereeEventKind::FreeBall { .. } => "free_ball",
             RefereeEventKind::Penalty { .. } => "penalty",
+            RefereeEventKind::PlacementDone { .. } => "placement_done",
             RefereeEventKind::HalfEnd { .. } => "half_end",
             RefereeEventKind::FullTime => "full_time",
         }
@@ -158,6 +199,11 @@ impl fmt::Display for RefereeEvent {
                 write!(f, "{clock} free ball at ({:.3}, {:.3})", mark.x, mark.y)
             }
             RefereeEventKind::Penalty { kicker } => write!(f, "{clock} penalty to {kicker}"),
+            RefereeEventKind::PlacementDone { timed_out } => write!(
+                f,
+                "{clock} robots placed{}, play resumes",
+                if timed_out { " (timed out)" } else { "" }
+            ),
             RefereeEventKind::HalfEnd { half } => {
                 write!(f, "{clock} end of half {half}, score {}", self.score)
             }
@@ -177,6 +223,15 @@ pub struct Referee {
     finished: bool,
     stuck_anchor: Vec2,
     stuck_since: u64,
+    placing: Option<Placing>,
+}
+
+/// A set piece whose robots are still driving to their positions.
+#[derive(Debug, Clone)]
+struct Placing {
+    targets: Vec<(RobotId, Pose)>,
+    ball: Vec2,
+    since: u64,
 }
 
 impl Referee {
@@ -190,7 +245,61 @@ impl Referee {
             finished: false,
             stuck_anchor: Vec2::ZERO,
             stuck_since: 0,
+            placing: None,
         }
+    }
+
+    /// While a `robots` placement runs: every robot's target pose (world frame).
+    pub fn placement(&self) -> Option<&[(RobotId, Pose)]> {
+        self.placing.as_ref().map(|p| p.targets.as_slice())
+    }
+
+    /// Moves robots to `targets` (teleport mode) or starts a placement, and puts the ball on
+    /// `ball`.
+    fn arrange(&mut self, sim: &mut Simulator, targets: Vec<(RobotId, Pose)>, ball: Vec2) {
+        match self.cfg.placement {
+            PlacementMode::Teleport => {
+                for (id, pose) in targets {
+                    sim.place_robot(id, pose);
+                }
+            }
+            PlacementMode::Robots => {
+                self.placing = Some(Placing {
+                    targets,
+                    ball,
+                    since: sim.frame(),
+                })
+            }
+        }
+        sim.place_ball(ball, Vec2::ZERO);
+        self.reset_stuck(ball, sim.frame());
+    }
+
+    /// One frame of a running placement: holds the ball, ends the placement when every robot
+    /// is within tolerance or the timeout has passed (then moves the rest by hand).
+    fn placement_step(&mut self, sim: &mut Simulator) -> Option<RefereeEvent> {
+        let pl = self.placing.as_ref()?;
+        sim.place_ball(pl.ball, Vec2::ZERO);
+        let tol = self.cfg.placement_tolerance;
+        let atol = self.cfg.placement_angle_tolerance_deg.to_radians();
+        let placed = pl.targets.iter().all(|(id, t)| {
+            sim.robot_state(*id).is_none_or(|s| {
+                s.pose.position().distance(t.position()) < tol
+                    && robosoc_geom::angle_diff(t.theta, s.pose.theta).abs() < atol
+            })
+        });
+        let timed_out =
+            (sim.frame() - pl.since) as f64 * robosoc_geom::FRAME_DT >= self.cfg.placement_timeout;
+        if !(placed || timed_out) {
+            return None;
+        }
+        let pl = self.placing.take()?;
+        for (id, pose) in pl.targets {
+            sim.place_robot(id, pose);
+        }
+        sim.place_ball(pl.ball, Vec2::ZERO);
+        self.reset_stuck(pl.ball, sim.frame());
+        Some(self.event(sim, RefereeEventKind::PlacementDone { timed_out: !placed }))
     }
 
     /// The settings.
@@ -250,11 +359,8 @@ impl Referee {
     /// Places robots and ball for a kick-off by `side` and returns the event.
     pub fn kick_off(&mut self, sim: &mut Simulator, side: Side) -> RefereeEvent {
         let robots = sim.robot_ids();
-        for (id, pose) in kickoff_placement(sim, &robots, side, self) {
-            sim.place_robot(id, pose);
-        }
-        sim.place_ball(Vec2::ZERO, Vec2::ZERO);
-        self.reset_stuck(Vec2::ZERO, sim.frame());
+        let targets = kickoff_placement(sim, &robots, side, self);
+        self.arrange(sim, targets, Vec2::ZERO);
         self.event(sim, RefereeEventKind::KickOff { side })
     }
 
@@ -309,6 +415,13 @@ impl Referee {
         if self.finished {
             return events;
         }
+        if self.placing.is_some() {
+            events.extend(self.placement_step(sim));
+            if self.placing.is_some() || !events.is_empty() {
+                self.check_half(sim, &mut events);
+                return events;
+            }
+        }
         let field = sim.field().clone();
         let ball = sim.ball_state();
         let r = sim.params().ball.radius;
@@ -334,31 +447,7 @@ impl Referee {
             return events;
         }
 
-        // Halves.
-        if sim.time() + 1e-9 >= self.half as f64 * self.cfg.half_duration {
-            events.push(self.event(sim, RefereeEventKind::HalfEnd { half: self.half }));
-            if self.half >= self.cfg.halves {
-                self.finished = true;
-                events.push(self.event(sim, RefereeEventKind::FullTime));
-                return events;
-            }
-            self.half += 1;
-            if self.cfg.swap_sides_at_half {
-                self.home_attack = self.home_attack.flipped();
-            }
-            events.push(self.event(
-                sim,
-                RefereeEventKind::HalfStart {
-                    half: self.half,
-                    home_attack: self.home_attack,
-                },
-            ));
-            let side = if self.half.is_multiple_of(2) {
-                Side::Away
-            } else {
-                Side::Home
-            };
-            events.push(self.kick_off(sim, side));
+        if self.check_half(sim, &mut events) {
             return events;
         }
 
@@ -373,6 +462,38 @@ impl Referee {
         events
     }
 
+    /// Ends the half when its time is up (full time after the last); true when it did.
+    fn check_half(&mut self, sim: &mut Simulator, events: &mut Vec<RefereeEvent>) -> bool {
+        if sim.time() + 1e-9 < self.half as f64 * self.cfg.half_duration {
+            return false;
+        }
+        self.placing = None;
+        events.push(self.event(sim, RefereeEventKind::HalfEnd { half: self.half }));
+        if self.half >= self.cfg.halves {
+            self.finished = true;
+            events.push(self.event(sim, RefereeEventKind::FullTime));
+            return true;
+        }
+        self.half += 1;
+        if self.cfg.swap_sides_at_half {
+            self.home_attack = self.home_attack.flipped();
+        }
+        events.push(self.event(
+            sim,
+            RefereeEventKind::HalfStart {
+                half: self.half,
+                home_attack: self.home_attack,
+            },
+        ));
+        let side = if self.half.is_multiple_of(2) {
+            Side::Away
+        } else {
+            Side::Home
+        };
+        events.push(self.kick_off(sim, side));
+        true
+    }
+
     /// Places the ball on the free-ball mark of the quadrant containing `near`, one robot of each
     /// team `free_ball_distance` away on its own side, and moves other robots clear.
     pub fn free_ball(&mut self, sim: &mut Simulator, near: Vec2) -> RefereeEvent {
@@ -382,6 +503,7 @@ impl Referee {
         let d = self.cfg.free_ball_distance;
         let ids = sim.robot_ids();
         let states: Vec<_> = ids.iter().filter_map(|&id| sim.robot_state(id)).collect();
+        let mut targets = Vec::new();
         for side in [Side::Home, Side::Away] {
             let sign = self.attack_direction(side).sign();
             let team: Vec<_> = states.iter().filter(|s| s.id.side == side).collect();
@@ -400,7 +522,7 @@ impl Referee {
             } else {
                 std::f64::consts::PI
             };
-            sim.place_robot(taker.id, Pose::new(mark.x - sign * d, mark.y, facing));
+            targets.push((taker.id, Pose::new(mark.x - sign * d, mark.y, facing)));
             for s in &team {
                 if s.id == taker.id {
                     continue;
@@ -410,12 +532,11 @@ impl Referee {
                     // Step back towards the own goal, keeping the lateral position.
                     let x = (mark.x - sign * (d + 0.15))
                         .clamp(-field.half_length() + 0.05, field.half_length() - 0.05);
-                    sim.place_robot(s.id, Pose::new(x, p.y, s.pose.theta));
+                    targets.push((s.id, Pose::new(x, p.y, s.pose.theta)));
                 }
             }
         }
-        sim.place_ball(mark, Vec2::ZERO);
-        self.reset_stuck(mark, sim.frame());
+        self.arrange(sim, targets, mark);
         self.event(sim, RefereeEventKind::FreeBall { mark })
     }
 }
