@@ -24,6 +24,7 @@ mod chaser;
 pub mod cshoot;
 pub mod formation;
 pub mod goalie;
+pub mod params;
 pub mod placement;
 pub mod roles;
 pub mod stbc;
@@ -31,7 +32,8 @@ mod team;
 pub mod zones;
 
 pub use chaser::{Chaser, ChaserParams};
-pub use team::{StbcParams, StbcTeam};
+pub use params::StbcParams;
+pub use team::StbcTeam;
 
 use robosoc_geom::{FieldGeometry, RobotId, Side};
 use robosoc_motion::Intent;
@@ -80,6 +82,11 @@ pub trait Strategy: Send {
     /// tunables refuse.
     fn set_params_toml(&mut self, _toml: &str) -> Result<(), String> {
         Err(format!("team '{}' has no tunable parameters", self.name()))
+    }
+    /// A fresh auto placement (Table 4.7) for the referee's set pieces, with this team's
+    /// thresholds.
+    fn placement(&self) -> placement::AutoPlacement {
+        placement::AutoPlacement::default()
     }
     /// The team's current tunables as TOML (empty when it has none).
     fn params_toml(&self) -> String {

@@ -12,26 +12,14 @@
 
 use crate::cshoot::{self, behind_position, shoot_inputs};
 use crate::goalie::{Goalie, GoalieCommand, GoalieField, GoalieInput, GoalieParams};
-use crate::roles::{Role, RoleParams, RoleSelector};
+use crate::params::StbcParams;
+use crate::roles::{Role, RoleSelector};
 use crate::stbc::{join_paths, StateMachine};
-use crate::zones::{self, position_cost, ZoneCtx, ZoneParams};
-use crate::{Decision, Strategy, TeamContext};
+use crate::zones::{self, position_cost, ZoneCtx};
+use crate::{Decision, GameEvent, Strategy, TeamContext};
 use robosoc_geom::{normalize_angle, RobotId, Vec2, FRAME_DT};
 use robosoc_motion::Intent;
 use std::f64::consts::FRAC_PI_2;
-
-/// Every tunable of the team, as the thesis's GUI exposes them [Fig 4.20].
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct StbcParams {
-    /// Goalkeeper settings.
-    pub goalie: GoalieParams,
-    /// Role-selection lines (None: the field's proposed defaults).
-    pub roles: Option<RoleParams>,
-    /// Defence lines (None: the field's proposed defaults).
-    pub defence: Option<ZoneParams>,
-    /// Offence lines (None: the field's proposed defaults).
-    pub offence: Option<ZoneParams>,
-}
 
 struct FieldRobot {
     id: RobotId,
@@ -46,6 +34,8 @@ pub struct StbcTeam {
     goalie: Option<Goalie>,
     roles: Option<RoleSelector>,
     robots: Vec<FieldRobot>,
+    /// Penalty against us: (ball position when first seen in cm, frames since the award).
+    penalty: Option<(Option<(f64, f64)>, u32)>,
 }
 
 impl StbcTeam {
@@ -56,7 +46,24 @@ impl StbcTeam {
             goalie: None,
             roles: None,
             robots: Vec::new(),
+            penalty: None,
         }
+    }
+
+    /// The parameter set in use.
+    pub fn params(&self) -> &StbcParams {
+        &self.params
+    }
+
+    /// Replaces the parameter set while playing; the machines keep their states and the new
+    /// lines apply from the next cycle (the goalkeeper's constants are rebuilt).
+    pub fn set_params(&mut self, params: StbcParams) -> Result<(), String> {
+        params.validate()?;
+        if params.goalie != self.params.goalie {
+            self.goalie = None;
+        }
+        self.params = params;
+        Ok(())
     }
 
     /// Total transitions of every machine (chattering shows here).
@@ -114,6 +121,26 @@ impl Strategy for StbcTeam {
         self.goalie = None;
         self.roles = None;
         self.robots.clear();
+        self.penalty = None;
+    }
+
+    fn on_event(&mut self, event: GameEvent) {
+        if let GameEvent::Penalty { ours: false } = event {
+            self.penalty = Some((None, 0));
+        }
+    }
+
+    fn set_params_toml(&mut self, toml: &str) -> Result<(), String> {
+        self.set_params(StbcParams::from_toml(toml)?)
+    }
+
+    fn placement(&self) -> crate::placement::AutoPlacement {
+        let r = self.params.resolve(150.0, 130.0);
+        crate::placement::AutoPlacement::new(r.formation, r.avoid)
+    }
+
+    fn params_toml(&self) -> String {
+        self.params.to_toml()
     }
 
     fn decide(&mut self, ctx: &TeamContext<'_>) -> Vec<Decision> {
@@ -139,6 +166,20 @@ impl Strategy for StbcTeam {
                 .collect();
         };
         let b = fr.cm(ball.pos);
+        let res = self.params.resolve(length, width);
+        // Penalty mode lasts until the kick is taken (the ball 30 cm off its mark) or 5 s.
+        let penalty_against = match &mut self.penalty {
+            Some((mark, frames)) => {
+                let m = *mark.get_or_insert(b);
+                *frames += 1;
+                let taken = (b.0 - m.0).hypot(b.1 - m.1) > 30.0 || *frames > 300;
+                if taken {
+                    self.penalty = None;
+                }
+                !taken
+            }
+            None => false,
+        };
         let bv = (ball.vel.x * 100.0 * FRAME_DT, ball.vel.y * 100.0 * FRAME_DT);
         let pose = |id: RobotId| ctx.world.robot(id).map(|r| r.pose);
         // Goalkeeper: robot 0.
@@ -170,7 +211,7 @@ impl Strategy for StbcTeam {
                             .iter()
                             .filter_map(|&id| pose(id).map(|p| fr.cm(p.position())))
                             .collect(),
-                        penalty_against: false,
+                        penalty_against,
                         clicked_y: None,
                     };
                     let (cmd, path) = g.step(inp);
@@ -197,10 +238,7 @@ impl Strategy for StbcTeam {
             }
         }
         // Role selection for the field robots.
-        let rp = self
-            .params
-            .roles
-            .unwrap_or_else(|| RoleParams::for_field(length, width));
+        let rp = res.roles;
         let sel = self.roles.get_or_insert_with(|| RoleSelector::new(rp));
         sel.params = rp;
         let ((r1, r2), _) = sel.step(b);
@@ -211,14 +249,7 @@ impl Strategy for StbcTeam {
             .collect();
         ordered.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
         let upper = ordered.len().div_ceil(2);
-        let def = self
-            .params
-            .defence
-            .unwrap_or_else(|| ZoneParams::defence(length));
-        let off = self
-            .params
-            .offence
-            .unwrap_or_else(|| ZoneParams::offence(length));
+        let (def, off) = (res.defence, res.offence);
         // Evaluate in id order; each robot sees the state its teammates were given this cycle.
         let mut kicking: Vec<(RobotId, f64)> = Vec::new();
         let prev_kicking: Vec<RobotId> = self

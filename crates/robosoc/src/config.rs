@@ -82,6 +82,18 @@ pub struct MatchConfig {
     /// Motion controller of both teams: `proportional` (the chaser's simple go-to) or one of
     /// the thesis's (`tta`, `tta-long`, `pd`, `turn-move-turn`, `polar`).
     pub controller: String,
+    /// The home team's own controller, overriding `controller`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub home_controller: Option<String>,
+    /// The away team's own controller, overriding `controller`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub away_controller: Option<String>,
+    /// The home team's parameter set (`stbc` only; see `robosoc_play::StbcParams`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub home_params: Option<robosoc_play::StbcParams>,
+    /// The away team's parameter set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub away_params: Option<robosoc_play::StbcParams>,
     /// Gains of the proportional controller.
     pub motion: ProportionalParams,
     /// Parameters of the thesis's controllers ([controllers.profile], .pd, .shoot, .polar).
@@ -109,6 +121,10 @@ impl Default for MatchConfig {
             tracker: robosoc_track::TrackConfig::default(),
             vision: VisionConfig::default(),
             controller: "proportional".into(),
+            home_controller: None,
+            away_controller: None,
+            home_params: None,
+            away_params: None,
             motion: ProportionalParams::default(),
             controllers: robosoc_motion::ThesisParams::default(),
             physics: PhysicsParams::default(),
@@ -187,6 +203,20 @@ impl MatchConfig {
         if let Some(d) = self.duration {
             if !(d.is_finite() && d > 0.0 && d <= 24.0 * 3600.0) {
                 return Err(format!("duration must be between 0 and 86400 s, got {d}"));
+            }
+        }
+        for p in [&self.home_params, &self.away_params].into_iter().flatten() {
+            p.validate()?;
+        }
+        for c in [&self.home_controller, &self.away_controller]
+            .into_iter()
+            .flatten()
+        {
+            if !robosoc_motion::CONTROLLER_NAMES.contains(&c.as_str()) {
+                return Err(format!(
+                    "unknown controller '{c}' (expected one of: {})",
+                    robosoc_motion::CONTROLLER_NAMES.join(", ")
+                ));
             }
         }
         if !robosoc_motion::CONTROLLER_NAMES.contains(&self.controller.as_str()) {

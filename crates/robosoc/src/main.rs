@@ -91,6 +91,12 @@ struct MatchArgs {
     /// turn-move-turn, polar.
     #[arg(long)]
     controller: Option<String>,
+    /// The home team's parameter set (TOML, `stbc` only; see examples/stbc-params.toml).
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// The away team's parameter set (TOML, `stbc` only).
+    #[arg(long, value_name = "FILE")]
+    away_params: Option<PathBuf>,
     /// Pace the loop at 60 Hz of wall-clock time.
     #[arg(long)]
     realtime: bool,
@@ -457,6 +463,18 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     }
     if let Some(c) = &a.controller {
         cfg.controller = c.clone();
+    }
+    for (path, slot) in [
+        (&a.params, &mut cfg.home_params),
+        (&a.away_params, &mut cfg.away_params),
+    ] {
+        if let Some(path) = path {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
+            let p = robosoc_play::StbcParams::from_toml(&text)
+                .map_err(|e| usage(format!("{}: {e}", path.display())))?;
+            *slot = Some(p);
+        }
     }
     cfg.realtime |= a.realtime;
     let mut m = Match::new(cfg).map_err(usage)?;

@@ -123,10 +123,21 @@ impl Match {
         };
         let tracker: Box<dyn Tracker> = make_tracker(&cfg.tracking, &cfg.tracker)?;
         let slot = |side: Side, name: &str| -> Result<TeamSlot, String> {
+            let (controller, params) = match side {
+                Side::Home => (&cfg.home_controller, &cfg.home_params),
+                Side::Away => (&cfg.away_controller, &cfg.away_params),
+            };
+            let controller = controller.as_ref().unwrap_or(&cfg.controller);
+            let mut strategy = make_strategy(name).map_err(|e| e.to_string())?;
+            if let Some(p) = params {
+                strategy
+                    .set_params_toml(&p.to_toml())
+                    .map_err(|e| format!("{side} parameters: {e}"))?;
+            }
             Ok(TeamSlot {
                 side,
-                strategy: make_strategy(name).map_err(|e| e.to_string())?,
-                motion: make_controller(&cfg.controller, &cfg.motion, &cfg.controllers)?,
+                strategy,
+                motion: make_controller(controller, &cfg.motion, &cfg.controllers)?,
                 robots: robots.iter().copied().filter(|r| r.side == side).collect(),
                 placer: None,
             })
@@ -186,6 +197,32 @@ impl Match {
     /// The simulator (for experiments and tests).
     pub fn simulator(&mut self) -> &mut Simulator {
         &mut self.sim
+    }
+
+    /// Replaces a team's parameter set while the match runs (the in-process tuning API the
+    /// networked mode exposes remotely); the team's machines keep their states.
+    pub fn set_team_params(&mut self, side: Side, toml: &str) -> Result<(), String> {
+        let slot = self
+            .teams
+            .iter_mut()
+            .find(|s| s.side == side)
+            .ok_or_else(|| format!("no {side} team"))?;
+        slot.strategy.set_params_toml(toml)?;
+        let p = robosoc_play::StbcParams::from_toml(toml)?;
+        match side {
+            Side::Home => self.cfg.home_params = Some(p),
+            Side::Away => self.cfg.away_params = Some(p),
+        }
+        Ok(())
+    }
+
+    /// A team's current parameter set as TOML (empty for teams without one).
+    pub fn team_params(&self, side: Side) -> String {
+        self.teams
+            .iter()
+            .find(|s| s.side == side)
+            .map(|s| s.strategy.params_toml())
+            .unwrap_or_default()
     }
 
     /// The synthetic camera.
@@ -490,7 +527,12 @@ fn place(
     frame: robosoc_geom::TeamFrame,
     bounds: (robosoc_geom::Vec2, robosoc_geom::Vec2),
 ) -> Vec<Decision> {
-    let placer = slot.placer.get_or_insert_with(AutoPlacement::default);
+    if slot.placer.is_none() {
+        slot.placer = Some(slot.strategy.placement());
+    }
+    let Some(placer) = slot.placer.as_mut() else {
+        return Vec::new();
+    };
     placer.bounds = Some(bounds);
     let own: Vec<(RobotId, robosoc_geom::Pose)> = slot
         .robots

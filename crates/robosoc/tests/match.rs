@@ -245,3 +245,53 @@ fn robots_drive_themselves_to_set_pieces_with_auto_placement() {
     );
     assert!(placed_frames > 30, "{placed_frames}");
 }
+
+#[test]
+fn parameter_sets_load_from_toml_and_change_while_the_match_runs() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/stbc-params.toml"
+    ))
+    .unwrap();
+    let mut cfg = config(5, 4.0);
+    cfg.home = "stbc".into();
+    cfg.home_params = Some(robosoc_play::StbcParams::from_toml(&text).unwrap());
+    let mut m = Match::new(cfg).unwrap();
+    assert!(m
+        .team_params(robosoc_geom::Side::Home)
+        .contains("thesis-gui-defaults"));
+    for _ in 0..60 {
+        m.step();
+    }
+    // A bad set is refused and the old one stays; a good one applies at once.
+    assert!(m
+        .set_team_params(robosoc_geom::Side::Home, "[roles]\ndd_line_cm = 99\n")
+        .unwrap_err()
+        .contains("DD line"));
+    assert!(m
+        .team_params(robosoc_geom::Side::Home)
+        .contains("thesis-gui-defaults"));
+    m.set_team_params(
+        robosoc_geom::Side::Home,
+        "name = \"attacking\"\n[roles]\nattack_line_pct = 45\n[goalie]\nmode = \"aggressive\"\n",
+    )
+    .unwrap();
+    let now = m.team_params(robosoc_geom::Side::Home);
+    assert!(
+        now.contains("attacking") && now.contains("aggressive"),
+        "{now}"
+    );
+    while !m.finished() {
+        m.step();
+    }
+    // The match configuration (what a new log would record) holds the set in force.
+    assert_eq!(
+        m.config().home_params.as_ref().unwrap().name,
+        "attacking".to_string()
+    );
+    // Teams without tunables refuse a set.
+    assert!(m
+        .set_team_params(robosoc_geom::Side::Away, "name = \"x\"\n")
+        .unwrap_err()
+        .contains("no tunable parameters"));
+}

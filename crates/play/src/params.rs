@@ -1,0 +1,340 @@
+//! The `stbc` team's tunables as a named parameter set [Fig 4.20, spec `behaviour.md` §13]:
+//! every control of the thesis's run-time tuning GUI (goalie mode, attack line %, DD-line
+//! limit, overlap %, back-off distances, L1L2 / U1U2 lines) plus the hysteresis margins, loaded
+//! from TOML and replaceable while a match runs. Lengths in cm and angles in degrees, as the GUI
+//! shows them; a line left out takes the field's proposed default.
+
+use crate::avoid::AvoidParams;
+use crate::formation::FormationParams;
+use crate::goalie::GoalieParams;
+use crate::roles::RoleParams;
+use crate::zones::ZoneParams;
+use serde::{Deserialize, Serialize};
+
+/// CRoleSelection.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RoleSettings {
+    /// Attackline (%): xA = % × L from the home goal line.
+    pub attack_line_pct: f64,
+    /// DDline Limit (cm): xD; the field's default (35 / 40 cm) when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dd_line_cm: Option<f64>,
+    /// Overlap (%): o = % × W on each side of C1C2.
+    pub overlap_pct: f64,
+    /// Sensor hysteresis on the D1D2 / A1A2 crossings (cm).
+    pub sensor_hysteresis_cm: f64,
+    /// Behavioural hysteresis on leaving DD or AA (cm).
+    pub behavioural_hysteresis_cm: f64,
+}
+
+impl Default for RoleSettings {
+    fn default() -> Self {
+        RoleSettings {
+            attack_line_pct: 60.0,
+            dd_line_cm: None,
+            overlap_pct: 5.0,
+            sensor_hysteresis_cm: 3.0,
+            behavioural_hysteresis_cm: 5.0,
+        }
+    }
+}
+
+/// CDefenseAction / CAttackAction.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ZoneSettings {
+    /// Back-off distance from the ball (cm); 20 when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub back_off_cm: Option<f64>,
+    /// x of L1L2 (cm from the home goal line); the field's default when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub low_line_cm: Option<f64>,
+    /// x of U1U2 (cm); the field's default when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub high_line_cm: Option<f64>,
+    /// Sensor hysteresis on the lines (cm); 3 when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor_hysteresis_cm: Option<f64>,
+    /// Behavioural hysteresis on leaving back-off (cm of position cost); 5 when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub back_off_margin_cm: Option<f64>,
+}
+
+impl ZoneSettings {
+    fn resolve(&self, base: ZoneParams) -> ZoneParams {
+        ZoneParams {
+            x_low: self.low_line_cm.unwrap_or(base.x_low),
+            x_high: self.high_line_cm.unwrap_or(base.x_high),
+            sensor: self.sensor_hysteresis_cm.unwrap_or(base.sensor),
+            back_off_margin: self.back_off_margin_cm.unwrap_or(base.back_off_margin),
+            back_off: self.back_off_cm.unwrap_or(base.back_off),
+        }
+    }
+}
+
+/// Formation and placement thresholds (θ_MAX, hysteresis, d_MAX).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FormationSettings {
+    /// θ_MAX (degrees).
+    pub theta_max_deg: f64,
+    /// Travel-angle hysteresis (degrees).
+    pub hysteresis_deg: f64,
+    /// d_MAX (cm).
+    pub d_max_cm: f64,
+}
+
+impl Default for FormationSettings {
+    fn default() -> Self {
+        let p = FormationParams::default();
+        FormationSettings {
+            theta_max_deg: p.theta_max,
+            hysteresis_deg: p.hysteresis,
+            d_max_cm: p.d_max,
+        }
+    }
+}
+
+/// Obstacle-avoidance thresholds (cm).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AvoidSettings {
+    /// An obstacle nearer the path than this is in the way.
+    pub in_way_cm: f64,
+    /// Hysteresis: avoided until farther than this.
+    pub clear_cm: f64,
+    /// Side position distance from the obstacle.
+    pub side_offset_cm: f64,
+}
+
+impl Default for AvoidSettings {
+    fn default() -> Self {
+        let p = AvoidParams::default();
+        AvoidSettings {
+            in_way_cm: p.in_way,
+            clear_cm: p.clear,
+            side_offset_cm: p.side_offset,
+        }
+    }
+}
+
+/// A named parameter set of the `stbc` team.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StbcParams {
+    /// The set's name (shown in logs).
+    pub name: String,
+    /// CGoalieAction.
+    pub goalie: GoalieParams,
+    /// CRoleSelection.
+    pub roles: RoleSettings,
+    /// CDefenseAction.
+    pub defence: ZoneSettings,
+    /// CAttackAction.
+    pub offence: ZoneSettings,
+    /// Formation thresholds.
+    pub formation: FormationSettings,
+    /// Obstacle avoidance.
+    pub avoid: AvoidSettings,
+}
+
+impl Default for StbcParams {
+    fn default() -> Self {
+        StbcParams {
+            name: "default".into(),
+            goalie: GoalieParams::default(),
+            roles: RoleSettings::default(),
+            defence: ZoneSettings::default(),
+            offence: ZoneSettings::default(),
+            formation: FormationSettings::default(),
+            avoid: AvoidSettings::default(),
+        }
+    }
+}
+
+/// The parameter set resolved for one field (cm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolved {
+    /// Role selection.
+    pub roles: RoleParams,
+    /// Defence zone machine.
+    pub defence: ZoneParams,
+    /// Offence zone machine.
+    pub offence: ZoneParams,
+    /// Formation thresholds.
+    pub formation: FormationParams,
+    /// Avoidance thresholds.
+    pub avoid: AvoidParams,
+}
+
+impl StbcParams {
+    /// Parses and validates a TOML parameter set.
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        let p: StbcParams = toml::from_str(text).map_err(|e| format!("parameter set: {e}"))?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The set as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Every line and margin for a field of `length` × `width` cm.
+    pub fn resolve(&self, length: f64, width: f64) -> Resolved {
+        let base = RoleParams::for_field(length, width);
+        let r = &self.roles;
+        Resolved {
+            roles: RoleParams {
+                x_d: r.dd_line_cm.unwrap_or(base.x_d),
+                x_a: r.attack_line_pct / 100.0 * length,
+                overlap: r.overlap_pct / 100.0 * width,
+                sensor: r.sensor_hysteresis_cm,
+                behavioural: r.behavioural_hysteresis_cm,
+                y_half: width / 2.0,
+            },
+            defence: self.defence.resolve(ZoneParams::defence(length)),
+            offence: self.offence.resolve(ZoneParams::offence(length)),
+            formation: FormationParams {
+                theta_max: self.formation.theta_max_deg,
+                hysteresis: self.formation.hysteresis_deg,
+                d_max: self.formation.d_max_cm,
+            },
+            avoid: AvoidParams {
+                in_way: self.avoid.in_way_cm,
+                clear: self.avoid.clear_cm,
+                side_offset: self.avoid.side_offset_cm,
+            },
+        }
+    }
+
+    /// The spec's validation (xD < xA, xL < xU, o ≥ 0) plus finite, non-negative values;
+    /// checked on both field presets so a set that loads is valid on either.
+    pub fn validate(&self) -> Result<(), String> {
+        let nums = [
+            ("goalie.gx_compensation", self.goalie.gx_compensation, true),
+            ("goalie.ball_clear_time", self.goalie.ball_clear_time, false),
+            ("roles.attack_line_pct", self.roles.attack_line_pct, false),
+            ("roles.overlap_pct", self.roles.overlap_pct, false),
+            (
+                "roles.sensor_hysteresis_cm",
+                self.roles.sensor_hysteresis_cm,
+                false,
+            ),
+            (
+                "roles.behavioural_hysteresis_cm",
+                self.roles.behavioural_hysteresis_cm,
+                false,
+            ),
+            (
+                "formation.theta_max_deg",
+                self.formation.theta_max_deg,
+                false,
+            ),
+            (
+                "formation.hysteresis_deg",
+                self.formation.hysteresis_deg,
+                false,
+            ),
+            ("formation.d_max_cm", self.formation.d_max_cm, false),
+            ("avoid.in_way_cm", self.avoid.in_way_cm, false),
+            ("avoid.clear_cm", self.avoid.clear_cm, false),
+            ("avoid.side_offset_cm", self.avoid.side_offset_cm, false),
+        ];
+        for (name, v, signed) in nums {
+            if !v.is_finite() || (!signed && v < 0.0) {
+                return Err(format!(
+                    "parameter {name} must be a finite{} number, got {v}",
+                    if signed { "" } else { " non-negative" }
+                ));
+            }
+        }
+        if self.roles.attack_line_pct > 100.0 {
+            return Err(format!(
+                "roles.attack_line_pct must be at most 100, got {}",
+                self.roles.attack_line_pct
+            ));
+        }
+        if self.avoid.clear_cm < self.avoid.in_way_cm {
+            return Err("avoid.clear_cm must not be below avoid.in_way_cm".into());
+        }
+        for (length, width) in [(150.0, 130.0), (170.0, 150.0), (220.0, 180.0)] {
+            let r = self.resolve(length, width);
+            if r.roles.x_d >= r.roles.x_a {
+                return Err(format!(
+                    "the DD line ({} cm) must lie below the attack line ({} cm) on a {length} cm field",
+                    r.roles.x_d, r.roles.x_a
+                ));
+            }
+            for (zone, z) in [("defence", r.defence), ("offence", r.offence)] {
+                if z.x_low >= z.x_high {
+                    return Err(format!(
+                        "{zone}: L1L2 ({} cm) must lie below U1U2 ({} cm) on a {length} cm field",
+                        z.x_low, z.x_high
+                    ));
+                }
+                let ok = |v: f64| v.is_finite() && v >= 0.0;
+                if ![z.back_off, z.sensor, z.back_off_margin]
+                    .into_iter()
+                    .all(ok)
+                {
+                    return Err(format!(
+                        "{zone}: distances and margins must be finite and non-negative"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_resolve_to_the_specs_gui_defaults_on_both_presets() {
+        let p = StbcParams::default();
+        let a = p.resolve(150.0, 130.0);
+        assert!((a.roles.x_a - 90.0).abs() < 1e-9);
+        assert!((a.roles.x_d - 35.0).abs() < 1e-9);
+        assert!((a.roles.overlap - 6.5).abs() < 1e-9);
+        assert_eq!((a.defence.x_low, a.defence.x_high), (25.0, 75.0));
+        assert_eq!((a.offence.x_low, a.offence.x_high), (45.0, 135.0));
+        assert_eq!(a.defence.back_off, 20.0);
+        let b = p.resolve(170.0, 150.0);
+        assert!((b.roles.x_a - 102.0).abs() < 1e-9 && (b.roles.x_d - 40.0).abs() < 1e-9);
+        assert!((b.roles.overlap - 7.5).abs() < 1e-9);
+        assert_eq!((b.offence.x_low, b.offence.x_high), (50.0, 155.0));
+    }
+
+    #[test]
+    fn toml_round_trip_and_partial_sets() {
+        let p = StbcParams::default();
+        assert_eq!(StbcParams::from_toml(&p.to_toml()).unwrap(), p);
+        let q = StbcParams::from_toml(
+            "name = \"aggressive\"\n[goalie]\nmode = \"aggressive\"\n[roles]\nattack_line_pct = 50\n[offence]\nback_off_cm = 30\n",
+        )
+        .unwrap();
+        assert_eq!(q.goalie.mode, crate::goalie::GoalieMode::Aggressive);
+        let r = q.resolve(150.0, 130.0);
+        assert_eq!((r.roles.x_a, r.offence.back_off), (75.0, 30.0));
+        assert_eq!(r.defence.back_off, 20.0);
+    }
+
+    #[test]
+    fn invalid_sets_are_refused_with_the_reason() {
+        for (text, needle) in [
+            ("[roles]\ndd_line_cm = 95\n", "DD line"),
+            ("[defence]\nlow_line_cm = 80\n", "L1L2"),
+            ("[roles]\noverlap_pct = -1\n", "overlap_pct"),
+            ("[roles]\nspeed = 3\n", "unknown field"),
+            ("[goalie]\nmode = \"reckless\"\n", "unknown variant"),
+            ("[avoid]\nclear_cm = 5\n", "clear_cm"),
+        ] {
+            let e = StbcParams::from_toml(text).unwrap_err();
+            assert!(e.contains(needle), "{text}: {e}");
+        }
+    }
+}
