@@ -47,6 +47,13 @@ enum Command {
     /// Motion control: trials between postures and the chapter 6 experiments.
     #[command(subcommand)]
     Motion(robosoc::motion_cli::MotionCommand),
+    /// Formation behaviours on the simulator: moving contingent, about-turn, auto placement,
+    /// obstacle avoidance (thesis §4.6–4.8).
+    #[command(after_help = "Example:\n  robosoc scenario about-turn --robots 5 --json")]
+    Scenario(robosoc::play_cli::ScenarioArgs),
+    /// The strategy evaluations: keeper save rate, team strength, strategy time.
+    #[command(subcommand)]
+    Experiment(robosoc::play_cli::ExperimentCommand),
     /// Catadioptric stereo for local vision (thesis §3.9).
     #[command(subcommand)]
     Stereo(StereoCommand),
@@ -406,6 +413,11 @@ fn main() -> ExitCode {
         Command::Stereo(s) => cmd_stereo(s),
         Command::Filter(f) => {
             robosoc::filter_cli::run(f).map_err(|(code, message)| Failure { code, message })
+        }
+        Command::Experiment(c) => robosoc::play_cli::run_experiment(c)
+            .map_err(|(code, message)| Failure { code, message }),
+        Command::Scenario(a) => {
+            robosoc::play_cli::run_scenario(a).map_err(|(code, message)| Failure { code, message })
         }
         Command::Motion(m) => {
             robosoc::motion_cli::run(m).map_err(|(code, message)| Failure { code, message })

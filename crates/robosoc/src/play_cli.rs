@@ -1,0 +1,174 @@
+//! The strategy stage's commands: `robosoc scenario …` (formation behaviours on the simulator)
+//! and `robosoc experiment …` (keeper save rate, team strength, strategy cost).
+
+use clap::{Args, Subcommand};
+
+use crate::scenario::{self, ScenarioKind};
+
+/// `robosoc scenario`
+#[derive(Args)]
+pub struct ScenarioArgs {
+    /// formation (moving contingent, Table 4.9), about-turn (Table 4.10), placement
+    /// (Table 4.7) or obstacles (Fig 4.17).
+    #[arg(value_parser = ["formation", "about-turn", "placement", "obstacles"])]
+    kind: String,
+    /// Robots taking part (1–11; obstacles: 1 mover + N − 1 standing robots).
+    #[arg(long, default_value_t = 3)]
+    robots: usize,
+    /// Seed of the placement scenario's random start poses.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Motion controller turning intents into wheel speeds.
+    #[arg(long, default_value = "proportional")]
+    controller: String,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `robosoc scenario`.
+pub fn run_scenario(a: ScenarioArgs) -> Result<(), (u8, String)> {
+    let kind = match a.kind.as_str() {
+        "formation" => ScenarioKind::Formation,
+        "about-turn" => ScenarioKind::AboutTurn,
+        "placement" => ScenarioKind::Placement,
+        _ => ScenarioKind::Obstacles,
+    };
+    let r = scenario::run(kind, a.robots, a.seed, &a.controller).map_err(|e| (2u8, e))?;
+    crate::report::print_report(a.json, &r, scenario::text)
+}
+
+/// `robosoc experiment …`
+#[derive(Subcommand)]
+pub enum ExperimentCommand {
+    /// Keeper save rate by shot speed, camera + vision + tracking in the loop.
+    #[command(
+        after_help = "Example:\n  robosoc experiment saves --shots 200 --tracking raw --json"
+    )]
+    Saves(SavesArgs),
+    /// Team strength: seeded matches, goals for / against and win rate.
+    #[command(
+        after_help = "Example:\n  robosoc experiment strength --home stbc --away chaser --seeds 20 --duration 300"
+    )]
+    Strength(StrengthArgs),
+    /// The stbc team's strategy time per frame on the 3 v 3 and 5 v 5 fields.
+    #[command(after_help = "Example:\n  robosoc experiment timing --secs 60")]
+    Timing(TimingArgs),
+}
+
+/// `robosoc experiment saves`
+#[derive(Args)]
+pub struct SavesArgs {
+    /// Shot speeds (m/s), comma-separated.
+    #[arg(long, default_value = "0.5,0.75,1.0,1.25,1.5,1.75,2.0")]
+    speeds: String,
+    /// Shots per speed.
+    #[arg(long, default_value_t = 200)]
+    shots: u32,
+    /// Seed of the shot positions and of every noise source.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Tracking: gh (filtering and prediction) or raw (off: the thesis's Fig 5.43 case).
+    #[arg(long, default_value = "gh", value_parser = ["gh", "raw"])]
+    tracking: String,
+    /// Vision: camera (rendered frames, colour vision) or ideal.
+    #[arg(long, default_value = "camera", value_parser = ["camera", "ideal"])]
+    vision: String,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `robosoc experiment strength`
+#[derive(Args)]
+pub struct StrengthArgs {
+    /// Home team.
+    #[arg(long, default_value = "stbc")]
+    home: String,
+    /// Away team.
+    #[arg(long, default_value = "chaser")]
+    away: String,
+    /// Matches (seeds first-seed, first-seed + 1, …).
+    #[arg(long, default_value_t = 20)]
+    seeds: u64,
+    /// First seed.
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
+    /// Simulated seconds per match.
+    #[arg(long, default_value_t = 300.0)]
+    duration: f64,
+    /// Field preset.
+    #[arg(long, default_value = "vsss-3v3")]
+    field: String,
+    /// Configuration file (TOML) the matches start from.
+    #[arg(long, value_name = "FILE")]
+    config: Option<std::path::PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `robosoc experiment timing`
+#[derive(Args)]
+pub struct TimingArgs {
+    /// Simulated seconds per field.
+    #[arg(long, default_value_t = 60.0)]
+    secs: f64,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `robosoc experiment …`.
+pub fn run_experiment(c: ExperimentCommand) -> Result<(), (u8, String)> {
+    use crate::experiment as ex;
+    match c {
+        ExperimentCommand::Saves(a) => {
+            let speeds = a
+                .speeds
+                .split(',')
+                .map(|s| {
+                    s.trim()
+                        .parse::<f64>()
+                        .map_err(|_| (2u8, format!("--speeds: '{s}' is not a number")))
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            let vision = if a.vision == "ideal" {
+                crate::config::VisionKind::Ideal
+            } else {
+                crate::config::VisionKind::Camera
+            };
+            let r = ex::saves(&speeds, a.shots, a.seed, &a.tracking, vision).map_err(|e| (2, e))?;
+            crate::report::print_report(a.json, &r, ex::saves_text)
+        }
+        ExperimentCommand::Strength(a) => {
+            let mut cfg = match &a.config {
+                Some(p) => {
+                    let text = std::fs::read_to_string(p)
+                        .map_err(|e| (2u8, format!("cannot read {}: {e}", p.display())))?;
+                    crate::config::MatchConfig::from_toml(&text)
+                        .map_err(|e| (2u8, format!("{}: {e}", p.display())))?
+                }
+                None => crate::config::MatchConfig::default(),
+            };
+            cfg.home = a.home;
+            cfg.away = a.away;
+            cfg.field_preset = a.field;
+            cfg.field = None;
+            cfg.duration = Some(a.duration);
+            cfg.validate().map_err(|e| (2u8, e))?;
+            let r = ex::strength(&cfg, a.seeds, a.first_seed).map_err(|e| (2, e))?;
+            crate::report::print_report(a.json, &r, ex::strength_text)
+        }
+        ExperimentCommand::Timing(a) => {
+            if !(a.secs.is_finite() && a.secs > 0.0) {
+                return Err((2, "--secs must be positive".into()));
+            }
+            let r = ex::timing(&["vsss-3v3", "vsss-5v5"], a.secs, a.seed).map_err(|e| (2, e))?;
+            crate::report::print_report(a.json, &r, ex::timing_text)
+        }
+    }
+}
