@@ -218,11 +218,34 @@ impl Strategy for StbcTeam {
                     let heading = keeper_heading(kp.theta);
                     let intent = match cmd {
                         GoalieCommand::Turn => Intent::Face { angle: heading },
-                        GoalieCommand::Position { target, .. } => Intent::GoToPose {
-                            target: fr.m(target),
-                            heading,
-                            final_speed: 0.0,
-                        },
+                        GoalieCommand::Position { target, .. } => {
+                            // The keeper slides along its ±90° axis: a small error across it
+                            // (a few cm of vision offset) is not worth turning away from the
+                            // goal line for, so only the along-axis part is driven until the
+                            // cross error exceeds 4 cm, and a keeper turned more than 30° off
+                            // its axis turns back first.
+                            let t = fr.m(target);
+                            let d = t - kp.position();
+                            let u = Vec2::new(kp.theta.cos(), kp.theta.sin());
+                            let along = d.x * u.x + d.y * u.y;
+                            let across = (d.x * u.y - d.y * u.x).abs();
+                            let off_axis = normalize_angle(kp.theta - heading).abs();
+                            if off_axis > 30f64.to_radians() && d.norm() < 0.10 {
+                                Intent::Face { angle: heading }
+                            } else if across < 0.04 {
+                                Intent::GoToPose {
+                                    target: kp.position() + u * along,
+                                    heading,
+                                    final_speed: 0.0,
+                                }
+                            } else {
+                                Intent::GoToPose {
+                                    target: t,
+                                    heading,
+                                    final_speed: 0.0,
+                                }
+                            }
+                        }
                     };
                     out.push(Decision {
                         id: kid,
@@ -345,7 +368,33 @@ impl Strategy for StbcTeam {
                 heading,
                 final_speed: 0.0,
             };
-            let (intent, leaf) = match zstate {
+            // Our addition, measured: a defender whose ball is behind L1L2 but outside the
+            // keeper's clearing area (a corner) kicks it out instead of waiting in SG, unless a
+            // teammate is already kicking — the thesis leaves such balls to nobody.
+            let in_clear_area = b.0 <= 18.0 && (b.1 - y_half).abs() < 45.0;
+            let effective = if zstate == zones::state::LOW
+                && role == Role::D
+                && !in_clear_area
+                && !kicking.iter().any(|(k, _)| *k != id)
+                && (!mate_kicking || evaluated.is_empty())
+            {
+                zones::state::KICK
+            } else {
+                zstate
+            };
+            // One kicker per team and cycle, whatever the machines' timing: a robot evaluated
+            // after a teammate that kicks this cycle backs off (the invariant of §6's back-off
+            // rule, enforced at the team level).
+            let effective = if effective == zones::state::KICK && !kicking.is_empty() {
+                if zstate == zones::state::KICK {
+                    fr_robot.zone.set_state(zones::state::BO);
+                    fr_robot.shoot = cshoot::machine();
+                }
+                zones::state::BO
+            } else {
+                effective
+            };
+            let (intent, leaf) = match effective {
                 zones::state::KICK => {
                     kicking.push((id, c_self));
                     let sc = shoot_inputs(me, p.theta.to_degrees(), b, target, (length, width), rw);

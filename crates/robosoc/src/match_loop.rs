@@ -225,6 +225,13 @@ impl Match {
             .unwrap_or_default()
     }
 
+    /// Forgets every track and vision window, as after a set piece: call it after moving
+    /// objects by hand (experiments), so the jump does not look like impossible motion.
+    pub fn reset_tracking(&mut self) {
+        self.tracker.reset();
+        self.predictions.clear();
+    }
+
     /// The synthetic camera.
     pub fn camera(&mut self) -> &mut Camera {
         &mut self.camera

@@ -295,3 +295,64 @@ fn parameter_sets_load_from_toml_and_change_while_the_match_runs() {
         .unwrap_err()
         .contains("no tunable parameters"));
 }
+
+#[test]
+fn stbc_whole_match_invariants_one_kicker_and_keeper_in_its_area() {
+    let mut total_cleared = 0;
+    for seed in [1, 2] {
+        let mut cfg = config(seed, 120.0);
+        cfg.home = "stbc".into();
+        let field = cfg.field_geometry().unwrap();
+        let size = cfg.physics.robot.size;
+        let mut m = Match::new(cfg).unwrap();
+        let (mut two_kickers, mut outside, mut frames, mut cleared) = (0, 0, 0, 0);
+        let mut was_in_area = true;
+        m.run(|f| {
+            frames += 1;
+            let home: Vec<_> = f.commands.iter().filter(|c| c.team == 1).collect();
+            let kickers = home
+                .iter()
+                .filter(|c| c.state_path.contains("/CShoot"))
+                .count();
+            if kickers > 1 {
+                two_kickers += 1;
+            }
+            let keeper = home.iter().find(|c| c.id == 0).unwrap();
+            let truth = f
+                .truth_robots
+                .iter()
+                .find(|r| r.team == 1 && r.id == 0)
+                .unwrap();
+            // Home defends -x in the first half (the test stays in it).
+            let in_area = truth.x <= -field.half_length() + field.goal_area_depth + size / 2.0
+                && truth.y.abs() <= field.goal_area_width / 2.0 + size / 2.0;
+            // Leaving the area is allowed only in Clear Ball; coming back after a clearance
+            // (in any state) is not a violation.
+            if keeper.state_path.contains("Clear") {
+                cleared += 1;
+            } else if was_in_area && !in_area {
+                // Pushed out by a robot in contact is not the keeper's decision.
+                let pushed = f.truth_robots.iter().any(|r| {
+                    !(r.team == 1 && r.id == 0) && (r.x - truth.x).hypot(r.y - truth.y) < size * 1.5
+                });
+                if !pushed {
+                    outside += 1;
+                }
+            }
+            was_in_area = in_area;
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        assert_eq!(frames, 7200);
+        assert_eq!(
+            two_kickers, 0,
+            "seed {seed}: frames with two robots in CShoot"
+        );
+        assert_eq!(
+            outside, 0,
+            "seed {seed}: the keeper left its area outside Clear Ball"
+        );
+        total_cleared += cleared;
+    }
+    assert!(total_cleared > 0, "the keeper never cleared");
+}
