@@ -35,6 +35,22 @@ pub struct GoalieParams {
     pub avoid: bool,
     /// Robot width (cm).
     pub robot_width: f64,
+    /// Use the ball's velocity (4-frame look-ahead, eq 5.15 interception); off reproduces the
+    /// keeper without prediction of the thesis's Fig 5.43.
+    pub prediction: bool,
+    /// Where the keeper waits while no shot is coming.
+    pub positioning: KeeperPositioning,
+}
+
+/// Where the keeper waits while the ball is not heading for the goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KeeperPositioning {
+    /// Appendix A: the ball's y scaled towards the centre by 1, 0.75 or 0.4 with distance.
+    Thesis,
+    /// On the bisector of the angle the goal mouth subtends at the ball, so the travel to
+    /// either post is the same (our addition, measured with `robosoc experiment saves`).
+    Bisector,
 }
 
 impl Default for GoalieParams {
@@ -45,6 +61,8 @@ impl Default for GoalieParams {
             ball_clear_time: 1.0,
             avoid: false,
             robot_width: 7.5,
+            prediction: true,
+            positioning: KeeperPositioning::Bisector,
         }
     }
 }
@@ -164,6 +182,10 @@ pub struct GoalieCtx {
     pub k: GoalieConsts,
     /// Settings.
     pub avoid: bool,
+    /// Use the ball's velocity.
+    pub prediction: bool,
+    /// Waiting position rule.
+    pub positioning: KeeperPositioning,
     /// Inputs.
     pub inp: GoalieInput,
     /// The slow ball has been in the zone long enough.
@@ -214,8 +236,12 @@ impl GoalieCtx {
     pub fn track_target(&self) -> (f64, f64) {
         let k = &self.k;
         let (bx, by) = self.inp.ball;
-        let (vx, vy) = self.inp.ball_vel;
-        let s = speed(self.inp.ball_vel);
+        let (vx, vy) = if self.prediction {
+            self.inp.ball_vel
+        } else {
+            (0.0, 0.0)
+        };
+        let s = speed((vx, vy));
         let yc = k.y_half;
         if self.inp.penalty_against {
             let y = match self.inp.clicked_y {
@@ -239,7 +265,20 @@ impl GoalieCtx {
                 0.4
             };
             let yp = if s < 0.25 { by } else { by + 4.0 * vy };
-            yc + (yp - yc) * f
+            let xp = if s < 0.25 { bx } else { bx + 4.0 * vx };
+            match self.positioning {
+                KeeperPositioning::Bisector if xp > k.stand_x + 1.0 => {
+                    let unit = |dx: f64, dy: f64| {
+                        let n = dx.hypot(dy).max(1e-9);
+                        (dx / n, dy / n)
+                    };
+                    let u1 = unit(-xp, yc + HALF_GOALSIZE - yp);
+                    let u2 = unit(-xp, yc - HALF_GOALSIZE - yp);
+                    let w = (u1.0 + u2.0, u1.1 + u2.1);
+                    yp + (k.stand_x - xp) / w.0 * w.1
+                }
+                _ => yc + (yp - yc) * f,
+            }
         };
         let corr = if bx < k.robot_width {
             -7.0
@@ -476,6 +515,8 @@ impl Goalie {
         GoalieCtx {
             k,
             avoid: self.params.avoid,
+            prediction: self.params.prediction,
+            positioning: self.params.positioning,
             front_of_goal: (inp.ball.1 - k.y_half).abs() < HALF_GOALSIZE - 2.0,
             clear_ball: self.slow_count > bound,
             beside,
@@ -518,6 +559,8 @@ mod tests {
             GoalieParams {
                 mode,
                 avoid,
+                // The spec's rows are Appendix A's rule.
+                positioning: KeeperPositioning::Thesis,
                 ..GoalieParams::default()
             },
         )
@@ -643,6 +686,37 @@ mod tests {
         let mut i = inp(ball);
         i.ball_vel = v;
         g.context(i).track_target()
+    }
+
+    #[test]
+    fn bisector_waits_where_both_posts_are_equally_far_in_angle() {
+        let mut g = Goalie::new(&GoalieField::PRESET_A, GoalieParams::default());
+        let ball = (75.0, 105.0);
+        let t = g.context(inp(ball)).track_target();
+        let ang = |p: (f64, f64)| (p.1 - ball.1).atan2(p.0 - ball.0);
+        let (a1, a2, ak) = (ang((0.0, 85.0)), ang((0.0, 45.0)), ang(t));
+        assert!(((a1 - ak).abs() - (ak - a2).abs()).abs() < 1e-9, "{t:?}");
+        // Nearer the centre than Appendix A's 0.4 scaling (65 + 0.4 × 40 = 81).
+        assert!(t.1 < 81.0 && t.1 > 65.0, "{t:?}");
+        assert_eq!(t.0, 7.5);
+    }
+
+    #[test]
+    fn without_prediction_the_keeper_ignores_the_balls_velocity() {
+        let mut g = Goalie::new(
+            &GoalieField::PRESET_A,
+            GoalieParams {
+                prediction: false,
+                positioning: KeeperPositioning::Thesis,
+                ..GoalieParams::default()
+            },
+        );
+        let mut i = inp((60.0, 65.0));
+        i.ball_vel = (-2.0, 0.5);
+        // A shot heading for the upper half: with prediction the keeper intercepts it
+        // (eq 5.15: the ball's line crosses x = 7.5 at y = 78.1).
+        assert!((track((60.0, 65.0), (-2.0, 0.5)).1 - 78.125).abs() < 1e-9);
+        assert_eq!(g.context(i).track_target(), (7.5, 65.0));
     }
 
     #[test]

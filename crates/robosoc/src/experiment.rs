@@ -33,6 +33,10 @@ pub struct SavesReport {
     pub tracking: String,
     /// Vision stage.
     pub vision: String,
+    /// The keeper used the ball's velocity (look-ahead and interception).
+    pub prediction: bool,
+    /// Parameter set name.
+    pub params: String,
     /// Per speed.
     pub bands: Vec<SaveBand>,
 }
@@ -46,6 +50,7 @@ pub fn saves(
     seed: u64,
     tracking: &str,
     vision: VisionKind,
+    params: Option<robosoc_play::StbcParams>,
 ) -> Result<SavesReport, String> {
     if speeds.is_empty()
         || speeds
@@ -63,6 +68,7 @@ pub fn saves(
         away: "idle".into(),
         robots_per_team: Some(1),
         tracking: tracking.into(),
+        home_params: params.clone(),
         ..MatchConfig::default()
     };
     cfg.vision.kind = vision;
@@ -71,10 +77,10 @@ pub fn saves(
     cfg.referee.stuck_time = 1.0e5;
     let mut m = Match::new(cfg)?;
     let field = m.simulator().field().clone();
-    let params = m.simulator().params().clone();
+    let phys = m.simulator().params().clone();
     let hl = field.half_length();
-    let mouth = field.goal_width / 2.0 - params.ball.radius - 0.005;
-    let decel = params.ball.rolling_deceleration.max(1e-6);
+    let mouth = field.goal_width / 2.0 - phys.ball.radius - 0.005;
+    let decel = phys.ball.rolling_deceleration.max(1e-6);
     let keeper = RobotId::new(Side::Home, 0);
     let away = RobotId::new(Side::Away, 0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -139,6 +145,8 @@ pub fn saves(
         seed,
         tracking: tracking.into(),
         vision: vision.name().into(),
+        prediction: params.as_ref().is_none_or(|p| p.goalie.prediction),
+        params: params.map_or_else(|| "default".into(), |p| p.name),
         bands,
     })
 }
@@ -146,8 +154,12 @@ pub fn saves(
 /// The save-rate report as text.
 pub fn saves_text(r: &SavesReport) -> String {
     let mut s = format!(
-        "keeper saves (vision {}, tracking {}, seed {})\n  speed m/s  shots  saves  rate %\n",
-        r.vision, r.tracking, r.seed
+        "keeper saves (vision {}, tracking {}, prediction {}, parameters {}, seed {})\n  speed m/s  shots  saves  rate %\n",
+        r.vision,
+        r.tracking,
+        if r.prediction { "on" } else { "off" },
+        r.params,
+        r.seed
     );
     for b in &r.bands {
         s.push_str(&format!(
@@ -332,7 +344,7 @@ mod tests {
 
     #[test]
     fn slow_shots_are_saved_by_the_keeper() {
-        let r = saves(&[0.5], 10, 3, "gh", VisionKind::Ideal).unwrap();
+        let r = saves(&[0.5], 10, 3, "gh", VisionKind::Ideal, None).unwrap();
         assert_eq!(r.bands[0].shots, 10);
         assert!(r.bands[0].saves >= 9, "{}", saves_text(&r));
     }
@@ -354,9 +366,9 @@ mod tests {
 
     #[test]
     fn bad_arguments_are_refused() {
-        assert!(saves(&[], 1, 0, "gh", VisionKind::Ideal).is_err());
-        assert!(saves(&[9.0], 1, 0, "gh", VisionKind::Ideal).is_err());
-        assert!(saves(&[1.0], 0, 0, "gh", VisionKind::Ideal).is_err());
+        assert!(saves(&[], 1, 0, "gh", VisionKind::Ideal, None).is_err());
+        assert!(saves(&[9.0], 1, 0, "gh", VisionKind::Ideal, None).is_err());
+        assert!(saves(&[1.0], 0, 0, "gh", VisionKind::Ideal, None).is_err());
         assert!(strength(&MatchConfig::default(), 0, 0).is_err());
     }
 }

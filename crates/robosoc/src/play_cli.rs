@@ -74,6 +74,13 @@ pub struct SavesArgs {
     /// Vision: camera (rendered frames, colour vision) or ideal.
     #[arg(long, default_value = "camera", value_parser = ["camera", "ideal"])]
     vision: String,
+    /// The keeper's use of the ball's velocity: on, or off (with `--tracking raw`: the
+    /// thesis's Fig 5.43 keeper without filtering or prediction).
+    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+    prediction: String,
+    /// The stbc parameter set (TOML) the keeper plays with.
+    #[arg(long, value_name = "FILE")]
+    params: Option<std::path::PathBuf>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -141,7 +148,23 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), (u8, String)> {
             } else {
                 crate::config::VisionKind::Camera
             };
-            let r = ex::saves(&speeds, a.shots, a.seed, &a.tracking, vision).map_err(|e| (2, e))?;
+            let mut params = match &a.params {
+                Some(p) => {
+                    let text = std::fs::read_to_string(p)
+                        .map_err(|e| (2u8, format!("cannot read {}: {e}", p.display())))?;
+                    Some(
+                        robosoc_play::StbcParams::from_toml(&text)
+                            .map_err(|e| (2u8, format!("{}: {e}", p.display())))?,
+                    )
+                }
+                None => None,
+            };
+            if a.prediction == "off" {
+                let p = params.get_or_insert_with(Default::default);
+                p.goalie.prediction = false;
+            }
+            let r = ex::saves(&speeds, a.shots, a.seed, &a.tracking, vision, params)
+                .map_err(|e| (2, e))?;
             crate::report::print_report(a.json, &r, ex::saves_text)
         }
         ExperimentCommand::Strength(a) => {
