@@ -105,6 +105,27 @@ fn keeper_heading(theta: f64) -> f64 {
     }
 }
 
+/// The next waypoint towards `t` round the nearest obstacle in the way (Fig 4.17's side
+/// position; the ball and every other robot are obstacles).
+fn route(
+    me: (f64, f64),
+    t: (f64, f64),
+    obstacles: &[(f64, f64)],
+    p: crate::avoid::AvoidParams,
+) -> (f64, f64) {
+    let c = crate::avoid::AvoidCtx {
+        p,
+        ..crate::avoid::AvoidCtx::new(me, t, obstacles.to_vec())
+    };
+    match crate::avoid::blocking(&c, p.in_way) {
+        Some(o) => crate::avoid::side_position(me, t, o, p.side_offset),
+        None => t,
+    }
+}
+
+/// How far beside the goal mouth (cm) an attacker still plays a ball beyond U1U2.
+const L_FRONT_MARGIN: f64 = 10.0;
+
 fn clamp_in(p: (f64, f64), length: f64, width: f64, half: f64) -> (f64, f64) {
     (
         p.0.clamp(half, length - half),
@@ -361,10 +382,31 @@ impl Strategy for StbcTeam {
                 fr_robot.shoot = cshoot::machine();
             }
             let zstate = fr_robot.zone.state();
+            let obstacles: Vec<(f64, f64)> = std::iter::once(b)
+                .chain(
+                    ctx.world
+                        .robots
+                        .iter()
+                        .filter(|r| r.id != id)
+                        .map(|r| fr.cm(r.pose.position())),
+                )
+                .collect();
             let sgn = |v: f64| if v >= 0.0 { 1.0 } else { -1.0 };
             let face_ball = |from: (f64, f64)| (b.1 - from.1).atan2(b.0 - from.0);
+            // Every positioning goes round the ball and the other robots (Fig 4.17).
+            let avoid_p = res.avoid;
             let go = |t: (f64, f64), heading: f64| Intent::GoToPose {
-                target: fr.m(clamp_in(t, length, width, rw / 2.0)),
+                target: fr.m(clamp_in(
+                    route(
+                        me,
+                        clamp_in(t, length, width, rw / 2.0),
+                        &obstacles,
+                        avoid_p,
+                    ),
+                    length,
+                    width,
+                    rw / 2.0,
+                )),
                 heading,
                 final_speed: 0.0,
             };
@@ -372,9 +414,11 @@ impl Strategy for StbcTeam {
             // keeper's clearing area (a corner) kicks it out instead of waiting in SG, unless a
             // teammate is already kicking — the thesis leaves such balls to nobody.
             let in_clear_area = b.0 <= 18.0 && (b.1 - y_half).abs() < 45.0;
-            let effective = if zstate == zones::state::LOW
-                && role == Role::D
-                && !in_clear_area
+            // Likewise an attacker does not leave a ball beyond U1U2 (L) in front of the
+            // opponent goal, where a push scores: it plays it (our addition, measured).
+            let in_front_of_goal = (b.1 - y_half).abs() < f.goal_width * 50.0 + L_FRONT_MARGIN;
+            let effective = if ((zstate == zones::state::LOW && role == Role::D && !in_clear_area)
+                || (zstate == zones::state::HIGH && role == Role::A && in_front_of_goal))
                 && !kicking.iter().any(|(k, _)| *k != id)
                 && (!mate_kicking || evaluated.is_empty())
             {
@@ -412,7 +456,8 @@ impl Strategy for StbcTeam {
                             target: fr.m(target),
                         },
                         cshoot::state::SIDE => {
-                            // 15 cm beside the ball on the robot's side, 5 cm back.
+                            // 15 cm beside the ball on the robot's side, 5 cm back, going
+                            // round the ball (spec §7: the ball is an obstacle on the way).
                             let side = sgn((me.0 - b.0) * -u.1 + (me.1 - b.1) * u.0);
                             let t = (
                                 b.0 - 5.0 * u.0 - 15.0 * side * u.1,
@@ -424,7 +469,27 @@ impl Strategy for StbcTeam {
                             target: fr.m(clamp_in((b.0 + 20.0, b.1), length, width, rw / 2.0)),
                             speed: 1.0,
                         },
-                        _ => go(behind_position(b, target), aim),
+                        _ => {
+                            let p_behind = behind_position(b, target);
+                            let d = (p_behind.0 - me.0).hypot(p_behind.1 - me.1);
+                            if d < 4.0 {
+                                // At the behind position: turn an end of the robot to the
+                                // ball, so that "well oriented" (ε ≤ 30°) can become true
+                                // whatever the motion controller does with a final heading.
+                                let to_ball = face_ball(me);
+                                let other = normalize_angle(to_ball + std::f64::consts::PI);
+                                let face = if normalize_angle(to_ball - p.theta).abs()
+                                    <= normalize_angle(other - p.theta).abs()
+                                {
+                                    to_ball
+                                } else {
+                                    other
+                                };
+                                Intent::Face { angle: face }
+                            } else {
+                                go(p_behind, aim)
+                            }
+                        }
                     };
                     (intent, fr_robot.shoot.path())
                 }
