@@ -125,6 +125,7 @@ fn route(
 
 /// How far beside the goal mouth (cm) an attacker still plays a ball beyond U1U2.
 const L_FRONT_MARGIN: f64 = 10.0;
+const CLEAR_X: f64 = 18.0;
 
 fn clamp_in(p: (f64, f64), length: f64, width: f64, half: f64) -> (f64, f64) {
     (
@@ -413,7 +414,7 @@ impl Strategy for StbcTeam {
             // Our addition, measured: a defender whose ball is behind L1L2 but outside the
             // keeper's clearing area (a corner) kicks it out instead of waiting in SG, unless a
             // teammate is already kicking — the thesis leaves such balls to nobody.
-            let in_clear_area = b.0 <= 18.0 && (b.1 - y_half).abs() < 45.0;
+            let in_clear_area = b.0 <= CLEAR_X && (b.1 - y_half).abs() < 45.0;
             // Likewise an attacker does not leave a ball beyond U1U2 (L) in front of the
             // opponent goal, where a push scores: it plays it (our addition, measured).
             let in_front_of_goal = (b.1 - y_half).abs() < f.goal_width * 50.0 + L_FRONT_MARGIN;
@@ -465,10 +466,25 @@ impl Strategy for StbcTeam {
                             );
                             go(t, aim)
                         }
-                        cshoot::state::DRIBBLE => Intent::GoTo {
-                            target: fr.m(clamp_in((b.0 + 20.0, b.1), length, width, rw / 2.0)),
-                            speed: 1.0,
-                        },
+                        cshoot::state::DRIBBLE => {
+                            // Along the wall towards the opponent end: from behind the ball
+                            // (in x) push through it; otherwise first get behind it, off the
+                            // wall by a little, going round the ball.
+                            if me.0 < b.0 - 4.0 && (me.1 - b.1).abs() < rw {
+                                Intent::GoTo {
+                                    target: fr.m(clamp_in(
+                                        (b.0 + 20.0, b.1),
+                                        length,
+                                        width,
+                                        rw / 2.0,
+                                    )),
+                                    speed: 1.0,
+                                }
+                            } else {
+                                let off_wall = if b.1 > y_half { -2.0 } else { 2.0 };
+                                go((b.0 - 12.0, b.1 + off_wall), 0.0)
+                            }
+                        }
                         _ => {
                             let p_behind = behind_position(b, target);
                             let d = (p_behind.0 - me.0).hypot(p_behind.1 - me.1);
