@@ -237,6 +237,13 @@ impl MatchConfig {
     }
 }
 
+/// Reads and validates an `stbc` parameter set (TOML) from a file, naming the file in errors.
+pub fn read_params(path: &std::path::Path) -> Result<robosoc_play::StbcParams, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    robosoc_play::StbcParams::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

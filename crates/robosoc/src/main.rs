@@ -481,11 +481,7 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         (&a.away_params, &mut cfg.away_params),
     ] {
         if let Some(path) = path {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
-            let p = robosoc_play::StbcParams::from_toml(&text)
-                .map_err(|e| usage(format!("{}: {e}", path.display())))?;
-            *slot = Some(p);
+            *slot = Some(robosoc::config::read_params(path).map_err(usage)?);
         }
     }
     cfg.realtime |= a.realtime;

@@ -149,14 +149,7 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), (u8, String)> {
                 crate::config::VisionKind::Camera
             };
             let mut params = match &a.params {
-                Some(p) => {
-                    let text = std::fs::read_to_string(p)
-                        .map_err(|e| (2u8, format!("cannot read {}: {e}", p.display())))?;
-                    Some(
-                        robosoc_play::StbcParams::from_toml(&text)
-                            .map_err(|e| (2u8, format!("{}: {e}", p.display())))?,
-                    )
-                }
+                Some(p) => Some(crate::config::read_params(p).map_err(|e| (2u8, e))?),
                 None => None,
             };
             if a.prediction == "off" {

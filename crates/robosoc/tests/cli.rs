@@ -130,6 +130,38 @@ fn errors_are_one_clear_line_with_the_right_exit_code() {
         ),
         (
             vec![
+                "scenario".into(),
+                "obstacles".into(),
+                "--robots".into(),
+                "1".into(),
+            ],
+            2,
+            "at least 2 robots",
+        ),
+        (vec!["scenario".into(), "dance".into()], 2, "invalid value"),
+        (
+            vec![
+                "experiment".into(),
+                "saves".into(),
+                "--speeds".into(),
+                "1,fast".into(),
+            ],
+            2,
+            "'fast' is not a number",
+        ),
+        (
+            vec![
+                "match".into(),
+                "--home".into(),
+                "stbc".into(),
+                "--params".into(),
+                "/nonexistent/p.toml".into(),
+            ],
+            2,
+            "cannot read /nonexistent/p.toml",
+        ),
+        (
+            vec![
                 "camera".into(),
                 "snapshot".into(),
                 "--out".into(),
@@ -273,6 +305,10 @@ fn every_command_has_help_with_an_example() {
         vec!["motion", "trial", "--help"],
         vec!["motion", "reproduce", "--help"],
         vec!["motion", "tune", "--help"],
+        vec!["scenario", "--help"],
+        vec!["experiment", "saves", "--help"],
+        vec!["experiment", "strength", "--help"],
+        vec!["experiment", "timing", "--help"],
     ] {
         let (c, out, _) = robosoc(&args);
         assert_eq!(c, 0);
