@@ -9,6 +9,15 @@
 //! More than two field robots (5 v 5): the field robots are ordered by y each cycle; the upper
 //! half take robot 1's role (the y > Y_HALF side), the lower half robot 2's — the thesis says
 //! the scheme generalises but does not say how (documented choice).
+//!
+//! Where the thesis leaves a gap the adapter adds, each measured with `robosoc experiment
+//! strength` (see BENCHMARKS.md): one kicker per cycle enforced after the zone machines; every
+//! positioning routed round the ball and the other robots by Fig 4.17's side positions; a
+//! robot at its behind position turns an end to the ball (CShoot's "well oriented"); a
+//! defender plays a corner ball behind L1L2 that the keeper cannot clear; an attacker plays a
+//! ball beyond U1U2 in front of the opponent goal; the keeper slides along its ±90° axis and
+//! waits on the bisector of the goal mouth (`positioning = "thesis"` restores Appendix A).
+//! Penalty mode runs from the referee's penalty award until the kick is taken.
 
 use crate::cshoot::{self, behind_position, shoot_inputs};
 use crate::goalie::{Goalie, GoalieCommand, GoalieField, GoalieInput, GoalieParams};
@@ -125,7 +134,12 @@ fn route(
 
 /// How far beside the goal mouth (cm) an attacker still plays a ball beyond U1U2.
 const L_FRONT_MARGIN: f64 = 10.0;
+/// The keeper's clearing area in x (cm): a defender leaves balls there to the keeper.
 const CLEAR_X: f64 = 18.0;
+/// Least cosine between the robot→ball direction and +x for a clearance.
+const CLEAR_MIN_UPFIELD: f64 = 0.5;
+/// Attackers clear too while the ball is below this fraction of the length.
+const CLEAR_ATTACKER_X: f64 = 0.5;
 
 fn clamp_in(p: (f64, f64), length: f64, width: f64, half: f64) -> (f64, f64) {
     (
@@ -442,6 +456,24 @@ impl Strategy for StbcTeam {
             let (intent, leaf) = match effective {
                 zones::state::KICK => {
                     kicking.push((id, c_self));
+                    // In our half (and always for a defender) the kicker clears: when the
+                    // robot→ball direction already points upfield (cos > 0.5) it kicks along
+                    // it rather than going round the ball to aim at the goal (our addition,
+                    // measured: 40 seeds vs chaser, goal difference +0.4 against -0.1).
+                    let target = if role == Role::D || b.0 < length * CLEAR_ATTACKER_X {
+                        let (dx, dy) = (b.0 - me.0, b.1 - me.1);
+                        let n = dx.hypot(dy).max(1e-9);
+                        if dx / n > CLEAR_MIN_UPFIELD {
+                            (
+                                (b.0 + 60.0 * dx / n).min(length),
+                                (b.1 + 60.0 * dy / n).clamp(0.0, width),
+                            )
+                        } else {
+                            target
+                        }
+                    } else {
+                        target
+                    };
                     let sc = shoot_inputs(me, p.theta.to_degrees(), b, target, (length, width), rw);
                     let mut scx = sc;
                     fr_robot.shoot.step(&mut scx);
