@@ -1,9 +1,12 @@
 //! The analysis stage: summary statistics of recorded series and SVG line charts of them
-//! (plotters), for the thesis's figures and for match reports.
+//! (plotters), for the thesis's figures and for match reports, and [`stats`], the match
+//! statistics calculator of Appendix C (spec `system.md` §2.6).
 //!
 //! Downstream of everything else: it takes plain numbers, never a stage's internals.
 
 #![warn(missing_docs)]
+
+pub mod stats;
 
 use plotters::prelude::*;
 use std::path::Path;
