@@ -226,7 +226,9 @@ pub fn clean(samples: &Samples, p: &StatsParams) -> Vec<Option<(f64, f64, f64)>>
         if let Some(q) = *v {
             if let Some((j, r)) = last[i % 2] {
                 let d = (q.0 - r.0).hypot(q.1 - r.1);
-                if d > p.v_plaus * (i - j) as f64 * p.dt {
+                // Compared only with a recent sample: after a longer run of rejections the
+                // object has really moved (a set-piece placement) and tracking restarts.
+                if d > p.v_plaus * (i - j) as f64 * p.dt && i - j <= p.n_gap + 2 {
                     *v = None;
                     continue;
                 }
@@ -760,6 +762,20 @@ mod tests {
         let r = robot_stats(&s, None, &p, 0..s.len());
         assert!((r.distance_m - 5.5).abs() < 0.06, "{}", r.distance_m);
         assert!(r.max_speed < 1.02, "{}", r.max_speed);
+        // A robot moved by hand (a set piece) is untracked for a few frames, then counts again.
+        let mut s3 = line(1.0, 5.0, 0.5);
+        let cut = s3.len() / 2;
+        for q in s3.iter_mut().skip(cut).flatten() {
+            q.1 += 0.5;
+        }
+        let r3 = robot_stats(&s3, None, &p, 0..s3.len());
+        // The frames whose spans touch the gap count nothing: about 20 frames at 1 m/s.
+        assert!((r3.distance_m - 5.5).abs() < 0.4, "{}", r3.distance_m);
+        assert!(
+            r3.untracked_s > 0.0 && r3.untracked_s < 0.5,
+            "{}",
+            r3.untracked_s
+        );
         // A 20-frame gap is untracked.
         let mut s2 = line(1.0, 5.0, 0.5);
         for v in s2.iter_mut().skip(200).take(20) {

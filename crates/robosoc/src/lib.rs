@@ -26,6 +26,7 @@ pub mod record;
 pub mod report;
 pub mod ring;
 pub mod scenario;
+pub mod stats_cli;
 pub mod timing;
 #[cfg(feature = "v4l2")]
 pub mod v4l2;

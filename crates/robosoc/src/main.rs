@@ -51,6 +51,12 @@ enum Command {
     /// obstacle avoidance (thesis §4.6–4.8).
     #[command(after_help = "Example:\n  robosoc scenario about-turn --robots 5 --json")]
     Scenario(robosoc::play_cli::ScenarioArgs),
+    /// Match statistics per robot (thesis App. C): activity, time on ball, work, distance,
+    /// speeds, sprints, for the whole match or a window.
+    #[command(
+        after_help = "Example:\n  robosoc stats demo.mcap --from 1:00 --to 2:00 --smoothing centred:5 --json"
+    )]
+    Stats(robosoc::stats_cli::StatsArgs),
     /// The strategy evaluations: keeper save rate, team strength, strategy time.
     #[command(subcommand)]
     Experiment(robosoc::play_cli::ExperimentCommand),
@@ -413,6 +419,9 @@ fn main() -> ExitCode {
         Command::Stereo(s) => cmd_stereo(s),
         Command::Filter(f) => {
             robosoc::filter_cli::run(f).map_err(|(code, message)| Failure { code, message })
+        }
+        Command::Stats(a) => {
+            robosoc::stats_cli::run(a).map_err(|(code, message)| Failure { code, message })
         }
         Command::Experiment(c) => robosoc::play_cli::run_experiment(c)
             .map_err(|(code, message)| Failure { code, message }),

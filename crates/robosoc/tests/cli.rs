@@ -306,6 +306,7 @@ fn every_command_has_help_with_an_example() {
         vec!["motion", "reproduce", "--help"],
         vec!["motion", "tune", "--help"],
         vec!["scenario", "--help"],
+        vec!["stats", "--help"],
         vec!["experiment", "saves", "--help"],
         vec!["experiment", "strength", "--help"],
         vec!["experiment", "timing", "--help"],
@@ -356,4 +357,72 @@ fn filter_run_reads_stdin_and_rejects_bad_numbers() {
         err.contains("value 3 ('three')") && err.lines().count() == 1,
         "{err}"
     );
+}
+
+#[test]
+fn stats_of_a_match_log_add_up_across_windows() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("m.mcap");
+    let log_s = log.to_str().unwrap();
+    let (c, _, e) = robosoc(&[
+        "match",
+        "--seed",
+        "4",
+        "--duration",
+        "20",
+        "--log",
+        log_s,
+        "--json",
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let stats = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["stats", log_s, "--json"];
+        args.extend_from_slice(extra);
+        let (c, out, e) = robosoc(&args);
+        assert_eq!(c, 0, "{e}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let whole = stats(&[]);
+    let robots = whole["robots"].as_array().unwrap();
+    assert_eq!(robots.len(), 6);
+    assert_eq!(whole["from_frame"], 0);
+    assert_eq!(whole["to_frame"], 1200);
+    let first = stats(&["--to", "0:10"]);
+    let second = stats(&["--from", "600"]);
+    for k in 0..6 {
+        for key in ["distance_m", "total_work_j", "active_s", "on_ball_s"] {
+            let w = robots[k][key].as_f64().unwrap();
+            let a = first["robots"][k][key].as_f64().unwrap();
+            let b = second["robots"][k][key].as_f64().unwrap();
+            assert!(
+                (a + b - w).abs() < 1e-6,
+                "robot {k} {key}: {a} + {b} vs {w}"
+            );
+        }
+        assert!(robots[k]["distance_m"].as_f64().unwrap() > 0.1);
+    }
+    // CSV: a header and one row per robot; the table names every robot.
+    let (_, csv, _) = robosoc(&["stats", log_s, "--csv"]);
+    assert_eq!(csv.lines().count(), 7);
+    let (_, table, _) = robosoc(&["stats", log_s, "--source", "truth"]);
+    assert!(table.contains("positions truth") && table.contains("away"));
+    // Bad windows and smoothings are refused.
+    for (args, msg) in [
+        (
+            vec!["stats", log_s, "--from", "0:30"],
+            "inside the log's frames",
+        ),
+        (
+            vec!["stats", log_s, "--to", "abc"],
+            "not a frame number or mm:ss",
+        ),
+        (
+            vec!["stats", log_s, "--smoothing", "spline"],
+            "unknown smoothing",
+        ),
+    ] {
+        let (c, _, e) = robosoc(&args);
+        assert_eq!(c, 2, "{args:?}");
+        assert!(e.contains(msg), "{e}");
+    }
 }

@@ -1,0 +1,326 @@
+//! `robosoc stats LOG`: Appendix C's statistics per robot from a match log, for the whole
+//! match or a window (spec `system.md` §2.6), as a table, JSON or CSV.
+
+use clap::Args;
+use robosoc_analysis::stats::{mmss, robot_stats, RobotStats, Sample, Smoothing, StatsParams};
+use robosoc_log::{proto, read_log};
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// `robosoc stats`
+#[derive(Args)]
+pub struct StatsArgs {
+    /// The match log (MCAP).
+    log: PathBuf,
+    /// First frame of the window: a frame number or mm:ss.
+    #[arg(long)]
+    from: Option<String>,
+    /// Frame after the last of the window: a frame number or mm:ss.
+    #[arg(long)]
+    to: Option<String>,
+    /// Positions to use: tracked (the tracker's estimates), detections (raw vision) or truth
+    /// (the simulator's ground truth).
+    #[arg(long, default_value = "tracked", value_parser = ["tracked", "detections", "truth"])]
+    source: String,
+    /// Differentiation: none, centred[:K], gh[:G,H] or savgol[:K].
+    #[arg(long, default_value = "centred:5")]
+    smoothing: String,
+    /// Time-on-ball distance, centre to centre (m).
+    #[arg(long, default_value_t = 0.10)]
+    ball_distance: f64,
+    /// Print JSON.
+    #[arg(long, conflicts_with = "csv")]
+    json: bool,
+    /// Print CSV (one row per robot).
+    #[arg(long)]
+    csv: bool,
+}
+
+/// One robot's line.
+#[derive(Debug, Clone, Serialize)]
+pub struct RobotLine {
+    /// `home` or `away`.
+    pub team: String,
+    /// Robot number.
+    pub id: u32,
+    /// Mass used (kg).
+    pub mass: f64,
+    /// Statistics.
+    #[serde(flatten)]
+    pub stats: RobotStats,
+}
+
+/// The report.
+#[derive(Debug, Clone, Serialize)]
+pub struct StatsReport {
+    /// Log path.
+    pub log: String,
+    /// Position source.
+    pub source: String,
+    /// Smoothing, in words.
+    pub smoothing: String,
+    /// Window start (frame number).
+    pub from_frame: u64,
+    /// Window end (exclusive).
+    pub to_frame: u64,
+    /// Frame rate (Hz).
+    pub frame_rate: f64,
+    /// Per robot.
+    pub robots: Vec<RobotLine>,
+}
+
+fn parse_frame(s: &str, rate: f64) -> Result<u64, String> {
+    if let Some((m, sec)) = s.split_once(':') {
+        let m: u64 = m
+            .parse()
+            .map_err(|_| format!("'{s}' is not a frame number or mm:ss"))?;
+        let sec: f64 = sec
+            .parse()
+            .map_err(|_| format!("'{s}' is not a frame number or mm:ss"))?;
+        if !(0.0..60.0).contains(&sec) {
+            return Err(format!("'{s}': seconds must be 0..60"));
+        }
+        Ok(((m as f64 * 60.0 + sec) * rate).round() as u64)
+    } else {
+        s.parse()
+            .map_err(|_| format!("'{s}' is not a frame number or mm:ss"))
+    }
+}
+
+/// One robot's (team, id) and its samples by frame.
+type RobotSeries = ((i32, u32), Vec<Option<Sample>>);
+
+fn team_name(t: i32) -> &'static str {
+    if t == proto::Team::Away as i32 {
+        "away"
+    } else {
+        "home"
+    }
+}
+
+/// Computes the report.
+pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
+    let smoothing = Smoothing::parse(&a.smoothing).map_err(|e| (2u8, e))?;
+    if !(a.ball_distance.is_finite() && a.ball_distance >= 0.0) {
+        return Err((2, "--ball-distance must be a non-negative number".into()));
+    }
+    let log =
+        read_log(&a.log).map_err(|e| (1u8, format!("cannot open log {}: {e}", a.log.display())))?;
+    let meta = log.metadata.clone().unwrap_or_default();
+    let rate = if meta.frame_rate > 0.0 {
+        meta.frame_rate
+    } else {
+        60.0
+    };
+    let frames = &log.frames;
+    if frames.is_empty() {
+        return Err((1, format!("{}: the log has no frames", a.log.display())));
+    }
+    let first = frames[0].frame_number;
+    let last = frames[frames.len() - 1].frame_number + 1;
+    let from = match &a.from {
+        Some(s) => parse_frame(s, rate).map_err(|e| (2u8, format!("--from: {e}")))?,
+        None => first,
+    };
+    let to = match &a.to {
+        Some(s) => parse_frame(s, rate).map_err(|e| (2u8, format!("--to: {e}")))?,
+        None => last,
+    };
+    if from >= to || from < first || to > last {
+        return Err((
+            2,
+            format!("the window {from}..{to} must be non-empty and inside the log's frames {first}..{last}"),
+        ));
+    }
+    let n = (last - first) as usize;
+    // Every robot seen, with its samples indexed by frame.
+    let mut robots: Vec<RobotSeries> = Vec::new();
+    let mut ball: Vec<Option<Sample>> = vec![None; n];
+    for f in frames {
+        let i = (f.frame_number - first) as usize;
+        if i >= n {
+            continue;
+        }
+        let mut put = |key: (i32, u32), s: Sample| {
+            let k = match robots.iter().position(|r| r.0 == key) {
+                Some(k) => k,
+                None => {
+                    robots.push((key, vec![None; n]));
+                    robots.len() - 1
+                }
+            };
+            robots[k].1[i] = Some(s);
+        };
+        match a.source.as_str() {
+            "truth" => {
+                for r in &f.truth_robots {
+                    put((r.team, r.id), (r.x, r.y, r.theta));
+                }
+                ball[i] = f.truth_ball.as_ref().map(|b| (b.x, b.y, 0.0));
+            }
+            "detections" => {
+                if let Some(d) = &f.detection {
+                    for (team, list) in [
+                        (proto::Team::Home as i32, &d.robots_blue),
+                        (proto::Team::Away as i32, &d.robots_yellow),
+                    ] {
+                        for r in list {
+                            if let Some(id) = r.robot_id {
+                                put((team, id), (r.x, r.y, r.orientation.unwrap_or(0.0)));
+                            }
+                        }
+                    }
+                    ball[i] = d
+                        .balls
+                        .iter()
+                        .max_by(|a, b| a.confidence.total_cmp(&b.confidence))
+                        .map(|b| (b.x, b.y, 0.0));
+                }
+            }
+            _ => {
+                for r in f.tracked_robots.iter().filter(|r| r.visible) {
+                    put((r.team, r.id), (r.x, r.y, r.theta));
+                }
+                ball[i] = f
+                    .tracked_ball
+                    .as_ref()
+                    .filter(|b| b.visible)
+                    .map(|b| (b.x, b.y, 0.0));
+            }
+        }
+    }
+    robots.sort_by_key(|r| r.0);
+    let w = (from - first) as usize..(to - first) as usize;
+    let lines = robots
+        .iter()
+        .map(|((team, id), samples)| {
+            let info = meta.robots.iter().find(|r| r.team == *team && r.id == *id);
+            let mass = info.map_or(0.5, |r| if r.mass > 0.0 { r.mass } else { 0.5 });
+            let size = info.map_or(0.075, |r| if r.size > 0.0 { r.size } else { 0.075 });
+            let mut p = StatsParams::robot(mass, size);
+            if let Some(r) = info.filter(|r| r.inertia > 0.0) {
+                p.inertia = r.inertia;
+            }
+            p.dt = 1.0 / rate;
+            p.smoothing = smoothing;
+            p.d_ball = a.ball_distance;
+            let mut stats = robot_stats(samples, Some(&ball), &p, w.clone());
+            // Report the frame number, not the index into the recording.
+            stats.max_speed_frame += first as usize;
+            RobotLine {
+                team: team_name(*team).into(),
+                id: *id,
+                mass,
+                stats,
+            }
+        })
+        .collect();
+    Ok(StatsReport {
+        log: a.log.display().to_string(),
+        source: a.source.clone(),
+        smoothing: smoothing.label(),
+        from_frame: from,
+        to_frame: to,
+        frame_rate: rate,
+        robots: lines,
+    })
+}
+
+/// Joules to three significant figures, kJ above 1000 J (spec §2.6.5).
+fn joules(j: f64) -> String {
+    if j >= 1000.0 {
+        format!("{:.3} kJ", j / 1000.0)
+    } else if j == 0.0 {
+        "0 J".into()
+    } else {
+        let digits = (2 - j.abs().log10().floor() as i32).max(0) as usize;
+        format!("{j:.digits$} J")
+    }
+}
+
+/// The report as a table.
+pub fn text(r: &StatsReport) -> String {
+    let span = (r.to_frame - r.from_frame) as f64 / r.frame_rate;
+    let mut s = format!(
+        "{}: frames {}..{} ({}), positions {}, smoothing {}\n",
+        r.log,
+        r.from_frame,
+        r.to_frame,
+        mmss(span),
+        r.source,
+        r.smoothing
+    );
+    s.push_str("team  id  active          on ball         distance  linear work  rot. work  total work  max speed  avg speed  avg turn  avg acc  sprints  accels\n");
+    for l in &r.robots {
+        let st = &l.stats;
+        s.push_str(&format!(
+            "{:<4} {:>3}  {} {:>6.1} %  {} {:>6.1} %  {:>7.2} m  {:>11}  {:>9}  {:>10}  {:>5.2} m/s  {:>5.2} m/s  {:>5.0} °/s  {:>4.2} m/s²  {:>5}  {:>6}\n",
+            l.team,
+            l.id,
+            mmss(st.active_s),
+            st.active_pct,
+            mmss(st.on_ball_s),
+            st.on_ball_pct,
+            st.distance_m,
+            joules(st.linear_work_j),
+            joules(st.rotational_work_j),
+            joules(st.total_work_j),
+            st.max_speed,
+            st.avg_speed,
+            st.avg_angular_speed_deg,
+            st.avg_acceleration,
+            st.sprints,
+            st.accelerations
+        ));
+    }
+    s
+}
+
+/// The report as CSV.
+pub fn csv(r: &StatsReport) -> String {
+    let mut s = String::from("team,id,mass_kg,monitoring_s,untracked_s,active_s,active_pct,on_ball_s,on_ball_pct,distance_m,linear_work_j,rotational_work_j,total_work_j,max_speed,max_speed_frame,avg_speed,avg_angular_speed_deg,avg_acceleration,zone0_m,zone1_m,zone2_m,zone3_m,zone4_m,sprints,accelerations\n");
+    for l in &r.robots {
+        let st = &l.stats;
+        let z = st.zone_distance_m;
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            l.team,
+            l.id,
+            l.mass,
+            st.monitoring_s,
+            st.untracked_s,
+            st.active_s,
+            st.active_pct,
+            st.on_ball_s,
+            st.on_ball_pct,
+            st.distance_m,
+            st.linear_work_j,
+            st.rotational_work_j,
+            st.total_work_j,
+            st.max_speed,
+            st.max_speed_frame,
+            st.avg_speed,
+            st.avg_angular_speed_deg,
+            st.avg_acceleration,
+            z[0],
+            z[1],
+            z[2],
+            z[3],
+            z[4],
+            st.sprints,
+            st.accelerations
+        ));
+    }
+    s
+}
+
+/// Runs `robosoc stats`.
+pub fn run(a: StatsArgs) -> Result<(), (u8, String)> {
+    let r = compute(&a)?;
+    if a.csv {
+        print!("{}", csv(&r));
+        Ok(())
+    } else {
+        crate::report::print_report(a.json, &r, text)
+    }
+}
