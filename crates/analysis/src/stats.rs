@@ -146,6 +146,26 @@ impl StatsParams {
 /// A position and angle (m, m, rad).
 pub type Sample = (f64, f64, f64);
 
+impl StatsParams {
+    /// Thresholds for football players (tracking data of the human game): gates and zones in
+    /// the usual walking / jogging / running / high-speed / sprint bands (2, 4, 5.5, 7 m/s),
+    /// sprints ≥ 7 m/s for 1 s, accelerations ≥ 2 m/s² for 0.5 s, time on ball within 1 m,
+    /// glitches above 12 m/s.
+    pub fn human(mass: f64) -> Self {
+        StatsParams {
+            v_min: 0.2,
+            d_ball: 1.0,
+            v_plaus: 12.0,
+            zones: [2.0, 4.0, 5.5, 7.0],
+            sprint_speed: 7.0,
+            sprint_time: 1.0,
+            accel_threshold: 2.0,
+            accel_time: 0.5,
+            ..StatsParams::robot(mass, 0.5)
+        }
+    }
+}
+
 /// One object's samples, one per frame of the recording (None where it was not seen).
 pub type Samples = [Option<(f64, f64, f64)>];
 

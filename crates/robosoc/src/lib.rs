@@ -18,6 +18,7 @@ pub mod filter_cli;
 pub mod filter_experiments;
 pub mod filter_run;
 pub mod filter_sweep;
+pub mod import;
 pub mod match_loop;
 pub mod motion_cli;
 pub mod motion_trial;

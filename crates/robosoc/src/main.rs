@@ -57,6 +57,9 @@ enum Command {
         after_help = "Example:\n  robosoc stats demo.mcap --from 1:00 --to 2:00 --smoothing centred:5 --json"
     )]
     Stats(robosoc::stats_cli::StatsArgs),
+    /// Real tracking data (FIFA EPTS, plain CSV) into a match log for stats and replay.
+    #[command(subcommand)]
+    Import(robosoc::stats_cli::ImportCommand),
     /// The strategy evaluations: keeper save rate, team strength, strategy time.
     #[command(subcommand)]
     Experiment(robosoc::play_cli::ExperimentCommand),
@@ -409,29 +412,31 @@ fn runtime(message: impl Into<String>) -> Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Match(a) => cmd_match(a),
-        Command::Camera(CameraCommand::Snapshot(a)) => cmd_snapshot(a),
-        Command::Log(LogCommand::Info { log, json }) => cmd_log_info(&log, json),
-        Command::Export(a) => cmd_export(a),
-        Command::Bench(a) => cmd_bench(a),
-        Command::Vision(v) => cmd_vision(v),
-        Command::Stereo(s) => cmd_stereo(s),
-        Command::Filter(f) => {
-            robosoc::filter_cli::run(f).map_err(|(code, message)| Failure { code, message })
-        }
-        Command::Stats(a) => {
-            robosoc::stats_cli::run(a).map_err(|(code, message)| Failure { code, message })
-        }
-        Command::Experiment(c) => robosoc::play_cli::run_experiment(c)
-            .map_err(|(code, message)| Failure { code, message }),
-        Command::Scenario(a) => {
-            robosoc::play_cli::run_scenario(a).map_err(|(code, message)| Failure { code, message })
-        }
-        Command::Motion(m) => {
-            robosoc::motion_cli::run(m).map_err(|(code, message)| Failure { code, message })
-        }
-    };
+    let result =
+        match cli.command {
+            Command::Match(a) => cmd_match(a),
+            Command::Camera(CameraCommand::Snapshot(a)) => cmd_snapshot(a),
+            Command::Log(LogCommand::Info { log, json }) => cmd_log_info(&log, json),
+            Command::Export(a) => cmd_export(a),
+            Command::Bench(a) => cmd_bench(a),
+            Command::Vision(v) => cmd_vision(v),
+            Command::Stereo(s) => cmd_stereo(s),
+            Command::Filter(f) => {
+                robosoc::filter_cli::run(f).map_err(|(code, message)| Failure { code, message })
+            }
+            Command::Stats(a) => {
+                robosoc::stats_cli::run(a).map_err(|(code, message)| Failure { code, message })
+            }
+            Command::Import(c) => robosoc::stats_cli::run_import(c)
+                .map_err(|(code, message)| Failure { code, message }),
+            Command::Experiment(c) => robosoc::play_cli::run_experiment(c)
+                .map_err(|(code, message)| Failure { code, message }),
+            Command::Scenario(a) => robosoc::play_cli::run_scenario(a)
+                .map_err(|(code, message)| Failure { code, message }),
+            Command::Motion(m) => {
+                robosoc::motion_cli::run(m).map_err(|(code, message)| Failure { code, message })
+            }
+        };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {

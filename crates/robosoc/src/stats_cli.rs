@@ -25,9 +25,17 @@ pub struct StatsArgs {
     /// Differentiation: none, centred[:K], gh[:G,H] or savgol[:K].
     #[arg(long, default_value = "centred:5")]
     smoothing: String,
-    /// Time-on-ball distance, centre to centre (m).
-    #[arg(long, default_value_t = 0.10)]
-    ball_distance: f64,
+    /// Time-on-ball distance, centre to centre (m); 0.10 for robots, 1.0 for people.
+    #[arg(long)]
+    ball_distance: Option<f64>,
+    /// Speed gate and activity threshold (m/s), overriding the preset's (0 counts every
+    /// movement, as peer tools do).
+    #[arg(long)]
+    v_min: Option<f64>,
+    /// Thresholds for robots (the spec's defaults) or people (football tracking data); auto
+    /// picks people on a pitch longer than 20 m.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "robot", "human"])]
+    preset: String,
     /// Print JSON.
     #[arg(long, conflicts_with = "csv")]
     json: bool,
@@ -57,6 +65,8 @@ pub struct StatsReport {
     pub log: String,
     /// Position source.
     pub source: String,
+    /// Thresholds used: `robot` or `human`.
+    pub preset: String,
     /// Smoothing, in words.
     pub smoothing: String,
     /// Window start (frame number).
@@ -101,7 +111,12 @@ fn team_name(t: i32) -> &'static str {
 /// Computes the report.
 pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
     let smoothing = Smoothing::parse(&a.smoothing).map_err(|e| (2u8, e))?;
-    if !(a.ball_distance.is_finite() && a.ball_distance >= 0.0) {
+    if a.v_min.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
+        return Err((2, "--v-min must be a non-negative number".into()));
+    }
+    if a.ball_distance
+        .is_some_and(|d| !(d.is_finite() && d >= 0.0))
+    {
         return Err((2, "--ball-distance must be a non-negative number".into()));
     }
     let log =
@@ -113,6 +128,12 @@ pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
         60.0
     };
     let frames = &log.frames;
+    let pitch_length = meta.field.as_ref().map_or(0.0, |f| f.length);
+    let human = match a.preset.as_str() {
+        "human" => true,
+        "robot" => false,
+        _ => pitch_length > 20.0,
+    };
     if frames.is_empty() {
         return Err((1, format!("{}: the log has no frames", a.log.display())));
     }
@@ -201,9 +222,17 @@ pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
             if let Some(r) = info.filter(|r| r.inertia > 0.0) {
                 p.inertia = r.inertia;
             }
+            if human {
+                p = StatsParams::human(mass);
+            }
             p.dt = 1.0 / rate;
             p.smoothing = smoothing;
-            p.d_ball = a.ball_distance;
+            if let Some(d) = a.ball_distance {
+                p.d_ball = d;
+            }
+            if let Some(v) = a.v_min {
+                p.v_min = v;
+            }
             let mut stats = robot_stats(samples, Some(&ball), &p, w.clone());
             // Report the frame number, not the index into the recording.
             stats.max_speed_frame += first as usize;
@@ -218,6 +247,7 @@ pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
     Ok(StatsReport {
         log: a.log.display().to_string(),
         source: a.source.clone(),
+        preset: if human { "human" } else { "robot" }.into(),
         smoothing: smoothing.label(),
         from_frame: from,
         to_frame: to,
@@ -242,13 +272,14 @@ fn joules(j: f64) -> String {
 pub fn text(r: &StatsReport) -> String {
     let span = (r.to_frame - r.from_frame) as f64 / r.frame_rate;
     let mut s = format!(
-        "{}: frames {}..{} ({}), positions {}, smoothing {}\n",
+        "{}: frames {}..{} ({}), positions {}, smoothing {}, {} thresholds\n",
         r.log,
         r.from_frame,
         r.to_frame,
         mmss(span),
         r.source,
-        r.smoothing
+        r.smoothing,
+        r.preset
     );
     s.push_str("team  id  active          on ball         distance  linear work  rot. work  total work  max speed  avg speed  avg turn  avg acc  sprints  accels\n");
     for l in &r.robots {
@@ -323,4 +354,101 @@ pub fn run(a: StatsArgs) -> Result<(), (u8, String)> {
     } else {
         crate::report::print_report(a.json, &r, text)
     }
+}
+
+/// `robosoc import …`
+#[derive(clap::Subcommand)]
+pub enum ImportCommand {
+    /// FIFA EPTS tracking text with its XML metadata.
+    #[command(
+        after_help = "Example:\n  robosoc import epts metrica_epts_tracking.txt --meta metrica_epts_metadata.xml --out metrica.mcap"
+    )]
+    Epts(EptsArgs),
+    /// A plain CSV: frame,object,x,y (object ball, home:N or away:N; metres, centre origin).
+    #[command(
+        after_help = "Example:\n  robosoc import csv positions.csv --rate 25 --pitch 105x68 --out game.mcap"
+    )]
+    Csv(CsvArgs),
+}
+
+/// `robosoc import epts`
+#[derive(Args)]
+pub struct EptsArgs {
+    /// The tracking data (text, one frame per line).
+    data: PathBuf,
+    /// The EPTS metadata (XML).
+    #[arg(long)]
+    meta: PathBuf,
+    /// The log to write (MCAP).
+    #[arg(long)]
+    out: PathBuf,
+    /// Player mass for the work statistics (kg).
+    #[arg(long, default_value_t = 75.0)]
+    mass: f64,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `robosoc import csv`
+#[derive(Args)]
+pub struct CsvArgs {
+    /// The CSV file.
+    data: PathBuf,
+    /// The log to write (MCAP).
+    #[arg(long)]
+    out: PathBuf,
+    /// Frame rate (Hz).
+    #[arg(long, default_value_t = 25.0)]
+    rate: f64,
+    /// Pitch length x width (m).
+    #[arg(long, default_value = "105x68")]
+    pitch: String,
+    /// Player mass for the work statistics (kg).
+    #[arg(long, default_value_t = 75.0)]
+    mass: f64,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `robosoc import …`.
+pub fn run_import(c: ImportCommand) -> Result<(), (u8, String)> {
+    let check_mass = |m: f64| {
+        if m.is_finite() && m > 0.0 {
+            Ok(())
+        } else {
+            Err((2u8, "--mass must be positive".to_string()))
+        }
+    };
+    let (summary, json) = match c {
+        ImportCommand::Epts(a) => {
+            check_mass(a.mass)?;
+            (
+                crate::import::epts(&a.data, &a.meta, &a.out, a.mass).map_err(|e| (1u8, e))?,
+                a.json,
+            )
+        }
+        ImportCommand::Csv(a) => {
+            check_mass(a.mass)?;
+            let pitch = a
+                .pitch
+                .split_once('x')
+                .and_then(|(l, w)| Some((l.parse::<f64>().ok()?, w.parse::<f64>().ok()?)))
+                .ok_or((
+                    2u8,
+                    format!("--pitch: expected LENGTHxWIDTH, got '{}'", a.pitch),
+                ))?;
+            (
+                crate::import::csv(&a.data, &a.out, a.rate, pitch, a.mass).map_err(|e| (1u8, e))?,
+                a.json,
+            )
+        }
+    };
+    crate::report::print_report(json, &summary, |s| {
+        format!(
+            "imported {} frames ({} skipped by the recording) at {} Hz, {} + {} players, pitch {} × {} m\n",
+            s.frames, s.missing_frames, s.frame_rate, s.players.0, s.players.1, s.pitch.0, s.pitch.1
+        )
+    })
 }

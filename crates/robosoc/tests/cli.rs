@@ -307,6 +307,8 @@ fn every_command_has_help_with_an_example() {
         vec!["motion", "tune", "--help"],
         vec!["scenario", "--help"],
         vec!["stats", "--help"],
+        vec!["import", "epts", "--help"],
+        vec!["import", "csv", "--help"],
         vec!["experiment", "saves", "--help"],
         vec!["experiment", "strength", "--help"],
         vec!["experiment", "timing", "--help"],

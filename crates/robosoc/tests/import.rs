@@ -1,0 +1,119 @@
+//! Real tracking data into match logs: the Metrica Sports EPTS sample in ../shared (skipped
+//! with a message when absent) and a plain CSV, then statistics on them.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn robosoc(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_robosoc"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn shared() -> PathBuf {
+    match std::env::var_os("ROBOSOC_SHARED") {
+        Some(p) => PathBuf::from(p),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"),
+    }
+}
+
+#[test]
+fn metrica_epts_sample_imports_with_its_frame_gap_and_gives_human_statistics() {
+    let data = shared().join("data/tracking/metrica_epts_tracking.txt");
+    let meta = shared().join("data/tracking/metrica_epts_metadata.xml");
+    if !data.exists() {
+        eprintln!("SKIPPED: {} not found (set ROBOSOC_SHARED)", data.display());
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("metrica.mcap");
+    let (c, out, e) = robosoc(&[
+        "import",
+        "epts",
+        data.to_str().unwrap(),
+        "--meta",
+        meta.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let s: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // Frames 450–499 and 650–699 of the match: 100 frames and a 150-frame gap.
+    assert_eq!(s["frames"], 100);
+    assert_eq!(s["missing_frames"], 150);
+    assert_eq!(s["players"], serde_json::json!([11, 11]));
+    assert_eq!(s["pitch"], serde_json::json!([105.0, 68.0]));
+    let (c, out, e) = robosoc(&["stats", log.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+    let st: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(st["preset"], "human");
+    assert_eq!(st["frame_rate"], 25.0);
+    let robots = st["robots"].as_array().unwrap();
+    assert_eq!(robots.len(), 19, "players with data in the sample");
+    for r in robots {
+        // Footballers: top speeds between a walk and a sprint, distances of metres in 4 s.
+        let v = r["max_speed"].as_f64().unwrap();
+        let d = r["distance_m"].as_f64().unwrap();
+        assert!(v > 0.5 && v < 12.0, "{r}");
+        assert!(d > 1.0 && d < 40.0, "{r}");
+    }
+}
+
+#[test]
+fn csv_positions_import_and_a_constant_speed_run_is_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("p.csv");
+    // home:1 runs at 5 m/s for 10 s at 25 Hz; away:1 stands; the ball is 0.5 m from away:1.
+    let mut text = String::from("frame,object,x,y\n");
+    for f in 0..=250 {
+        text.push_str(&format!("{f},home:1,{},0\n", -20.0 + 5.0 * f as f64 / 25.0));
+        text.push_str(&format!("{f},away:1,10,5\n"));
+        text.push_str(&format!("{f},ball,10.5,5\n"));
+    }
+    std::fs::write(&csv, text).unwrap();
+    let log = dir.path().join("p.mcap");
+    let (c, _, e) = robosoc(&[
+        "import",
+        "csv",
+        csv.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+        "--rate",
+        "25",
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let (c, out, e) = robosoc(&["stats", log.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+    let st: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let runner = &st["robots"][0];
+    assert_eq!(runner["team"], "home");
+    assert!(
+        (runner["distance_m"].as_f64().unwrap() - 50.0).abs() < 0.5,
+        "{runner}"
+    );
+    assert!(
+        (runner["max_speed"].as_f64().unwrap() - 5.0).abs() < 0.05,
+        "{runner}"
+    );
+    let stander = &st["robots"][1];
+    assert_eq!(stander["distance_m"], 0.0);
+    assert_eq!(stander["on_ball_pct"], 100.0);
+    // Malformed rows are one clear error.
+    std::fs::write(&csv, "frame,object,x,y\n0,home:1,abc,0\n").unwrap();
+    let (c, _, e) = robosoc(&[
+        "import",
+        "csv",
+        csv.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 1);
+    assert!(e.contains(":2: expected frame,object,x,y"), "{e}");
+}
