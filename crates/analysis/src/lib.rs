@@ -6,6 +6,7 @@
 
 #![warn(missing_docs)]
 
+pub mod charts;
 pub mod stats;
 
 use plotters::prelude::*;

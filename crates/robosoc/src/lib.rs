@@ -23,6 +23,7 @@ pub mod match_loop;
 pub mod motion_cli;
 pub mod motion_trial;
 pub mod play_cli;
+pub mod plot_cli;
 pub mod record;
 pub mod report;
 pub mod ring;

@@ -57,6 +57,12 @@ enum Command {
         after_help = "Example:\n  robosoc stats demo.mcap --from 1:00 --to 2:00 --smoothing centred:5 --json"
     )]
     Stats(robosoc::stats_cli::StatsArgs),
+    /// Match-analysis charts (SVG): work per interval, work share, distance, any series, heat
+    /// map, trajectories.
+    #[command(
+        after_help = "Example:\n  robosoc plot demo.mcap --chart work-intervals --intervals 6 --out work.svg"
+    )]
+    Plot(robosoc::plot_cli::PlotArgs),
     /// Real tracking data (FIFA EPTS, plain CSV) into a match log for stats and replay.
     #[command(subcommand)]
     Import(robosoc::stats_cli::ImportCommand),
@@ -426,6 +432,9 @@ fn main() -> ExitCode {
             }
             Command::Stats(a) => {
                 robosoc::stats_cli::run(a).map_err(|(code, message)| Failure { code, message })
+            }
+            Command::Plot(a) => {
+                robosoc::plot_cli::run(a).map_err(|(code, message)| Failure { code, message })
             }
             Command::Import(c) => robosoc::stats_cli::run_import(c)
                 .map_err(|(code, message)| Failure { code, message }),

@@ -5,7 +5,7 @@ use clap::Args;
 use robosoc_analysis::stats::{mmss, robot_stats, RobotStats, Sample, Smoothing, StatsParams};
 use robosoc_log::{proto, read_log};
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// `robosoc stats`
 #[derive(Args)]
@@ -451,4 +451,20 @@ pub fn run_import(c: ImportCommand) -> Result<(), (u8, String)> {
             s.frames, s.missing_frames, s.frame_rate, s.players.0, s.players.1, s.pitch.0, s.pitch.1
         )
     })
+}
+
+/// Statistics arguments for other commands (charts) that reuse the calculator.
+pub fn stats_args(log: &Path, from: Option<u64>, to: Option<u64>, source: &str) -> StatsArgs {
+    StatsArgs {
+        log: log.to_path_buf(),
+        from: from.map(|f| f.to_string()),
+        to: to.map(|t| t.to_string()),
+        source: source.into(),
+        smoothing: "centred:5".into(),
+        ball_distance: None,
+        v_min: None,
+        preset: "auto".into(),
+        json: false,
+        csv: false,
+    }
 }

@@ -307,6 +307,7 @@ fn every_command_has_help_with_an_example() {
         vec!["motion", "tune", "--help"],
         vec!["scenario", "--help"],
         vec!["stats", "--help"],
+        vec!["plot", "--help"],
         vec!["import", "epts", "--help"],
         vec!["import", "csv", "--help"],
         vec!["experiment", "saves", "--help"],
@@ -403,6 +404,33 @@ fn stats_of_a_match_log_add_up_across_windows() {
         }
         assert!(robots[k]["distance_m"].as_f64().unwrap() > 0.1);
     }
+    // Every chart is drawn from the same log.
+    for (chart, extra, needle) in [
+        ("work-intervals", vec!["--intervals", "3"], "home 1"),
+        ("work-share", vec![], "%"),
+        ("distance", vec![], "robot 2"),
+        ("series", vec!["--var", "ball.speed"], "ball.speed"),
+        ("heatmap", vec!["--object", "home:1"], "home:1"),
+        ("trajectories", vec![], "away 2"),
+    ] {
+        let out = dir.path().join(format!("{chart}.svg"));
+        let mut args = vec![
+            "plot",
+            log_s,
+            "--chart",
+            chart,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let (c, _, e) = robosoc(&args);
+        assert_eq!(c, 0, "{chart}: {e}");
+        let svg = std::fs::read_to_string(&out).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains(needle), "{chart}");
+    }
+    let (c, _, e) = robosoc(&["plot", log_s, "--chart", "series", "--out", "/tmp/x.svg"]);
+    assert_eq!(c, 2);
+    assert!(e.contains("needs --var"), "{e}");
     // CSV: a header and one row per robot; the table names every robot.
     let (_, csv, _) = robosoc(&["stats", log_s, "--csv"]);
     assert_eq!(csv.lines().count(), 7);

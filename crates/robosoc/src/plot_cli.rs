@@ -1,0 +1,284 @@
+//! `robosoc plot LOG --chart …`: the match-analysis charts of Appendix C as SVG (spec
+//! `system.md` §2.7), drawn by the `analysis` crate from the same statistics as `robosoc stats`.
+
+use clap::Args;
+use robosoc_analysis::charts;
+use robosoc_analysis::Series;
+use robosoc_log::{proto, read_log};
+use std::path::PathBuf;
+
+use crate::stats_cli::{compute, stats_args, StatsReport};
+
+/// `robosoc plot`
+#[derive(Args)]
+pub struct PlotArgs {
+    /// The match log (MCAP).
+    log: PathBuf,
+    /// work-intervals (work per robot over N equal intervals, line), work-share (pie),
+    /// distance (stacked bar by team), series (a variable against time or another), heatmap
+    /// (where an object was), trajectories (every robot's path).
+    #[arg(long, value_parser = ["work-intervals", "work-share", "distance", "series", "heatmap", "trajectories"])]
+    chart: String,
+    /// The SVG file to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Intervals of the work-intervals chart.
+    #[arg(long, default_value_t = 4)]
+    intervals: u64,
+    /// For series: OBJECT.FIELD, OBJECT = ball, home:N, away:N; FIELD = x, y, theta, vx, vy,
+    /// speed; or timing.STAGE (render, vision, tracking, strategy, motion, physics, total).
+    #[arg(long)]
+    var: Option<String>,
+    /// For series: plot --var against this variable instead of time.
+    #[arg(long)]
+    vs: Option<String>,
+    /// For heatmap: the object (ball, home:N, away:N).
+    #[arg(long, default_value = "ball")]
+    object: String,
+    /// Positions: tracked or truth.
+    #[arg(long, default_value = "tracked", value_parser = ["tracked", "truth"])]
+    source: String,
+}
+
+fn label(team: &str, id: u32) -> String {
+    format!("{team} {id}")
+}
+
+fn value(f: &proto::Frame, var: &str, truth: bool) -> Result<Option<f64>, String> {
+    let bad = || {
+        format!(
+            "unknown variable '{var}' (OBJECT.FIELD with OBJECT ball, home:N or away:N and FIELD x, y, theta, vx, vy, speed; or timing.STAGE)"
+        )
+    };
+    let (obj, field) = var.split_once('.').ok_or_else(bad)?;
+    if obj == "timing" {
+        let t = f.timings.as_ref();
+        return Ok(t
+            .map(|t| match field {
+                "render" => Ok(t.render),
+                "vision" => Ok(t.vision),
+                "tracking" => Ok(t.tracking),
+                "strategy" => Ok(t.strategy),
+                "motion" => Ok(t.motion),
+                "physics" => Ok(t.physics),
+                "referee" => Ok(t.referee),
+                "total" => Ok(t.total),
+                _ => Err(bad()),
+            })
+            .transpose()?
+            .map(|s| s * 1000.0));
+    }
+    if obj == "ball" {
+        let b = if truth {
+            f.truth_ball.as_ref().map(|b| (b.x, b.y, 0.0, b.vx, b.vy))
+        } else {
+            f.tracked_ball.as_ref().map(|b| (b.x, b.y, 0.0, b.vx, b.vy))
+        };
+        return pick(b, field).ok_or_else(bad);
+    }
+    let (team, id) = obj.split_once(':').ok_or_else(bad)?;
+    let team = match team {
+        "home" => proto::Team::Home as i32,
+        "away" => proto::Team::Away as i32,
+        _ => return Err(bad()),
+    };
+    let id: u32 = id.parse().map_err(|_| bad())?;
+    let list = if truth {
+        &f.truth_robots
+    } else {
+        &f.tracked_robots
+    };
+    let r = list
+        .iter()
+        .find(|r| r.team == team && r.id == id)
+        .map(|r| (r.x, r.y, r.theta, r.vx, r.vy));
+    pick(r, field).ok_or_else(bad)
+}
+
+fn pick(s: Option<(f64, f64, f64, f64, f64)>, field: &str) -> Option<Option<f64>> {
+    let f = |g: fn(&(f64, f64, f64, f64, f64)) -> f64| Some(s.as_ref().map(g));
+    match field {
+        "x" => f(|s| s.0),
+        "y" => f(|s| s.1),
+        "theta" => f(|s| s.2),
+        "vx" => f(|s| s.3),
+        "vy" => f(|s| s.4),
+        "speed" => f(|s| s.3.hypot(s.4)),
+        _ => None,
+    }
+}
+
+fn stats(a: &PlotArgs, from: Option<u64>, to: Option<u64>) -> Result<StatsReport, (u8, String)> {
+    compute(&stats_args(&a.log, from, to, &a.source))
+}
+
+/// Runs `robosoc plot`.
+pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
+    let io = |e: String| (1u8, e);
+    match a.chart.as_str() {
+        "work-intervals" => {
+            if a.intervals == 0 || a.intervals > 1000 {
+                return Err((2, "--intervals must be 1..=1000".into()));
+            }
+            let whole = stats(&a, None, None)?;
+            let (from, to) = (whole.from_frame, whole.to_frame);
+            let n = a.intervals;
+            let mut series: Vec<Series> = whole
+                .robots
+                .iter()
+                .map(|r| Series {
+                    name: label(&r.team, r.id),
+                    points: Vec::new(),
+                })
+                .collect();
+            for k in 0..n {
+                let f0 = from + (to - from) * k / n;
+                let f1 = from + (to - from) * (k + 1) / n;
+                if f1 <= f0 {
+                    continue;
+                }
+                let part = stats(&a, Some(f0), Some(f1))?;
+                for (s, r) in series.iter_mut().zip(&part.robots) {
+                    s.points.push(((k + 1) as f64, r.stats.total_work_j));
+                }
+            }
+            charts::line_svg(
+                &a.out,
+                &format!("Work per robot over {n} equal intervals"),
+                "interval",
+                "total work (J)",
+                series,
+            )
+            .map_err(io)?;
+        }
+        "work-share" => {
+            let s = stats(&a, None, None)?;
+            let slices: Vec<(String, f64)> = s
+                .robots
+                .iter()
+                .map(|r| (label(&r.team, r.id), r.stats.total_work_j))
+                .collect();
+            charts::pie_svg(&a.out, "Share of the total work", &slices).map_err(io)?;
+        }
+        "distance" => {
+            let s = stats(&a, None, None)?;
+            let mut groups: Vec<(String, Vec<(String, f64)>)> = Vec::new();
+            for r in &s.robots {
+                let g = match groups.iter().position(|g| g.0 == r.team) {
+                    Some(g) => g,
+                    None => {
+                        groups.push((r.team.clone(), Vec::new()));
+                        groups.len() - 1
+                    }
+                };
+                groups[g]
+                    .1
+                    .push((format!("robot {}", r.id), r.stats.distance_m));
+            }
+            charts::stacked_bar_svg(&a.out, "Distance travelled", "distance (m)", &groups)
+                .map_err(io)?;
+        }
+        other => {
+            let log = read_log(&a.log)
+                .map_err(|e| (1u8, format!("cannot open log {}: {e}", a.log.display())))?;
+            if log.frames.is_empty() {
+                return Err((1, format!("{}: the log has no frames", a.log.display())));
+            }
+            let meta = log.metadata.clone().unwrap_or_default();
+            let rate = if meta.frame_rate > 0.0 {
+                meta.frame_rate
+            } else {
+                60.0
+            };
+            let field = meta
+                .field
+                .as_ref()
+                .map_or((1.5, 1.3), |f| (f.length, f.width));
+            let truth = a.source == "truth";
+            match other {
+                "series" => {
+                    let var = a
+                        .var
+                        .as_deref()
+                        .ok_or((2u8, "--chart series needs --var".to_string()))?;
+                    let mut pts = Vec::new();
+                    for f in &log.frames {
+                        let y = value(f, var, truth).map_err(|e| (2u8, e))?;
+                        let x = match &a.vs {
+                            Some(v) => value(f, v, truth).map_err(|e| (2u8, e))?,
+                            None => Some(f.frame_number as f64 / rate),
+                        };
+                        if let (Some(x), Some(y)) = (x, y) {
+                            pts.push((x, y));
+                        }
+                    }
+                    let x_label = a.vs.clone().unwrap_or_else(|| "time (s)".into());
+                    charts::line_svg(
+                        &a.out,
+                        &format!("{var} against {x_label}"),
+                        &x_label,
+                        var,
+                        vec![Series {
+                            name: var.into(),
+                            points: pts,
+                        }],
+                    )
+                    .map_err(io)?;
+                }
+                "heatmap" => {
+                    let (nx, ny) = (30usize, 20usize);
+                    let mut grid = vec![0.0; nx * ny];
+                    for f in &log.frames {
+                        let (Some(x), Some(y)) = (
+                            value(f, &format!("{}.x", a.object), truth).map_err(|e| (2u8, e))?,
+                            value(f, &format!("{}.y", a.object), truth).map_err(|e| (2u8, e))?,
+                        ) else {
+                            continue;
+                        };
+                        let i = (((x / field.0) + 0.5) * nx as f64).floor();
+                        let j = (((y / field.1) + 0.5) * ny as f64).floor();
+                        if i >= 0.0 && j >= 0.0 && (i as usize) < nx && (j as usize) < ny {
+                            grid[j as usize * nx + i as usize] += 1.0 / rate;
+                        }
+                    }
+                    charts::field_svg(
+                        &a.out,
+                        &format!("Where {} was (time per cell)", a.object),
+                        field,
+                        Some((&grid, (nx, ny))),
+                        &[],
+                    )
+                    .map_err(io)?;
+                }
+                _ => {
+                    let mut tracks: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+                    for f in &log.frames {
+                        let list = if truth {
+                            &f.truth_robots
+                        } else {
+                            &f.tracked_robots
+                        };
+                        for r in list {
+                            let name = label(
+                                if r.team == proto::Team::Away as i32 {
+                                    "away"
+                                } else {
+                                    "home"
+                                },
+                                r.id,
+                            );
+                            match tracks.iter_mut().find(|t| t.0 == name) {
+                                Some(t) => t.1.push((r.x, r.y)),
+                                None => tracks.push((name, vec![(r.x, r.y)])),
+                            }
+                        }
+                    }
+                    tracks.sort_by(|a, b| a.0.cmp(&b.0));
+                    charts::field_svg(&a.out, "Trajectories", field, None, &tracks).map_err(io)?;
+                }
+            }
+        }
+    }
+    eprintln!("wrote {}", a.out.display());
+    Ok(())
+}
