@@ -161,7 +161,11 @@ def main():
         # Speed on a long log.
         secs = a.long_minutes * 60
         log = os.path.join(tmp, "long.mcap")
-        run([a.robosoc, "match", "--seed", "5", "--duration", str(secs), "--log", log])
+        cfg = os.path.join(tmp, "long.toml")
+        with open(cfg, "w") as f:
+            # Two halves of half the length each, so the referee does not blow full time early.
+            f.write(f"[referee]\nhalf_duration = {secs / 2}\n")
+        run([a.robosoc, "match", "--seed", "5", "--config", cfg, "--log", log])
         series = positions(a.robosoc, log, tmp)
         t0 = time.perf_counter()
         floodlight_stats(series, 60.0)
