@@ -247,6 +247,57 @@ pub fn field_svg(
     root.present().map_err(|x| e(&x))
 }
 
+/// Writes the chart `draw` makes to `path`: SVG, or PNG (rendered from the SVG by resvg with
+/// the system's fonts) when the path ends in `.png`.
+pub fn write_chart(
+    path: &Path,
+    draw: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), String> {
+    let png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return draw(path);
+    }
+    let svg_path = path.with_extension("svg.part");
+    let result = draw(&svg_path).and_then(|_| {
+        let svg = std::fs::read_to_string(&svg_path)
+            .map_err(|e| format!("cannot read {}: {e}", svg_path.display()))?;
+        svg_to_png(&svg, path)
+    });
+    std::fs::remove_file(&svg_path).ok();
+    result
+}
+
+/// Renders SVG text to a PNG file.
+pub fn svg_to_png(svg: &str, path: &Path) -> Result<(), String> {
+    let mut opt = resvg::usvg::Options::default();
+    let db = opt.fontdb_mut();
+    db.load_system_fonts();
+    // The charts ask for "sans-serif"; map it to a sans face this machine has (fontdb's own
+    // default, Arial, is rarely installed on Linux).
+    let sans = db
+        .faces()
+        .flat_map(|f| f.families.iter().map(|(name, _)| name.clone()))
+        .find(|n| n == "DejaVu Sans" || n == "Liberation Sans" || n.contains("Sans"));
+    if let Some(name) = sans {
+        db.set_sans_serif_family(name);
+    }
+    let tree = resvg::usvg::Tree::from_str(svg, &opt).map_err(|e| format!("chart SVG: {e}"))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap =
+        resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("chart has no area")?;
+    pixmap.fill(resvg::tiny_skia::Color::WHITE);
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pixmap.as_mut(),
+    );
+    pixmap
+        .save_png(path)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -296,6 +347,12 @@ mod tests {
         )
         .unwrap();
         assert!(std::fs::read_to_string(&f).unwrap().contains("home 1"));
+        // PNG through the same drawing code.
+        let png = dir.join("pie.png");
+        write_chart(&png, |p| pie_svg(p, "share", &[("a".into(), 1.0)])).unwrap();
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        assert!(!dir.join("pie.svg.part").exists());
         std::fs::remove_dir_all(&dir).ok();
     }
 }

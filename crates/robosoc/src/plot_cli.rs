@@ -1,4 +1,4 @@
-//! `robosoc plot LOG --chart …`: the match-analysis charts of Appendix C as SVG (spec
+//! `robosoc plot LOG --chart …`: the match-analysis charts of Appendix C as SVG or PNG (spec
 //! `system.md` §2.7), drawn by the `analysis` crate from the same statistics as `robosoc stats`.
 
 use clap::Args;
@@ -19,7 +19,7 @@ pub struct PlotArgs {
     /// (where an object was), trajectories (every robot's path).
     #[arg(long, value_parser = ["work-intervals", "work-share", "distance", "series", "heatmap", "trajectories"])]
     chart: String,
-    /// The SVG file to write.
+    /// The chart file to write: .svg, or .png (rendered with the system's fonts).
     #[arg(long)]
     out: PathBuf,
     /// Intervals of the work-intervals chart.
@@ -142,13 +142,15 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                     s.points.push(((k + 1) as f64, r.stats.total_work_j));
                 }
             }
-            charts::line_svg(
-                &a.out,
-                &format!("Work per robot over {n} equal intervals"),
-                "interval",
-                "total work (J)",
-                series,
-            )
+            charts::write_chart(&a.out, |out| {
+                charts::line_svg(
+                    out,
+                    &format!("Work per robot over {n} equal intervals"),
+                    "interval",
+                    "total work (J)",
+                    series,
+                )
+            })
             .map_err(io)?;
         }
         "work-share" => {
@@ -158,7 +160,10 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                 .iter()
                 .map(|r| (label(&r.team, r.id), r.stats.total_work_j))
                 .collect();
-            charts::pie_svg(&a.out, "Share of the total work", &slices).map_err(io)?;
+            charts::write_chart(&a.out, |out| {
+                charts::pie_svg(out, "Share of the total work", &slices)
+            })
+            .map_err(io)?;
         }
         "distance" => {
             let s = stats(&a, None, None)?;
@@ -175,8 +180,10 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                     .1
                     .push((format!("robot {}", r.id), r.stats.distance_m));
             }
-            charts::stacked_bar_svg(&a.out, "Distance travelled", "distance (m)", &groups)
-                .map_err(io)?;
+            charts::write_chart(&a.out, |out| {
+                charts::stacked_bar_svg(out, "Distance travelled", "distance (m)", &groups)
+            })
+            .map_err(io)?;
         }
         other => {
             let log = read_log(&a.log)
@@ -213,16 +220,18 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                         }
                     }
                     let x_label = a.vs.clone().unwrap_or_else(|| "time (s)".into());
-                    charts::line_svg(
-                        &a.out,
-                        &format!("{var} against {x_label}"),
-                        &x_label,
-                        var,
-                        vec![Series {
-                            name: var.into(),
-                            points: pts,
-                        }],
-                    )
+                    charts::write_chart(&a.out, |out| {
+                        charts::line_svg(
+                            out,
+                            &format!("{var} against {x_label}"),
+                            &x_label,
+                            var,
+                            vec![Series {
+                                name: var.into(),
+                                points: pts,
+                            }],
+                        )
+                    })
                     .map_err(io)?;
                 }
                 "heatmap" => {
@@ -241,13 +250,15 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                             grid[j as usize * nx + i as usize] += 1.0 / rate;
                         }
                     }
-                    charts::field_svg(
-                        &a.out,
-                        &format!("Where {} was (time per cell)", a.object),
-                        field,
-                        Some((&grid, (nx, ny))),
-                        &[],
-                    )
+                    charts::write_chart(&a.out, |out| {
+                        charts::field_svg(
+                            out,
+                            &format!("Where {} was (time per cell)", a.object),
+                            field,
+                            Some((&grid, (nx, ny))),
+                            &[],
+                        )
+                    })
                     .map_err(io)?;
                 }
                 _ => {
@@ -274,7 +285,10 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                         }
                     }
                     tracks.sort_by(|a, b| a.0.cmp(&b.0));
-                    charts::field_svg(&a.out, "Trajectories", field, None, &tracks).map_err(io)?;
+                    charts::write_chart(&a.out, |out| {
+                        charts::field_svg(out, "Trajectories", field, None, &tracks)
+                    })
+                    .map_err(io)?;
                 }
             }
         }

@@ -428,6 +428,17 @@ fn stats_of_a_match_log_add_up_across_windows() {
         let svg = std::fs::read_to_string(&out).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains(needle), "{chart}");
     }
+    let png = dir.path().join("distance.png");
+    let (c, _, e) = robosoc(&[
+        "plot",
+        log_s,
+        "--chart",
+        "distance",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
     let (c, _, e) = robosoc(&["plot", log_s, "--chart", "series", "--out", "/tmp/x.svg"]);
     assert_eq!(c, 2);
     assert!(e.contains("needs --var"), "{e}");
