@@ -7,7 +7,7 @@ use robosoc_analysis::Series;
 use robosoc_log::{proto, read_log};
 use std::path::PathBuf;
 
-use crate::stats_cli::{compute, stats_args, StatsReport};
+use crate::stats_cli::{compute, load, report, stats_args, StatsReport};
 
 /// `robosoc plot`
 #[derive(Args)]
@@ -108,8 +108,9 @@ fn pick(s: Option<(f64, f64, f64, f64, f64)>, field: &str) -> Option<Option<f64>
     }
 }
 
-fn stats(a: &PlotArgs, from: Option<u64>, to: Option<u64>) -> Result<StatsReport, (u8, String)> {
-    compute(&stats_args(&a.log, from, to, &a.source))
+/// The whole recording's statistics.
+fn stats(a: &PlotArgs) -> Result<StatsReport, (u8, String)> {
+    compute(&stats_args(&a.log, &a.source))
 }
 
 /// Runs `robosoc plot`.
@@ -120,8 +121,11 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
             if a.intervals == 0 || a.intervals > 1000 {
                 return Err((2, "--intervals must be 1..=1000".into()));
             }
-            let whole = stats(&a, None, None)?;
-            let (from, to) = (whole.from_frame, whole.to_frame);
+            // The log is read once; each interval is a window on it.
+            let args = stats_args(&a.log, &a.source);
+            let rec = load(&args)?;
+            let whole = report(&rec, &args, None, None)?;
+            let (from, to) = rec.frames();
             let n = a.intervals;
             let mut series: Vec<Series> = whole
                 .robots
@@ -137,7 +141,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                 if f1 <= f0 {
                     continue;
                 }
-                let part = stats(&a, Some(f0), Some(f1))?;
+                let part = report(&rec, &args, Some(f0), Some(f1))?;
                 for (s, r) in series.iter_mut().zip(&part.robots) {
                     s.points.push(((k + 1) as f64, r.stats.total_work_j));
                 }
@@ -154,7 +158,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
             .map_err(io)?;
         }
         "work-share" => {
-            let s = stats(&a, None, None)?;
+            let s = stats(&a)?;
             let slices: Vec<(String, f64)> = s
                 .robots
                 .iter()
@@ -166,7 +170,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
             .map_err(io)?;
         }
         "distance" => {
-            let s = stats(&a, None, None)?;
+            let s = stats(&a)?;
             let mut groups: Vec<(String, Vec<(String, f64)>)> = Vec::new();
             for r in &s.robots {
                 let g = match groups.iter().position(|g| g.0 == r.team) {

@@ -108,17 +108,40 @@ fn team_name(t: i32) -> &'static str {
     }
 }
 
-/// Computes the report.
+/// A log's positions by robot and frame, read once for any number of windows.
+pub struct Recording {
+    meta: proto::Metadata,
+    rate: f64,
+    first: u64,
+    last: u64,
+    human: bool,
+    robots: Vec<RobotSeries>,
+    ball: Vec<Option<Sample>>,
+}
+
+impl Recording {
+    /// First frame number and the one after the last.
+    pub fn frames(&self) -> (u64, u64) {
+        (self.first, self.last)
+    }
+}
+
+/// Computes the report for the arguments' window.
 pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
-    let smoothing = Smoothing::parse(&a.smoothing).map_err(|e| (2u8, e))?;
-    if a.v_min.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
-        return Err((2, "--v-min must be a non-negative number".into()));
-    }
-    if a.ball_distance
-        .is_some_and(|d| !(d.is_finite() && d >= 0.0))
-    {
-        return Err((2, "--ball-distance must be a non-negative number".into()));
-    }
+    let rec = load(a)?;
+    let from = match &a.from {
+        Some(s) => Some(parse_frame(s, rec.rate).map_err(|e| (2u8, format!("--from: {e}")))?),
+        None => None,
+    };
+    let to = match &a.to {
+        Some(s) => Some(parse_frame(s, rec.rate).map_err(|e| (2u8, format!("--to: {e}")))?),
+        None => None,
+    };
+    report(&rec, a, from, to)
+}
+
+/// Reads the log named in the arguments and collects the positions of their source.
+pub fn load(a: &StatsArgs) -> Result<Recording, (u8, String)> {
     let log =
         read_log(&a.log).map_err(|e| (1u8, format!("cannot open log {}: {e}", a.log.display())))?;
     let meta = log.metadata.clone().unwrap_or_default();
@@ -139,20 +162,6 @@ pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
     }
     let first = frames[0].frame_number;
     let last = frames[frames.len() - 1].frame_number + 1;
-    let from = match &a.from {
-        Some(s) => parse_frame(s, rate).map_err(|e| (2u8, format!("--from: {e}")))?,
-        None => first,
-    };
-    let to = match &a.to {
-        Some(s) => parse_frame(s, rate).map_err(|e| (2u8, format!("--to: {e}")))?,
-        None => last,
-    };
-    if from >= to || from < first || to > last {
-        return Err((
-            2,
-            format!("the window {from}..{to} must be non-empty and inside the log's frames {first}..{last}"),
-        ));
-    }
     let n = (last - first) as usize;
     // Every robot seen, with its samples indexed by frame.
     let mut robots: Vec<RobotSeries> = Vec::new();
@@ -211,6 +220,50 @@ pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
         }
     }
     robots.sort_by_key(|r| r.0);
+    Ok(Recording {
+        meta,
+        rate,
+        first,
+        last,
+        human,
+        robots,
+        ball,
+    })
+}
+
+/// The statistics of frames `from..to` (the whole recording where absent).
+pub fn report(
+    rec: &Recording,
+    a: &StatsArgs,
+    from: Option<u64>,
+    to: Option<u64>,
+) -> Result<StatsReport, (u8, String)> {
+    let smoothing = Smoothing::parse(&a.smoothing).map_err(|e| (2u8, e))?;
+    if a.v_min.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
+        return Err((2, "--v-min must be a non-negative number".into()));
+    }
+    if a.ball_distance
+        .is_some_and(|d| !(d.is_finite() && d >= 0.0))
+    {
+        return Err((2, "--ball-distance must be a non-negative number".into()));
+    }
+    let Recording {
+        meta,
+        rate,
+        first,
+        last,
+        human,
+        robots,
+        ball,
+    } = rec;
+    let (rate, first, last, human) = (*rate, *first, *last, *human);
+    let (from, to) = (from.unwrap_or(first), to.unwrap_or(last));
+    if from >= to || from < first || to > last {
+        return Err((
+            2,
+            format!("the window {from}..{to} must be non-empty and inside the log's frames {first}..{last}"),
+        ));
+    }
     let w = (from - first) as usize..(to - first) as usize;
     let lines = robots
         .iter()
@@ -233,7 +286,7 @@ pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
             if let Some(v) = a.v_min {
                 p.v_min = v;
             }
-            let mut stats = robot_stats(samples, Some(&ball), &p, w.clone());
+            let mut stats = robot_stats(samples, Some(ball), &p, w.clone());
             // Report the frame number, not the index into the recording.
             stats.max_speed_frame += first as usize;
             RobotLine {
@@ -453,12 +506,13 @@ pub fn run_import(c: ImportCommand) -> Result<(), (u8, String)> {
     })
 }
 
-/// Statistics arguments for other commands (charts) that reuse the calculator.
-pub fn stats_args(log: &Path, from: Option<u64>, to: Option<u64>, source: &str) -> StatsArgs {
+/// Statistics arguments (whole recording, default smoothing and thresholds) for other
+/// commands (charts) that reuse the calculator.
+pub fn stats_args(log: &Path, source: &str) -> StatsArgs {
     StatsArgs {
         log: log.to_path_buf(),
-        from: from.map(|f| f.to_string()),
-        to: to.map(|t| t.to_string()),
+        from: None,
+        to: None,
         source: source.into(),
         smoothing: "centred:5".into(),
         ball_distance: None,

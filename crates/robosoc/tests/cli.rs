@@ -1,18 +1,7 @@
 //! The command line: the README's commands, error paths and exit codes.
 
-use std::process::Command;
-
-fn robosoc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_robosoc"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::robosoc;
 
 #[test]
 fn match_json_twice_is_identical_and_log_info_agrees() {

@@ -1,27 +1,8 @@
 //! Real tracking data into match logs: the Metrica Sports EPTS sample in ../shared (skipped
 //! with a message when absent) and a plain CSV, then statistics on them.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn robosoc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_robosoc"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn shared() -> PathBuf {
-    match std::env::var_os("ROBOSOC_SHARED") {
-        Some(p) => PathBuf::from(p),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"),
-    }
-}
+mod common;
+use common::{robosoc, shared};
 
 #[test]
 fn metrica_epts_sample_imports_with_its_frame_gap_and_gives_human_statistics() {

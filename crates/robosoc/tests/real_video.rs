@@ -1,14 +1,10 @@
 //! The real VSS recording in ../shared/data/video (skipped with a message when it, or ffmpeg, is
 //! absent): with the committed thresholds every robot and the ball are found in ≥ 99 % of frames.
 
-use std::path::PathBuf;
+mod common;
+use common::shared;
 
-fn shared() -> PathBuf {
-    match std::env::var_os("ROBOSOC_SHARED") {
-        Some(p) => PathBuf::from(p),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"),
-    }
-}
+use std::path::PathBuf;
 
 #[test]
 fn real_static_scene_all_objects_found() {
