@@ -28,6 +28,7 @@ pub mod record;
 pub mod report;
 pub mod ring;
 pub mod scenario;
+pub mod serve_cli;
 pub mod stats_cli;
 pub mod timing;
 #[cfg(feature = "v4l2")]

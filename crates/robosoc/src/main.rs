@@ -63,6 +63,12 @@ enum Command {
         after_help = "Example:\n  robosoc plot demo.mcap --chart work-intervals --intervals 6 --out work.svg"
     )]
     Plot(robosoc::plot_cli::PlotArgs),
+    /// The match-analysis web app: replay, raw-data viewer, statistics and charts of a log, or
+    /// of a match played live.
+    #[command(
+        after_help = "Examples:\n  robosoc serve demo.mcap --addr 127.0.0.1:8080\n  robosoc serve --live --seed 7 --log live.mcap"
+    )]
+    Serve(ServeArgs),
     /// Real tracking data (FIFA EPTS, plain CSV) into a match log for stats and replay.
     #[command(subcommand)]
     Import(robosoc::stats_cli::ImportCommand),
@@ -125,9 +131,34 @@ struct MatchArgs {
     /// Write the match log (MCAP) here.
     #[arg(long, value_name = "FILE")]
     log: Option<PathBuf>,
+    /// Show the match live in the web app at this address (implies --realtime); the server
+    /// keeps serving the finished match until interrupted.
+    #[arg(long, value_name = "ADDR")]
+    serve: Option<String>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Args)]
+struct ServeArgs {
+    /// The match log (MCAP) to replay.
+    #[arg(required_unless_present = "live", conflicts_with = "live")]
+    log: Option<PathBuf>,
+    /// Play a match on the simulator in real time and show it live instead.
+    #[arg(long)]
+    live: bool,
+    /// Address to listen on (127.0.0.1 keeps it on this machine; port 0 picks a free one).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    addr: String,
+    #[command(flatten)]
+    setup: SetupArgs,
+    /// With --live: simulated seconds to play (default: the full match).
+    #[arg(long, value_name = "SECS", requires = "live")]
+    duration: Option<f64>,
+    /// With --live: write the match log (MCAP) here as well.
+    #[arg(long = "live-log", value_name = "FILE", requires = "live")]
+    live_log: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -436,6 +467,7 @@ fn main() -> ExitCode {
             Command::Plot(a) => {
                 robosoc::plot_cli::run(a).map_err(|(code, message)| Failure { code, message })
             }
+            Command::Serve(a) => cmd_serve(a),
             Command::Import(c) => robosoc::stats_cli::run_import(c)
                 .map_err(|(code, message)| Failure { code, message }),
             Command::Experiment(c) => robosoc::play_cli::run_experiment(c)
@@ -507,10 +539,29 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
             *slot = Some(robosoc::config::read_params(path).map_err(usage)?);
         }
     }
-    cfg.realtime |= a.realtime;
+    cfg.realtime |= a.realtime || a.serve.is_some();
     let mut m = Match::new(cfg).map_err(usage)?;
     let mut writer = match &a.log {
         Some(p) => Some(LogWriter::create(p, &m.metadata()).map_err(|e| runtime(e.to_string()))?),
+        None => None,
+    };
+    // Real-time mode (spec §2.2): the same app as `serve LOG`, fed every frame as it is played.
+    let live = match &a.serve {
+        Some(addr) => {
+            let data = std::sync::Arc::new(std::sync::RwLock::new(robosoc_net::ReplayData {
+                meta: m.metadata(),
+                label: a
+                    .log
+                    .as_ref()
+                    .map_or("live".into(), |p| p.display().to_string()),
+                live: true,
+                ..Default::default()
+            }));
+            let feed = robosoc_net::live_feed(&data);
+            let srv = robosoc::serve_cli::start(addr, data)
+                .map_err(|(code, message)| Failure { code, message })?;
+            Some((feed, srv))
+        }
         None => None,
     };
     let bar = ProgressBar::with_draw_target(Some(m.frames_total()), ProgressDrawTarget::stderr());
@@ -523,12 +574,18 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
             bar.set_position(f.frame_number);
             bar.set_message(format!("{}-{}", f.score_home, f.score_away));
         }
+        if let Some((feed, _)) = &live {
+            feed.send(f);
+        }
         match writer.as_mut() {
             Some(w) => w.write_frame(f),
             None => Ok(()),
         }
     });
     bar.finish_and_clear();
+    if let Some((feed, _)) = &live {
+        feed.finish();
+    }
     if let Err(e) = result {
         return Err(runtime(format!(
             "{e} (frames up to {} were saved)",
@@ -547,7 +604,45 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     } else {
         print_summary(&s, a.log.as_deref());
     }
+    if let Some((_, srv)) = live {
+        eprintln!(
+            "match over; still serving it at http://{}/ (Ctrl-C to stop)",
+            srv.addr()
+        );
+        srv.wait().map_err(runtime)?;
+    }
     Ok(())
+}
+
+fn cmd_serve(a: ServeArgs) -> Result<(), Failure> {
+    if !a.live {
+        if a.setup.home.is_some()
+            || a.setup.away.is_some()
+            || a.setup.field.is_some()
+            || a.setup.seed.is_some()
+            || a.setup.config.is_some()
+        {
+            return Err(usage(
+                "match options (--home, --away, --field, --seed, --config) go with --live",
+            ));
+        }
+        let log = a.log.expect("clap requires LOG without --live");
+        return robosoc::serve_cli::serve_log(&log, &a.addr)
+            .map_err(|(code, message)| Failure { code, message });
+    }
+    cmd_match(MatchArgs {
+        setup: a.setup,
+        duration: a.duration,
+        vision: None,
+        tracking: None,
+        controller: None,
+        params: None,
+        away_params: None,
+        realtime: true,
+        log: a.live_log,
+        serve: Some(a.addr),
+        json: false,
+    })
 }
 
 fn print_summary(s: &MatchSummary, log: Option<&Path>) {

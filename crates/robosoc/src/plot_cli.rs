@@ -5,9 +5,9 @@ use clap::Args;
 use robosoc_analysis::charts;
 use robosoc_analysis::Series;
 use robosoc_log::{proto, read_log};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use crate::stats_cli::{compute, load, report, stats_args, StatsReport};
+use crate::stats_cli::{parse_frame, report, stats_args, Recording, StatsReport};
 
 /// `robosoc plot`
 #[derive(Args)]
@@ -38,9 +38,77 @@ pub struct PlotArgs {
     /// Positions: tracked or truth.
     #[arg(long, default_value = "tracked", value_parser = ["tracked", "truth"])]
     source: String,
+    /// First frame of the window: a frame number or mm:ss.
+    #[arg(long)]
+    from: Option<String>,
+    /// Frame after the last of the window: a frame number or mm:ss.
+    #[arg(long)]
+    to: Option<String>,
 }
 
-fn label(team: &str, id: u32) -> String {
+/// What to draw, independent of where it goes (the CLI's file or the web app's answer).
+#[derive(Debug, Clone)]
+pub struct ChartSpec {
+    /// Chart kind (see `PlotArgs::chart`).
+    pub chart: String,
+    /// Intervals of the work-intervals chart.
+    pub intervals: u64,
+    /// The series variable.
+    pub var: Option<String>,
+    /// The series' x variable (time when absent).
+    pub vs: Option<String>,
+    /// The heat map's object.
+    pub object: String,
+    /// tracked or truth.
+    pub source: String,
+    /// Window start (frame number or mm:ss).
+    pub from: Option<String>,
+    /// Window end, exclusive.
+    pub to: Option<String>,
+}
+
+impl ChartSpec {
+    /// A spec from query parameters named like the CLI's options.
+    pub fn from_params(p: &std::collections::HashMap<String, String>) -> Result<Self, String> {
+        let chart = p.get("chart").cloned().ok_or("chart: missing")?;
+        const KINDS: [&str; 6] = [
+            "work-intervals",
+            "work-share",
+            "distance",
+            "series",
+            "heatmap",
+            "trajectories",
+        ];
+        if !KINDS.contains(&chart.as_str()) {
+            return Err(format!(
+                "chart: '{chart}' is not one of {}",
+                KINDS.join(", ")
+            ));
+        }
+        let source = p.get("source").cloned().unwrap_or_else(|| "tracked".into());
+        if source != "tracked" && source != "truth" {
+            return Err(format!("source: '{source}' is not tracked or truth"));
+        }
+        let intervals = match p.get("intervals") {
+            Some(s) => s
+                .parse()
+                .map_err(|_| format!("intervals: '{s}' is not a whole number"))?,
+            None => 4,
+        };
+        Ok(Self {
+            chart,
+            intervals,
+            var: p.get("var").filter(|s| !s.is_empty()).cloned(),
+            vs: p.get("vs").filter(|s| !s.is_empty()).cloned(),
+            object: p.get("object").cloned().unwrap_or_else(|| "ball".into()),
+            source,
+            from: p.get("from").filter(|s| !s.is_empty()).cloned(),
+            to: p.get("to").filter(|s| !s.is_empty()).cloned(),
+        })
+    }
+}
+
+fn label_of(team: &str, id: u32) -> String {
     format!("{team} {id}")
 }
 
@@ -108,30 +176,90 @@ fn pick(s: Option<(f64, f64, f64, f64, f64)>, field: &str) -> Option<Option<f64>
     }
 }
 
-/// The whole recording's statistics.
-fn stats(a: &PlotArgs) -> Result<StatsReport, (u8, String)> {
-    compute(&stats_args(&a.log, &a.source))
-}
-
 /// Runs `robosoc plot`.
 pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
+    let log =
+        read_log(&a.log).map_err(|e| (1u8, format!("cannot open log {}: {e}", a.log.display())))?;
+    let meta = log.metadata.clone().unwrap_or_default();
+    let spec = ChartSpec {
+        chart: a.chart.clone(),
+        intervals: a.intervals,
+        var: a.var.clone(),
+        vs: a.vs.clone(),
+        object: a.object.clone(),
+        source: a.source.clone(),
+        from: a.from.clone(),
+        to: a.to.clone(),
+    };
+    draw(&spec, &a.log, &meta, &log.frames, &a.out)?;
+    eprintln!("wrote {}", a.out.display());
+    Ok(())
+}
+
+/// Draws the chart as SVG text (the web app's charts).
+pub fn chart_svg(
+    spec: &ChartSpec,
+    label: &Path,
+    meta: &proto::Metadata,
+    frames: &[proto::Frame],
+) -> Result<String, (u8, String)> {
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    // plotters' SVG backend draws to a file; a private temporary one is read back and removed.
+    let path = std::env::temp_dir().join(format!("robosoc-chart-{}-{n}.svg", std::process::id()));
+    let result = draw(spec, label, meta, frames, &path).and_then(|_| {
+        std::fs::read_to_string(&path).map_err(|e| (1u8, format!("cannot read the chart: {e}")))
+    });
+    std::fs::remove_file(&path).ok();
+    result
+}
+
+/// Draws the chart `spec` asks for from a log's frames into `out` (.svg or .png).
+pub fn draw(
+    spec: &ChartSpec,
+    label: &Path,
+    meta: &proto::Metadata,
+    frames: &[proto::Frame],
+    out: &Path,
+) -> Result<(), (u8, String)> {
+    let a = spec;
     let io = |e: String| (1u8, e);
+    if frames.is_empty() {
+        return Err((1, format!("{}: the log has no frames", label.display())));
+    }
+    let rate = if meta.frame_rate > 0.0 {
+        meta.frame_rate
+    } else {
+        60.0
+    };
+    let window = |s: &Option<String>, name: &str| {
+        s.as_deref()
+            .map(|s| parse_frame(s, rate).map_err(|e| (2u8, format!("{name}: {e}"))))
+            .transpose()
+    };
+    let (from, to) = (window(&a.from, "--from")?, window(&a.to, "--to")?);
+    let args = stats_args(label, &a.source);
+    let stats = || -> Result<StatsReport, (u8, String)> {
+        let rec = Recording::build(meta, frames, &a.source, "auto")
+            .map_err(|e| (1u8, format!("{}: {e}", label.display())))?;
+        report(&rec, &args, from, to)
+    };
     match a.chart.as_str() {
         "work-intervals" => {
             if a.intervals == 0 || a.intervals > 1000 {
                 return Err((2, "--intervals must be 1..=1000".into()));
             }
             // The log is read once; each interval is a window on it.
-            let args = stats_args(&a.log, &a.source);
-            let rec = load(&args)?;
-            let whole = report(&rec, &args, None, None)?;
-            let (from, to) = rec.frames();
+            let rec = Recording::build(meta, frames, &a.source, "auto")
+                .map_err(|e| (1u8, format!("{}: {e}", label.display())))?;
+            let whole = report(&rec, &args, from, to)?;
+            let (from, to) = (whole.from_frame, whole.to_frame);
             let n = a.intervals;
             let mut series: Vec<Series> = whole
                 .robots
                 .iter()
                 .map(|r| Series {
-                    name: label(&r.team, r.id),
+                    name: label_of(&r.team, r.id),
                     points: Vec::new(),
                 })
                 .collect();
@@ -146,7 +274,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                     s.points.push(((k + 1) as f64, r.stats.total_work_j));
                 }
             }
-            charts::write_chart(&a.out, |out| {
+            charts::write_chart(out, |out| {
                 charts::line_svg(
                     out,
                     &format!("Work per robot over {n} equal intervals"),
@@ -158,19 +286,19 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
             .map_err(io)?;
         }
         "work-share" => {
-            let s = stats(&a)?;
+            let s = stats()?;
             let slices: Vec<(String, f64)> = s
                 .robots
                 .iter()
-                .map(|r| (label(&r.team, r.id), r.stats.total_work_j))
+                .map(|r| (label_of(&r.team, r.id), r.stats.total_work_j))
                 .collect();
-            charts::write_chart(&a.out, |out| {
+            charts::write_chart(out, |out| {
                 charts::pie_svg(out, "Share of the total work", &slices)
             })
             .map_err(io)?;
         }
         "distance" => {
-            let s = stats(&a)?;
+            let s = stats()?;
             let mut groups: Vec<(String, Vec<(String, f64)>)> = Vec::new();
             for r in &s.robots {
                 let g = match groups.iter().position(|g| g.0 == r.team) {
@@ -184,28 +312,26 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                     .1
                     .push((format!("robot {}", r.id), r.stats.distance_m));
             }
-            charts::write_chart(&a.out, |out| {
+            charts::write_chart(out, |out| {
                 charts::stacked_bar_svg(out, "Distance travelled", "distance (m)", &groups)
             })
             .map_err(io)?;
         }
         other => {
-            let log = read_log(&a.log)
-                .map_err(|e| (1u8, format!("cannot open log {}: {e}", a.log.display())))?;
-            if log.frames.is_empty() {
-                return Err((1, format!("{}: the log has no frames", a.log.display())));
-            }
-            let meta = log.metadata.clone().unwrap_or_default();
-            let rate = if meta.frame_rate > 0.0 {
-                meta.frame_rate
-            } else {
-                60.0
-            };
             let field = meta
                 .field
                 .as_ref()
                 .map_or((1.5, 1.3), |f| (f.length, f.width));
             let truth = a.source == "truth";
+            let lo = from.unwrap_or(0);
+            let hi = to.unwrap_or(u64::MAX);
+            let frames: Vec<&proto::Frame> = frames
+                .iter()
+                .filter(|f| f.frame_number >= lo && f.frame_number < hi)
+                .collect();
+            if frames.is_empty() {
+                return Err((2, format!("the window {lo}..{hi} holds no frames")));
+            }
             match other {
                 "series" => {
                     let var = a
@@ -213,7 +339,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                         .as_deref()
                         .ok_or((2u8, "--chart series needs --var".to_string()))?;
                     let mut pts = Vec::new();
-                    for f in &log.frames {
+                    for f in &frames {
                         let y = value(f, var, truth).map_err(|e| (2u8, e))?;
                         let x = match &a.vs {
                             Some(v) => value(f, v, truth).map_err(|e| (2u8, e))?,
@@ -224,7 +350,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                         }
                     }
                     let x_label = a.vs.clone().unwrap_or_else(|| "time (s)".into());
-                    charts::write_chart(&a.out, |out| {
+                    charts::write_chart(out, |out| {
                         charts::line_svg(
                             out,
                             &format!("{var} against {x_label}"),
@@ -241,7 +367,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                 "heatmap" => {
                     let (nx, ny) = (30usize, 20usize);
                     let mut grid = vec![0.0; nx * ny];
-                    for f in &log.frames {
+                    for f in &frames {
                         let (Some(x), Some(y)) = (
                             value(f, &format!("{}.x", a.object), truth).map_err(|e| (2u8, e))?,
                             value(f, &format!("{}.y", a.object), truth).map_err(|e| (2u8, e))?,
@@ -254,7 +380,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                             grid[j as usize * nx + i as usize] += 1.0 / rate;
                         }
                     }
-                    charts::write_chart(&a.out, |out| {
+                    charts::write_chart(out, |out| {
                         charts::field_svg(
                             out,
                             &format!("Where {} was (time per cell)", a.object),
@@ -267,14 +393,14 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                 }
                 _ => {
                     let mut tracks: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-                    for f in &log.frames {
+                    for f in &frames {
                         let list = if truth {
                             &f.truth_robots
                         } else {
                             &f.tracked_robots
                         };
                         for r in list {
-                            let name = label(
+                            let name = label_of(
                                 if r.team == proto::Team::Away as i32 {
                                     "away"
                                 } else {
@@ -289,7 +415,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
                         }
                     }
                     tracks.sort_by(|a, b| a.0.cmp(&b.0));
-                    charts::write_chart(&a.out, |out| {
+                    charts::write_chart(out, |out| {
                         charts::field_svg(out, "Trajectories", field, None, &tracks)
                     })
                     .map_err(io)?;
@@ -297,6 +423,5 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
             }
         }
     }
-    eprintln!("wrote {}", a.out.display());
     Ok(())
 }

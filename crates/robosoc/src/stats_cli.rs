@@ -79,7 +79,8 @@ pub struct StatsReport {
     pub robots: Vec<RobotLine>,
 }
 
-fn parse_frame(s: &str, rate: f64) -> Result<u64, String> {
+/// A frame number from `N` or `mm:ss` at `rate` frames per second.
+pub fn parse_frame(s: &str, rate: f64) -> Result<u64, String> {
     if let Some((m, sec)) = s.split_once(':') {
         let m: u64 = m
             .parse()
@@ -145,90 +146,104 @@ pub fn load(a: &StatsArgs) -> Result<Recording, (u8, String)> {
     let log =
         read_log(&a.log).map_err(|e| (1u8, format!("cannot open log {}: {e}", a.log.display())))?;
     let meta = log.metadata.clone().unwrap_or_default();
-    let rate = if meta.frame_rate > 0.0 {
-        meta.frame_rate
-    } else {
-        60.0
-    };
-    let frames = &log.frames;
-    let pitch_length = meta.field.as_ref().map_or(0.0, |f| f.length);
-    let human = match a.preset.as_str() {
-        "human" => true,
-        "robot" => false,
-        _ => pitch_length > 20.0,
-    };
-    if frames.is_empty() {
-        return Err((1, format!("{}: the log has no frames", a.log.display())));
-    }
-    let first = frames[0].frame_number;
-    let last = frames[frames.len() - 1].frame_number + 1;
-    let n = (last - first) as usize;
-    // Every robot seen, with its samples indexed by frame.
-    let mut robots: Vec<RobotSeries> = Vec::new();
-    let mut ball: Vec<Option<Sample>> = vec![None; n];
-    for f in frames {
-        let i = (f.frame_number - first) as usize;
-        if i >= n {
-            continue;
-        }
-        let mut put = |key: (i32, u32), s: Sample| {
-            let k = match robots.iter().position(|r| r.0 == key) {
-                Some(k) => k,
-                None => {
-                    robots.push((key, vec![None; n]));
-                    robots.len() - 1
-                }
-            };
-            robots[k].1[i] = Some(s);
+    Recording::build(&meta, &log.frames, &a.source, &a.preset)
+        .map_err(|e| (1, format!("{}: {e}", a.log.display())))
+}
+
+impl Recording {
+    /// Collects the positions of `source` (tracked, detections, truth) from a log's frames;
+    /// `preset` is auto, robot or human.
+    pub fn build(
+        meta: &proto::Metadata,
+        frames: &[proto::Frame],
+        source: &str,
+        preset: &str,
+    ) -> Result<Recording, String> {
+        let meta = meta.clone();
+        let rate = if meta.frame_rate > 0.0 {
+            meta.frame_rate
+        } else {
+            60.0
         };
-        match a.source.as_str() {
-            "truth" => {
-                for r in &f.truth_robots {
-                    put((r.team, r.id), (r.x, r.y, r.theta));
-                }
-                ball[i] = f.truth_ball.as_ref().map(|b| (b.x, b.y, 0.0));
+        let pitch_length = meta.field.as_ref().map_or(0.0, |f| f.length);
+        let human = match preset {
+            "human" => true,
+            "robot" => false,
+            _ => pitch_length > 20.0,
+        };
+        if frames.is_empty() {
+            return Err("the log has no frames".into());
+        }
+        let first = frames[0].frame_number;
+        let last = frames[frames.len() - 1].frame_number + 1;
+        let n = (last - first) as usize;
+        // Every robot seen, with its samples indexed by frame.
+        let mut robots: Vec<RobotSeries> = Vec::new();
+        let mut ball: Vec<Option<Sample>> = vec![None; n];
+        for f in frames {
+            let i = (f.frame_number - first) as usize;
+            if i >= n {
+                continue;
             }
-            "detections" => {
-                if let Some(d) = &f.detection {
-                    for (team, list) in [
-                        (proto::Team::Home as i32, &d.robots_blue),
-                        (proto::Team::Away as i32, &d.robots_yellow),
-                    ] {
-                        for r in list {
-                            if let Some(id) = r.robot_id {
-                                put((team, id), (r.x, r.y, r.orientation.unwrap_or(0.0)));
+            let mut put = |key: (i32, u32), s: Sample| {
+                let k = match robots.iter().position(|r| r.0 == key) {
+                    Some(k) => k,
+                    None => {
+                        robots.push((key, vec![None; n]));
+                        robots.len() - 1
+                    }
+                };
+                robots[k].1[i] = Some(s);
+            };
+            match source {
+                "truth" => {
+                    for r in &f.truth_robots {
+                        put((r.team, r.id), (r.x, r.y, r.theta));
+                    }
+                    ball[i] = f.truth_ball.as_ref().map(|b| (b.x, b.y, 0.0));
+                }
+                "detections" => {
+                    if let Some(d) = &f.detection {
+                        for (team, list) in [
+                            (proto::Team::Home as i32, &d.robots_blue),
+                            (proto::Team::Away as i32, &d.robots_yellow),
+                        ] {
+                            for r in list {
+                                if let Some(id) = r.robot_id {
+                                    put((team, id), (r.x, r.y, r.orientation.unwrap_or(0.0)));
+                                }
                             }
                         }
+                        ball[i] = d
+                            .balls
+                            .iter()
+                            .max_by(|a, b| a.confidence.total_cmp(&b.confidence))
+                            .map(|b| (b.x, b.y, 0.0));
                     }
-                    ball[i] = d
-                        .balls
-                        .iter()
-                        .max_by(|a, b| a.confidence.total_cmp(&b.confidence))
+                }
+                _ => {
+                    for r in f.tracked_robots.iter().filter(|r| r.visible) {
+                        put((r.team, r.id), (r.x, r.y, r.theta));
+                    }
+                    ball[i] = f
+                        .tracked_ball
+                        .as_ref()
+                        .filter(|b| b.visible)
                         .map(|b| (b.x, b.y, 0.0));
                 }
             }
-            _ => {
-                for r in f.tracked_robots.iter().filter(|r| r.visible) {
-                    put((r.team, r.id), (r.x, r.y, r.theta));
-                }
-                ball[i] = f
-                    .tracked_ball
-                    .as_ref()
-                    .filter(|b| b.visible)
-                    .map(|b| (b.x, b.y, 0.0));
-            }
         }
+        robots.sort_by_key(|r| r.0);
+        Ok(Recording {
+            meta,
+            rate,
+            first,
+            last,
+            human,
+            robots,
+            ball,
+        })
     }
-    robots.sort_by_key(|r| r.0);
-    Ok(Recording {
-        meta,
-        rate,
-        first,
-        last,
-        human,
-        robots,
-        ball,
-    })
 }
 
 /// The statistics of frames `from..to` (the whole recording where absent).
@@ -520,5 +535,69 @@ pub fn stats_args(log: &Path, source: &str) -> StatsArgs {
         preset: "auto".into(),
         json: false,
         csv: false,
+    }
+}
+
+/// Statistics arguments from query parameters named like the CLI's options (`source`,
+/// `smoothing`, `ball_distance`, `v_min`, `preset`), for the web app.
+pub fn params_args(
+    label: &Path,
+    p: &std::collections::HashMap<String, String>,
+) -> Result<StatsArgs, String> {
+    let pick = |name: &str, default: &str, allowed: &[&str]| -> Result<String, String> {
+        let v = p.get(name).map_or(default, |s| s.as_str());
+        if allowed.contains(&v) {
+            Ok(v.to_string())
+        } else {
+            Err(format!(
+                "{name}: '{v}' is not one of {}",
+                allowed.join(", ")
+            ))
+        }
+    };
+    let number = |name: &str| -> Result<Option<f64>, String> {
+        p.get(name)
+            .filter(|s| !s.is_empty())
+            .map(|s| {
+                s.parse::<f64>()
+                    .map_err(|_| format!("{name}: '{s}' is not a number"))
+            })
+            .transpose()
+    };
+    Ok(StatsArgs {
+        log: label.to_path_buf(),
+        from: p.get("from").filter(|s| !s.is_empty()).cloned(),
+        to: p.get("to").filter(|s| !s.is_empty()).cloned(),
+        source: pick("source", "tracked", &["tracked", "detections", "truth"])?,
+        smoothing: p
+            .get("smoothing")
+            .cloned()
+            .unwrap_or_else(|| "centred:5".into()),
+        ball_distance: number("ball_distance")?,
+        v_min: number("v_min")?,
+        preset: pick("preset", "auto", &["auto", "robot", "human"])?,
+        json: true,
+        csv: false,
+    })
+}
+
+/// The window of the arguments, as frame numbers.
+pub fn window(a: &StatsArgs, rate: f64) -> Result<(Option<u64>, Option<u64>), String> {
+    let one = |s: &Option<String>, name: &str| {
+        s.as_deref()
+            .map(|s| parse_frame(s, rate).map_err(|e| format!("{name}: {e}")))
+            .transpose()
+    };
+    Ok((one(&a.from, "from")?, one(&a.to, "to")?))
+}
+
+impl StatsArgs {
+    /// Position source (tracked, detections, truth).
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+    /// Threshold preset (auto, robot, human).
+    pub fn preset(&self) -> &str {
+        &self.preset
     }
 }

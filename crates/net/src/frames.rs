@@ -1,0 +1,252 @@
+//! Frames as the replay and the raw-data viewer draw them (spec §2.4, §2.5): each object's
+//! pose in metres and in image pixels, its velocity, validity and behaviour state.
+
+use robosoc_geom::{PinholeCamera, Vec2};
+use robosoc_log::proto;
+use serde_json::{json, Value};
+
+use crate::{team_name, Params, ReplayData};
+
+/// The most frames one `/api/frames` request returns.
+pub const MAX_FRAMES_PER_REQUEST: u64 = 3600;
+
+/// How far back an invalid object's last valid pose is looked for (frames).
+const CARRY_LOOKBACK: usize = 600;
+
+/// Index of the first frame whose number is at least `n`.
+pub fn frame_index(frames: &[proto::Frame], n: u64) -> usize {
+    frames.partition_point(|f| f.frame_number < n)
+}
+
+/// Runs of consecutive frame numbers, as `[first, last]` pairs (inclusive): a gap means the
+/// recording has no field there (spec §2.3).
+pub fn runs(frames: &[proto::Frame]) -> Vec<[u64; 2]> {
+    let mut out: Vec<[u64; 2]> = Vec::new();
+    for f in frames {
+        match out.last_mut() {
+            Some(r) if f.frame_number == r[1] + 1 => r[1] = f.frame_number,
+            _ => out.push([f.frame_number, f.frame_number]),
+        }
+    }
+    out
+}
+
+/// One object's pose in one frame.
+#[derive(Clone, Copy, Default)]
+struct Pose {
+    x: f64,
+    y: f64,
+    theta: Option<f64>,
+    vx: Option<f64>,
+    vy: Option<f64>,
+    omega: Option<f64>,
+    px: Option<[f64; 2]>,
+    health: i32,
+}
+
+type Key = (i32, u32);
+const BALL: Key = (-1, 0);
+
+fn poses(f: &proto::Frame, source: &str, cam: Option<&PinholeCamera>) -> Vec<(Key, Pose)> {
+    let project = |x: f64, y: f64| cam.map(|c| c.project(Vec2::new(x, y), 0.0));
+    let mut out = Vec::new();
+    match source {
+        "detections" => {
+            let Some(d) = &f.detection else { return out };
+            for (team, list) in [
+                (proto::Team::Home as i32, &d.robots_blue),
+                (proto::Team::Away as i32, &d.robots_yellow),
+            ] {
+                for r in list {
+                    let Some(id) = r.robot_id else { continue };
+                    out.push((
+                        (team, id),
+                        Pose {
+                            x: r.x,
+                            y: r.y,
+                            theta: r.orientation,
+                            px: Some([r.pixel_x as f64, r.pixel_y as f64]),
+                            ..Pose::default()
+                        },
+                    ));
+                }
+            }
+            if let Some(b) = d
+                .balls
+                .iter()
+                .max_by(|a, b| a.confidence.total_cmp(&b.confidence))
+            {
+                out.push((
+                    BALL,
+                    Pose {
+                        x: b.x,
+                        y: b.y,
+                        px: Some([b.pixel_x as f64, b.pixel_y as f64]),
+                        ..Pose::default()
+                    },
+                ));
+            }
+        }
+        _ => {
+            let truth = source == "truth";
+            let (robots, ball) = if truth {
+                (&f.truth_robots, f.truth_ball.as_ref())
+            } else {
+                (&f.tracked_robots, f.tracked_ball.as_ref())
+            };
+            for r in robots.iter().filter(|r| truth || r.visible) {
+                out.push((
+                    (r.team, r.id),
+                    Pose {
+                        x: r.x,
+                        y: r.y,
+                        theta: Some(r.theta),
+                        vx: Some(r.vx),
+                        vy: Some(r.vy),
+                        omega: Some(r.omega),
+                        px: project(r.x, r.y),
+                        health: r.health,
+                    },
+                ));
+            }
+            if let Some(b) = ball.filter(|b| truth || b.visible) {
+                out.push((
+                    BALL,
+                    Pose {
+                        x: b.x,
+                        y: b.y,
+                        vx: Some(b.vx),
+                        vy: Some(b.vy),
+                        px: project(b.x, b.y),
+                        health: b.health,
+                        ..Pose::default()
+                    },
+                ));
+            }
+        }
+    }
+    out
+}
+
+fn camera(m: &proto::Metadata) -> Option<PinholeCamera> {
+    m.camera
+        .as_ref()
+        .filter(|c| c.width > 0 && c.focal_px > 0.0 && c.height_m > 0.0)
+        .map(|c| PinholeCamera {
+            width: c.width,
+            height: c.height,
+            focal_px: c.focal_px,
+            cx: c.cx,
+            cy: c.cy,
+            height_m: c.height_m,
+            k1: c.k1,
+        })
+}
+
+fn parse_u64(q: &Params, name: &str) -> Result<Option<u64>, String> {
+    q.get(name)
+        .map(|s| {
+            s.parse::<u64>()
+                .map_err(|_| format!("{name}: '{s}' is not a frame number"))
+        })
+        .transpose()
+}
+
+fn health_name(h: i32) -> &'static str {
+    match proto::TrackHealth::try_from(h) {
+        Ok(proto::TrackHealth::Tentative) => "tentative",
+        Ok(proto::TrackHealth::Tracking) => "tracking",
+        Ok(proto::TrackHealth::Coasting) => "coasting",
+        Ok(proto::TrackHealth::Lost) => "lost",
+        _ => "",
+    }
+}
+
+/// What `/api/frames` answers: frames `from..to` (frame numbers, `to` exclusive, at most
+/// [`MAX_FRAMES_PER_REQUEST`]) with every known object's pose from `source`. An object
+/// without a valid pose in a frame is reported `valid: false` at its last valid pose.
+pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, String> {
+    let source = q.get("source").map_or("tracked", |s| s.as_str());
+    if !matches!(source, "tracked" | "detections" | "truth") {
+        return Err(format!(
+            "source: '{source}' is not one of tracked, detections, truth"
+        ));
+    }
+    let first = d.frames.first().map_or(0, |f| f.frame_number);
+    let from = parse_u64(q, "from")?.unwrap_or(first);
+    let to = parse_u64(q, "to")?.unwrap_or(from + 300);
+    if to <= from {
+        return Err(format!("the range {from}..{to} is empty"));
+    }
+    if to - from > MAX_FRAMES_PER_REQUEST {
+        return Err(format!(
+            "at most {MAX_FRAMES_PER_REQUEST} frames per request (asked {from}..{to})"
+        ));
+    }
+    let cam = camera(&d.meta);
+    let (i0, i1) = (frame_index(&d.frames, from), frame_index(&d.frames, to));
+    // Objects: the metadata's robots, then any other seen, then the ball.
+    let mut keys: Vec<Key> = d.meta.robots.iter().map(|r| (r.team, r.id)).collect();
+    keys.push(BALL);
+    let mut last: Vec<Option<Pose>> = Vec::new();
+    let find = |keys: &mut Vec<Key>, last: &mut Vec<Option<Pose>>, k: Key| -> usize {
+        match keys.iter().position(|x| *x == k) {
+            Some(i) => i,
+            None => {
+                keys.push(k);
+                last.push(None);
+                keys.len() - 1
+            }
+        }
+    };
+    last.resize(keys.len(), None);
+    // Seed each object's last valid pose from the frames just before the window.
+    for f in d.frames[i0.saturating_sub(CARRY_LOOKBACK)..i0].iter() {
+        for (k, p) in poses(f, source, cam.as_ref()) {
+            let i = find(&mut keys, &mut last, k);
+            last[i] = Some(p);
+        }
+    }
+    let mut out = Vec::with_capacity(i1 - i0);
+    for f in &d.frames[i0..i1] {
+        let now = poses(f, source, cam.as_ref());
+        for (k, _) in &now {
+            find(&mut keys, &mut last, *k);
+        }
+        let mut objects = Vec::with_capacity(keys.len());
+        for (i, k) in keys.iter().enumerate() {
+            let cur = now.iter().find(|(kk, _)| kk == k).map(|(_, p)| *p);
+            let valid = cur.is_some();
+            if let Some(p) = cur {
+                last[i] = Some(p);
+            }
+            let Some(p) = cur.or(last[i]) else { continue };
+            let (kind, team, id) = if *k == BALL {
+                ("ball".to_string(), "", 0)
+            } else {
+                (format!("{}:{}", team_name(k.0), k.1), team_name(k.0), k.1)
+            };
+            let cmd = (*k != BALL)
+                .then(|| f.commands.iter().find(|c| c.team == k.0 && c.id == k.1))
+                .flatten();
+            objects.push(json!({
+                "key": kind, "team": team, "id": id, "valid": valid,
+                "x": p.x, "y": p.y, "theta": p.theta, "vx": p.vx, "vy": p.vy, "omega": p.omega,
+                "px": p.px.map(|v| v[0]), "py": p.px.map(|v| v[1]),
+                "health": health_name(p.health),
+                "state": cmd.map(|c| c.state_path.as_str()),
+                "intent": cmd.map(|c| c.intent.as_str()),
+            }));
+        }
+        out.push(json!({
+            "n": f.frame_number,
+            "t": f.sim_time,
+            "parity": f.parity,
+            "half": f.half,
+            "score": [f.score_home, f.score_away],
+            "events": f.events.iter().map(|e| json!({"kind": e.kind, "team": team_name(e.team), "description": e.description})).collect::<Vec<_>>(),
+            "objects": objects,
+        }));
+    }
+    Ok(json!({ "from": from, "to": to, "source": source, "frames": out }))
+}

@@ -1,0 +1,174 @@
+use super::*;
+use std::io::{Read, Write};
+
+fn robot(team: proto::Team, id: u32, x: f64, visible: bool) -> proto::RobotState {
+    proto::RobotState {
+        team: team as i32,
+        id,
+        x,
+        y: 0.1,
+        theta: 0.5,
+        vx: 1.0,
+        visible,
+        ..Default::default()
+    }
+}
+
+fn data(numbers: &[u64]) -> ReplayData {
+    let frames = numbers
+        .iter()
+        .map(|&n| proto::Frame {
+            frame_number: n,
+            tracked_robots: vec![robot(
+                proto::Team::Home,
+                1,
+                n as f64 * 0.01,
+                n % 10 != 5, // unseen on frames ending in 5
+            )],
+            tracked_ball: Some(proto::BallState {
+                x: 0.0,
+                y: 0.0,
+                visible: true,
+                ..Default::default()
+            }),
+            ..Default::default()
+        })
+        .collect();
+    let meta = proto::Metadata {
+        frame_rate: 60.0,
+        robots: vec![proto::RobotInfo {
+            team: proto::Team::Home as i32,
+            id: 1,
+            size: 0.075,
+            ..Default::default()
+        }],
+        ..Default::default()
+    };
+    ReplayData::recorded("test", meta, frames)
+}
+
+fn q(pairs: &[(&str, &str)]) -> Params {
+    pairs
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect()
+}
+
+#[test]
+fn runs_split_at_gaps() {
+    let d = data(&[0, 1, 2, 5, 6, 9]);
+    assert_eq!(runs(&d.frames), vec![[0, 2], [5, 6], [9, 9]]);
+    assert_eq!(frame_index(&d.frames, 3), 3);
+}
+
+#[test]
+fn frames_carry_an_unseen_object_at_its_last_valid_pose() {
+    let d = data(&(0..20).collect::<Vec<_>>());
+    let v = view_frames(&d, &q(&[("from", "4"), ("to", "7")])).unwrap();
+    let frames = v["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 3);
+    let home = |f: &Value| f["objects"][0].clone();
+    assert_eq!(home(&frames[0])["key"], "home:1");
+    assert_eq!(home(&frames[0])["valid"], true);
+    // Frame 5 is unseen: drawn at frame 4's position, flagged invalid.
+    assert_eq!(home(&frames[1])["valid"], false);
+    assert!((home(&frames[1])["x"].as_f64().unwrap() - 0.04).abs() < 1e-12);
+    assert_eq!(home(&frames[2])["valid"], true);
+    assert_eq!(frames[0]["objects"][1]["key"], "ball");
+}
+
+#[test]
+fn bad_frame_requests_are_refused_with_a_reason() {
+    let d = data(&[0, 1]);
+    for (query, want) in [
+        (vec![("source", "video")], "source"),
+        (vec![("from", "x")], "not a frame number"),
+        (vec![("from", "5"), ("to", "5")], "empty"),
+        (vec![("from", "0"), ("to", "100000")], "at most"),
+    ] {
+        let e = view_frames(&d, &q(&query)).unwrap_err();
+        assert!(e.contains(want), "{e}");
+    }
+}
+
+struct NoAnalysis;
+impl Analyst for NoAnalysis {
+    fn stats(&self, d: &ReplayData, _: &Params) -> Result<Value, String> {
+        Ok(json!({ "frames": d.frames.len() }))
+    }
+    fn chart(&self, _: &ReplayData, p: &Params) -> Result<String, String> {
+        match p.get("chart") {
+            Some(c) => Ok(format!("<svg>{c}</svg>")),
+            None => Err("chart: missing".into()),
+        }
+    }
+}
+
+fn get(addr: SocketAddr, path: &str) -> (u16, String) {
+    let mut s = std::net::TcpStream::connect(addr).unwrap();
+    write!(
+        s,
+        "GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
+    )
+    .unwrap();
+    let mut out = String::new();
+    s.read_to_string(&mut out).unwrap();
+    let code = out[9..12].parse().unwrap();
+    let body = out.split_once("\r\n\r\n").map_or("", |b| b.1).to_string();
+    (code, body)
+}
+
+#[test]
+fn the_server_answers_pages_and_api_and_a_live_feed_grows_the_match() {
+    let shared: Shared = Arc::new(RwLock::new(ReplayData {
+        live: true,
+        ..data(&[0, 1, 2])
+    }));
+    let srv = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis)).unwrap();
+    let a = srv.addr();
+    let (code, page) = get(a, "/");
+    assert_eq!(code, 200);
+    assert!(page.contains("<canvas id=\"field\""));
+    assert_eq!(get(a, "/app.js").0, 200);
+    assert_eq!(get(a, "/nothing").0, 404);
+    let (code, meta) = get(a, "/api/meta");
+    assert_eq!(code, 200);
+    let m: Value = serde_json::from_str(&meta).unwrap();
+    assert_eq!(m["last"], 2);
+    assert_eq!(m["live"], true);
+    assert_eq!(get(a, "/api/frames?from=zz").0, 400);
+    assert_eq!(get(a, "/api/chart").0, 400);
+    assert_eq!(get(a, "/api/chart?chart=pie").1, "<svg>pie</svg>");
+    // Frames fed live appear without the feeder ever waiting.
+    let feed = live_feed(&shared);
+    for n in 3..10 {
+        feed.send(&data(&[n]).frames[0]);
+    }
+    feed.finish();
+    for _ in 0..200 {
+        if shared.read().unwrap().finished {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let m: Value = serde_json::from_str(&get(a, "/api/meta").1).unwrap();
+    assert_eq!(m["last"], 9);
+    assert_eq!(m["finished"], true);
+    assert_eq!(m["live"], false);
+    let s: Value = serde_json::from_str(&get(a, "/api/stats").1).unwrap();
+    assert_eq!(s["frames"], 10);
+}
+
+#[test]
+fn a_taken_or_malformed_address_is_one_clear_error() {
+    let shared: Shared = Arc::new(RwLock::new(data(&[0])));
+    let e = start("localhost", shared.clone(), Arc::new(NoAnalysis))
+        .err()
+        .unwrap();
+    assert!(e.contains("not an address"), "{e}");
+    let a = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis)).unwrap();
+    let e = start(&a.addr().to_string(), shared, Arc::new(NoAnalysis))
+        .err()
+        .unwrap();
+    assert!(e.contains("cannot listen"), "{e}");
+}
