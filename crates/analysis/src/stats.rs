@@ -245,7 +245,8 @@ pub fn clean(samples: &Samples, p: &StatsParams) -> Vec<Option<(f64, f64, f64)>>
     for (i, v) in s.iter_mut().enumerate() {
         if let Some(q) = *v {
             if let Some((j, r)) = last[i % 2] {
-                let d = (q.0 - r.0).hypot(q.1 - r.1);
+                let (dx, dy) = (q.0 - r.0, q.1 - r.1);
+                let d = (dx * dx + dy * dy).sqrt();
                 // Compared only with a recent sample: after a longer run of rejections the
                 // object has really moved (a set-piece placement) and tracking restarts.
                 if d > p.v_plaus * (i - j) as f64 * p.dt && i - j <= p.n_gap + 2 {
@@ -296,7 +297,13 @@ pub fn clean(samples: &Samples, p: &StatsParams) -> Vec<Option<(f64, f64, f64)>>
 /// Derivative of a series by the chosen method; None where the span touches missing data.
 fn derive(x: &[Option<f64>], method: Smoothing, half: usize, dt: f64) -> Vec<Option<f64>> {
     let n = x.len();
-    let all = |a: usize, b: usize| (a..=b).all(|k| x[k].is_some());
+    // Valid samples before each index, so "is every sample in a..=b valid" is O(1).
+    let mut valid_before = Vec::with_capacity(n + 1);
+    valid_before.push(0usize);
+    for v in x {
+        valid_before.push(valid_before.last().unwrap() + v.is_some() as usize);
+    }
+    let all = |a: usize, b: usize| valid_before[b + 1] - valid_before[a] == b + 1 - a;
     let mut out = vec![None; n];
     match method {
         Smoothing::None => {
@@ -399,7 +406,9 @@ pub fn derive_all(samples: &Samples, p: &StatsParams) -> Derived {
         .iter()
         .zip(&vy)
         .map(|(a, b)| match (a, b) {
-            (Some(a), Some(b)) => Some(a.hypot(*b)),
+            // sqrt of the sum of squares: libm's overflow-safe hypot is several times slower
+            // and speeds are nowhere near overflow.
+            (Some(a), Some(b)) => Some((a * a + b * b).sqrt()),
             _ => None,
         })
         .collect();
@@ -523,7 +532,8 @@ pub fn robot_stats(
             st.max_speed_frame = i;
         }
         if let (Some(b), Some(r)) = (ball.and_then(|b| b.get(i).copied().flatten()), d.pos[i]) {
-            if (b.0 - r.0).hypot(b.1 - r.1) <= p.d_ball {
+            let (dx, dy) = (b.0 - r.0, b.1 - r.1);
+            if (dx * dx + dy * dy).sqrt() <= p.d_ball {
                 on_ball += 1;
             }
         }

@@ -11,10 +11,12 @@
 #![warn(missing_docs)]
 
 mod csv;
+pub mod positions;
 mod reader;
 mod writer;
 
 pub use csv::export_csv;
+pub use positions::{read_position_index, PositionIndex};
 pub use reader::{read_log, LogContents, LogReader, Recovery};
 pub use writer::LogWriter;
 

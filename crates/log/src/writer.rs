@@ -6,6 +6,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+use crate::positions::{PositionIndex, ATTACHMENT_PREFIX, MEDIA_TYPE};
 use crate::proto::{Frame, Metadata};
 use crate::{LogError, DESCRIPTOR_SET, TOPIC_FRAME, TOPIC_METADATA};
 
@@ -16,6 +17,7 @@ pub struct LogWriter {
     frame_channel: u16,
     sequence: u32,
     buf: Vec<u8>,
+    index: PositionIndex,
 }
 
 impl LogWriter {
@@ -63,6 +65,7 @@ impl LogWriter {
             frame_channel,
             sequence: 0,
             buf: Vec::with_capacity(4096),
+            index: PositionIndex::default(),
         })
     }
 
@@ -92,10 +95,12 @@ impl LogWriter {
                 &self.buf,
             )
             .map_err(err)?;
-        writer.flush().map_err(err)
+        writer.flush().map_err(err)?;
+        self.index.push(frame);
+        Ok(())
     }
 
-    /// Writes the summary and footer and closes the file.
+    /// Writes the positions index, the summary and the footer, and closes the file.
     pub fn finish(mut self) -> Result<(), LogError> {
         self.close()
     }
@@ -103,6 +108,20 @@ impl LogWriter {
     fn close(&mut self) -> Result<(), LogError> {
         if let Some(mut w) = self.writer.take() {
             let path = &self.path;
+            let err = |e: mcap::McapError| {
+                LogError::Format(format!("cannot finish log {}: {e}", path.display()))
+            };
+            // The frames are already on disk; the index after them only speeds up reading.
+            for (k, body) in self.index.encode_blocks().into_iter().enumerate() {
+                w.attach(&mcap::Attachment {
+                    log_time: 0,
+                    create_time: 0,
+                    name: format!("{ATTACHMENT_PREFIX}{k:04}"),
+                    media_type: MEDIA_TYPE.into(),
+                    data: body.into(),
+                })
+                .map_err(err)?;
+            }
             w.finish().map_err(|e| {
                 LogError::Format(format!("cannot finish log {}: {e}", path.display()))
             })?;

@@ -3,7 +3,7 @@
 
 use clap::Args;
 use robosoc_analysis::stats::{mmss, robot_stats, RobotStats, Sample, Smoothing, StatsParams};
-use robosoc_log::{proto, read_log};
+use robosoc_log::{proto, read_log, read_position_index, LogReader, PositionIndex};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -143,6 +143,20 @@ pub fn compute(a: &StatsArgs) -> Result<StatsReport, (u8, String)> {
 
 /// Reads the log named in the arguments and collects the positions of their source.
 pub fn load(a: &StatsArgs) -> Result<Recording, (u8, String)> {
+    // A finished log carries its tracked positions column by column: read those alone.
+    if a.source == "tracked" {
+        let open =
+            |e: robosoc_log::LogError| (1u8, format!("cannot open log {}: {e}", a.log.display()));
+        if let Some(ix) = read_position_index(&a.log).map_err(open)? {
+            let meta = LogReader::open(&a.log)
+                .map_err(open)?
+                .metadata()
+                .cloned()
+                .unwrap_or_default();
+            return Recording::from_index(&meta, &ix, &a.preset)
+                .map_err(|e| (1, format!("{}: {e}", a.log.display())));
+        }
+    }
     let log =
         read_log(&a.log).map_err(|e| (1u8, format!("cannot open log {}: {e}", a.log.display())))?;
     let meta = log.metadata.clone().unwrap_or_default();
@@ -150,7 +164,56 @@ pub fn load(a: &StatsArgs) -> Result<Recording, (u8, String)> {
         .map_err(|e| (1, format!("{}: {e}", a.log.display())))
 }
 
+fn preset_is_human(meta: &proto::Metadata, preset: &str) -> bool {
+    match preset {
+        "human" => true,
+        "robot" => false,
+        _ => meta.field.as_ref().map_or(0.0, |f| f.length) > 20.0,
+    }
+}
+
 impl Recording {
+    /// The tracked positions from a log's positions index (the same values as
+    /// [`Recording::build`] with source `tracked`, without decoding the frames).
+    pub fn from_index(
+        meta: &proto::Metadata,
+        ix: &PositionIndex,
+        preset: &str,
+    ) -> Result<Recording, String> {
+        let (Some(&first), Some(&l)) = (ix.frame_numbers.first(), ix.frame_numbers.last()) else {
+            return Err("the log has no frames".into());
+        };
+        let last = l + 1;
+        let n = (last - first) as usize;
+        let mut robots: Vec<RobotSeries> = Vec::new();
+        let mut ball: Vec<Option<Sample>> = vec![None; n];
+        for (key, poses) in ix.objects.iter().zip(&ix.poses) {
+            let mut samples: Vec<Option<Sample>> = vec![None; n];
+            for (f, p) in ix.frame_numbers.iter().zip(poses) {
+                samples[(f - first) as usize] = p.map(|v| (v[0], v[1], v[2]));
+            }
+            if *key == robosoc_log::positions::BALL {
+                ball = samples;
+            } else if samples.iter().any(Option::is_some) {
+                robots.push((*key, samples));
+            }
+        }
+        robots.sort_by_key(|r| r.0);
+        Ok(Recording {
+            meta: meta.clone(),
+            rate: if meta.frame_rate > 0.0 {
+                meta.frame_rate
+            } else {
+                60.0
+            },
+            first,
+            last,
+            human: preset_is_human(meta, preset),
+            robots,
+            ball,
+        })
+    }
+
     /// Collects the positions of `source` (tracked, detections, truth) from a log's frames;
     /// `preset` is auto, robot or human.
     pub fn build(
@@ -280,38 +343,58 @@ pub fn report(
         ));
     }
     let w = (from - first) as usize..(to - first) as usize;
-    let lines = robots
-        .iter()
-        .map(|((team, id), samples)| {
-            let info = meta.robots.iter().find(|r| r.team == *team && r.id == *id);
-            let mass = info.map_or(0.5, |r| if r.mass > 0.0 { r.mass } else { 0.5 });
-            let size = info.map_or(0.075, |r| if r.size > 0.0 { r.size } else { 0.075 });
-            let mut p = StatsParams::robot(mass, size);
-            if let Some(r) = info.filter(|r| r.inertia > 0.0) {
-                p.inertia = r.inertia;
-            }
-            if human {
-                p = StatsParams::human(mass);
-            }
-            p.dt = 1.0 / rate;
-            p.smoothing = smoothing;
-            if let Some(d) = a.ball_distance {
-                p.d_ball = d;
-            }
-            if let Some(v) = a.v_min {
-                p.v_min = v;
-            }
-            let mut stats = robot_stats(samples, Some(ball), &p, w.clone());
-            // Report the frame number, not the index into the recording.
-            stats.max_speed_frame += first as usize;
-            RobotLine {
-                team: team_name(*team).into(),
-                id: *id,
-                mass,
-                stats,
-            }
+    let line = |((team, id), samples): &RobotSeries| {
+        let info = meta.robots.iter().find(|r| r.team == *team && r.id == *id);
+        let mass = info.map_or(0.5, |r| if r.mass > 0.0 { r.mass } else { 0.5 });
+        let size = info.map_or(0.075, |r| if r.size > 0.0 { r.size } else { 0.075 });
+        let mut p = StatsParams::robot(mass, size);
+        if let Some(r) = info.filter(|r| r.inertia > 0.0) {
+            p.inertia = r.inertia;
+        }
+        if human {
+            p = StatsParams::human(mass);
+        }
+        p.dt = 1.0 / rate;
+        p.smoothing = smoothing;
+        if let Some(d) = a.ball_distance {
+            p.d_ball = d;
+        }
+        if let Some(v) = a.v_min {
+            p.v_min = v;
+        }
+        let mut stats = robot_stats(samples, Some(ball), &p, w.clone());
+        // Report the frame number, not the index into the recording.
+        stats.max_speed_frame += first as usize;
+        RobotLine {
+            team: team_name(*team).into(),
+            id: *id,
+            mass,
+            stats,
+        }
+    };
+    // Robots are independent: long recordings are shared out over the cores.
+    let threads = if robots.len() > 1 && last - first > 20_000 {
+        std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(robots.len())
+    } else {
+        1
+    };
+    let lines: Vec<RobotLine> = if threads <= 1 {
+        robots.iter().map(line).collect()
+    } else {
+        let per = robots.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            let parts: Vec<_> = robots
+                .chunks(per)
+                .map(|c| s.spawn(move || c.iter().map(line).collect::<Vec<_>>()))
+                .collect();
+            parts
+                .into_iter()
+                .flat_map(|h| h.join().expect("statistics thread"))
+                .collect()
         })
-        .collect();
+    };
     Ok(StatsReport {
         log: a.log.display().to_string(),
         source: a.source.clone(),

@@ -456,3 +456,43 @@ fn stats_of_a_match_log_add_up_across_windows() {
         assert!(e.contains(msg), "{e}");
     }
 }
+
+#[test]
+fn stats_from_the_positions_index_equal_stats_from_the_frames() {
+    // A finished log's statistics come from its positions index; the same log cut just before
+    // the index (as a crash would leave it) is read frame by frame. Both must say the same.
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("m.mcap");
+    let (c, _, e) = robosoc(&[
+        "match",
+        "--seed",
+        "6",
+        "--duration",
+        "30",
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let bytes = std::fs::read(&log).unwrap();
+    let at = bytes
+        .windows(18)
+        .position(|w| w == b"robosoc/positions/")
+        .expect("a finished log has a positions index");
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..at - 29]).unwrap();
+    for extra in [
+        &[][..],
+        &["--from", "0:05", "--to", "1500", "--smoothing", "savgol:4"],
+    ] {
+        let stats = |p: &std::path::Path| -> serde_json::Value {
+            let mut args = vec!["stats", p.to_str().unwrap(), "--json"];
+            args.extend_from_slice(extra);
+            let (c, out, e) = robosoc(&args);
+            assert_eq!(c, 0, "{e}");
+            let mut v: serde_json::Value = serde_json::from_str(&out).unwrap();
+            v["log"] = serde_json::Value::Null;
+            v
+        };
+        assert_eq!(stats(&log), stats(&cut), "{extra:?}");
+    }
+}
