@@ -134,6 +134,11 @@ try {
     await page.dispatchEvent('#step', 'change');
   });
 
+  await test('the raw viewer wraps angle differences: 359° to 1° in one frame is +120 °/s (spec 2.10 #6)', async () => {
+    const w = await page.evaluate(() => [window.robosoc.wrapDeg(1 - 359) * 60, window.robosoc.wrapDeg(359 - 1) * 60, window.robosoc.wrapDeg(180), window.robosoc.wrapDeg(-180)]);
+    assert.deepEqual(w, [120, -120, 180, 180]);
+  });
+
   await test('the raw-data viewer shows the logged positions of the current and previous frame', async () => {
     await page.click('[data-tab="raw"]');
     for (const n of [2115, 600]) {
@@ -255,6 +260,15 @@ try {
     await p.waitForTimeout(1000);
     const b = parseInt(await p.textContent('#frame-number'), 10);
     assert.ok(b - a >= 40 && b - a <= 80, `live frames advance at about 60 per second: ${a} → ${b}`);
+    // The newest frames are drawn, not a loading notice: within a few frames of the server's.
+    for (let k = 0; k < 5; k++) {
+      await p.waitForTimeout(300);
+      const { shown, last } = await p.evaluate(async () => ({
+        shown: window.robosoc.S.shown,
+        last: (await (await fetch('/api/meta')).json()).last,
+      }));
+      assert.ok(shown !== null && last - shown <= 40, `live replay draws frame ${shown}, server has ${last}`);
+    }
     await p.click('[data-tab="stats"]');
     await p.waitForFunction(() => document.querySelectorAll('#stats-table tbody tr').length === 6);
     if (shots) await p.screenshot({ path: join(shots, 'live-stats.png'), fullPage: true });

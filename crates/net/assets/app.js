@@ -355,7 +355,8 @@ function drawReplay(f) {
   drawField(ctx);
   if (!f) {
     ctx.fillStyle = '#fff'; ctx.font = '16px sans-serif';
-    ctx.fillText('loading…', 20, 30);
+    ctx.textAlign = 'left'; ctx.textBaseline = 'top';
+    ctx.fillText('loading…', 20, 20);
     return;
   }
   if ($('trails').checked) drawTrails(ctx, f.n);
@@ -519,10 +520,27 @@ async function drawChart() {
 
 // ---- page ----
 
+/** The newest frame at or before n already in the cache (no loading). */
+function latestLoaded(n) {
+  for (let k = n; k >= Math.max(S.meta.first, n - 2 * CHUNK); k--) {
+    const c = S.chunks.get(chunkKey(k));
+    const f = c && c.frames.get(k);
+    if (f) return f;
+  }
+  return null;
+}
+
 function render() {
   const m = S.meta;
   if (!m || S.cur === null) return;
-  const f = frame(S.cur);
+  let f = frame(S.cur);
+  // Following a live match, the newest frame may not have arrived yet: show the newest that
+  // has (a fraction of a second behind, like a jitter buffer).
+  if (!f && m.live && $('follow').checked) {
+    f = latestLoaded(S.cur);
+    if (f) S.cur = f.n;
+  }
+  S.shown = f ? f.n : null;
   $('frame-number').textContent = S.cur;
   $('clock').textContent = `${clockOf(S.cur, m.frame_rate)} / ${clockOf(m.last, m.frame_rate)}`;
   if (f) $('score').textContent = `${m.home_team || 'home'} ${f.score[0]} – ${f.score[1]} ${m.away_team || 'away'}`;

@@ -114,6 +114,7 @@ pub fn live_feed(shared: &Shared) -> LiveFeed {
     std::thread::Builder::new()
         .name("robosoc-live-feed".into())
         .spawn(move || {
+            lower_priority();
             while let Ok(msg) = rx.recv() {
                 // Take whatever has queued up meanwhile, so a busy reader costs one lock, not one
                 // per frame.
@@ -133,6 +134,18 @@ pub fn live_feed(shared: &Shared) -> LiveFeed {
         })
         .expect("spawning the live-feed thread");
     LiveFeed { tx }
+}
+
+/// Spec §2.8: analysis and drawing run at a lower priority than the control loop, so on a
+/// machine with few cores the 60 Hz loop wins the processor (nice +10 for the calling thread).
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: gettid and setpriority only read their integer arguments. On Linux the nice value
+    // belongs to each thread, named by its thread id.
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+        libc::setpriority(libc::PRIO_PROCESS, tid, 10);
+    }
 }
 
 #[derive(Clone)]
@@ -181,6 +194,7 @@ pub fn start(addr: &str, data: Shared, analyst: Arc<dyn Analyst>) -> Result<Runn
         .spawn(move || {
             let rt = tokio::runtime::Builder::new_multi_thread()
                 .worker_threads(2)
+                .on_thread_start(lower_priority)
                 .enable_all()
                 .build()
                 .map_err(|e| format!("cannot start the server runtime: {e}"))?;
