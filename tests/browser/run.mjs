@@ -118,6 +118,15 @@ try {
     await waitFrame(1800);
   });
 
+  await test('the events list seeks to the referee\'s events', async () => {
+    const options = await page.$$eval('#events option', (o) => o.map((x) => [x.value, x.textContent]));
+    assert.ok(options.length >= 3, JSON.stringify(options));
+    assert.match(options[1][1], /^00:00\.00 half start/);
+    const last = options[options.length - 1];
+    await page.selectOption('#events', last[0]);
+    await waitFrame(parseInt(last[0], 10));
+  });
+
   await test('stepping stops at the first and last frames; a seek past the end goes to the last', async () => {
     await page.fill('#seek', '999999');
     await page.click('#go');
@@ -211,6 +220,11 @@ try {
     const svg = await (await fetch(`${url}api/chart?chart=work-share`)).text();
     assert.match(svg, /^<svg/);
     assert.match(svg, /Share of the total work/);
+    await page.selectOption('#chart-kind', 'compare');
+    await page.selectOption('#chart-stat', 'max_speed');
+    await page.click('#chart-draw');
+    await page.waitForFunction(() => document.getElementById('chart-link').href.includes('stat=max_speed'));
+    await page.waitForFunction(() => document.getElementById('chart-img').naturalHeight === 480);
     await page.selectOption('#chart-kind', 'series');
     await page.fill('#chart-var', 'nonsense');
     await page.click('#chart-draw');

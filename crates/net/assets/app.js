@@ -494,6 +494,7 @@ function chartURL() {
   if ($('chart-var').value.trim()) q.set('var', $('chart-var').value.trim());
   if ($('chart-vs').value.trim()) q.set('vs', $('chart-vs').value.trim());
   q.set('object', $('chart-object').value.trim() || 'ball');
+  q.set('stat', $('chart-stat').value);
   const from = parseFrame($('chart-from').value, rate), to = parseFrame($('chart-to').value, rate);
   if (from !== null) q.set('from', from);
   if (to !== null) q.set('to', to);
@@ -519,6 +520,19 @@ async function drawChart() {
 }
 
 // ---- page ----
+
+/** The referee's events (kick-offs, goals, free balls, halves) as seek targets. */
+function fillEvents() {
+  const m = S.meta;
+  const sel = $('events');
+  const have = sel.options.length - 1;
+  for (const e of m.events.slice(have)) {
+    const o = document.createElement('option');
+    o.value = e.frame;
+    o.textContent = `${clockOf(e.frame, m.frame_rate)} ${e.kind.replace('_', ' ')}${e.kind === 'goal' ? ` ${e.score[0]}-${e.score[1]}` : ''}`;
+    sel.appendChild(o);
+  }
+}
 
 /** The newest frame at or before n already in the cache (no loading). */
 function latestLoaded(n) {
@@ -585,6 +599,14 @@ function bind() {
     if (S.playing) { S.playT0 = performance.now(); S.playN0 = S.cur; }
   };
   $('source').onchange = () => { S.source = $('source').value; render(); };
+  $('events').onchange = () => {
+    const n = parseInt($('events').value, 10);
+    $('events').value = '';
+    if (Number.isNaN(n)) return;
+    stopPlay();
+    if (S.meta.live) $('follow').checked = false;
+    goTo(n);
+  };
   for (const id of ['trails', 'predictions', 'labels']) $(id).onchange = render;
   $('stats-form').addEventListener('submit', (e) => { e.preventDefault(); computeStats(); });
   $('stats-here').onclick = () => { $('stats-from').value = S.cur; };
@@ -618,6 +640,7 @@ async function main() {
     sel.innerHTML = m.sources.map((s) => `<option value="${s}">${s}</option>`).join('');
   }
   S.source = $('source').value;
+  fillEvents();
   drawBounds();
   if (!m.runs.length) $('status').textContent = 'no frames yet';
   render();
@@ -627,6 +650,7 @@ async function main() {
       $('mode').textContent = S.meta.live ? 'LIVE' : 'replay (match over)';
       $('mode').classList.toggle('live', S.meta.live);
       if (S.cur === null && S.meta.runs.length) S.cur = S.meta.first;
+      fillEvents();
       render();
       if (S.meta.live) setTimeout(poll, 100);
     };

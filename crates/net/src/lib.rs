@@ -21,6 +21,7 @@
 #![warn(missing_docs)]
 
 mod frames;
+pub mod live;
 
 use axum::extract::{Query, State};
 use axum::http::{header, StatusCode};
@@ -107,8 +108,9 @@ impl LiveFeed {
     }
 }
 
-/// Starts the thread that appends a live match's frames to `shared`, and returns its feed.
-pub fn live_feed(shared: &Shared) -> LiveFeed {
+/// Starts the thread that appends a live match's frames to `shared` (and streams them to the
+/// WebSocket clients of `hub`), and returns its feed.
+pub fn live_feed(shared: &Shared, hub: Option<Arc<live::Hub>>) -> LiveFeed {
     let (tx, rx) = mpsc::channel::<Option<Box<proto::Frame>>>();
     let shared = shared.clone();
     std::thread::Builder::new()
@@ -120,6 +122,11 @@ pub fn live_feed(shared: &Shared) -> LiveFeed {
                 // per frame.
                 let mut batch = vec![msg];
                 batch.extend(rx.try_iter());
+                if let Some(h) = &hub {
+                    for f in batch.iter().flatten() {
+                        h.send_frame(f);
+                    }
+                }
                 let Ok(mut d) = shared.write() else { return };
                 for m in batch {
                     match m {
@@ -149,9 +156,10 @@ fn lower_priority() {
 }
 
 #[derive(Clone)]
-struct AppState {
+pub(crate) struct AppState {
     data: Shared,
     analyst: Arc<dyn Analyst>,
+    hub: Option<Arc<live::Hub>>,
 }
 
 /// A server running on its own thread.
@@ -175,8 +183,13 @@ impl RunningServer {
 }
 
 /// Binds `addr` (reporting a taken or invalid address at once) and serves the app from a thread
-/// with its own tokio runtime.
-pub fn start(addr: &str, data: Shared, analyst: Arc<dyn Analyst>) -> Result<RunningServer, String> {
+/// with its own tokio runtime; with a `hub`, also the live stream at `/ws`.
+pub fn start(
+    addr: &str,
+    data: Shared,
+    analyst: Arc<dyn Analyst>,
+    hub: Option<Arc<live::Hub>>,
+) -> Result<RunningServer, String> {
     let sock: SocketAddr = addr
         .parse()
         .map_err(|_| format!("'{addr}' is not an address such as 127.0.0.1:8080"))?;
@@ -188,7 +201,7 @@ pub fn start(addr: &str, data: Shared, analyst: Arc<dyn Analyst>) -> Result<Runn
     let bound = listener
         .local_addr()
         .map_err(|e| format!("cannot listen on {addr}: {e}"))?;
-    let state = AppState { data, analyst };
+    let state = AppState { data, analyst, hub };
     let thread = std::thread::Builder::new()
         .name("robosoc-server".into())
         .spawn(move || {
@@ -235,6 +248,7 @@ fn router(state: AppState) -> Router {
         .route("/api/frames", get(frames_api))
         .route("/api/stats", get(stats_api))
         .route("/api/chart", get(chart_api))
+        .route("/ws", get(live::ws_handler))
         .fallback(|| async { error(StatusCode::NOT_FOUND, "no such page".into()) })
         .with_state(state)
 }
@@ -257,7 +271,7 @@ fn asset(kind: &'static str, body: &'static str) -> Response {
         .into_response()
 }
 
-fn error(code: StatusCode, msg: String) -> Response {
+pub(crate) fn error(code: StatusCode, msg: String) -> Response {
     (code, axum::Json(json!({ "error": msg }))).into_response()
 }
 

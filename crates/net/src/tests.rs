@@ -124,7 +124,7 @@ fn the_server_answers_pages_and_api_and_a_live_feed_grows_the_match() {
         live: true,
         ..data(&[0, 1, 2])
     }));
-    let srv = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis)).unwrap();
+    let srv = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis), None).unwrap();
     let a = srv.addr();
     let (code, page) = get(a, "/");
     assert_eq!(code, 200);
@@ -140,15 +140,15 @@ fn the_server_answers_pages_and_api_and_a_live_feed_grows_the_match() {
     assert_eq!(get(a, "/api/chart").0, 400);
     assert_eq!(get(a, "/api/chart?chart=pie").1, "<svg>pie</svg>");
     // Frames fed live appear without the feeder ever waiting.
-    let feed = live_feed(&shared);
+    let feed = live_feed(&shared, None);
     for n in 3..10 {
         feed.send(&data(&[n]).frames[0]);
     }
     feed.finish();
-    for _ in 0..200 {
-        if shared.read().unwrap().finished {
-            break;
-        }
+    // The feeder runs at a low priority (spec §2.8): on a busy machine it may take a while.
+    let t0 = std::time::Instant::now();
+    while !shared.read().unwrap().finished {
+        assert!(t0.elapsed().as_secs() < 60, "the feeder appends the frames");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let m: Value = serde_json::from_str(&get(a, "/api/meta").1).unwrap();
@@ -162,12 +162,12 @@ fn the_server_answers_pages_and_api_and_a_live_feed_grows_the_match() {
 #[test]
 fn a_taken_or_malformed_address_is_one_clear_error() {
     let shared: Shared = Arc::new(RwLock::new(data(&[0])));
-    let e = start("localhost", shared.clone(), Arc::new(NoAnalysis))
+    let e = start("localhost", shared.clone(), Arc::new(NoAnalysis), None)
         .err()
         .unwrap();
     assert!(e.contains("not an address"), "{e}");
-    let a = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis)).unwrap();
-    let e = start(&a.addr().to_string(), shared, Arc::new(NoAnalysis))
+    let a = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis), None).unwrap();
+    let e = start(&a.addr().to_string(), shared, Arc::new(NoAnalysis), None)
         .err()
         .unwrap();
     assert!(e.contains("cannot listen"), "{e}");

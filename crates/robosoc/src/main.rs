@@ -135,6 +135,10 @@ struct MatchArgs {
     /// keeps serving the finished match until interrupted.
     #[arg(long, value_name = "ADDR")]
     serve: Option<String>,
+    /// With --serve: the remote controller's token (default: $ROBOSOC_TOKEN, or a random one,
+    /// printed at start).
+    #[arg(long, requires = "serve")]
+    token: Option<String>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -159,6 +163,9 @@ struct ServeArgs {
     /// With --live: write the match log (MCAP) here as well.
     #[arg(long = "live-log", value_name = "FILE", requires = "live")]
     live_log: Option<PathBuf>,
+    /// With --live: the remote controller's token (default: $ROBOSOC_TOKEN, or a random one).
+    #[arg(long, requires = "live")]
+    token: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -545,9 +552,11 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         Some(p) => Some(LogWriter::create(p, &m.metadata()).map_err(|e| runtime(e.to_string()))?),
         None => None,
     };
-    // Real-time mode (spec §2.2): the same app as `serve LOG`, fed every frame as it is played.
-    let live = match &a.serve {
+    // Real-time mode (spec §2.2): the same app as `serve LOG`, fed every frame as it is played,
+    // and the networked mode's live stream with its one controller (spec §2.8).
+    let mut live = match &a.serve {
         Some(addr) => {
+            let token = robosoc::serve_cli::controller_token(a.token.as_deref()).map_err(usage)?;
             let data = std::sync::Arc::new(std::sync::RwLock::new(robosoc_net::ReplayData {
                 meta: m.metadata(),
                 label: a
@@ -557,10 +566,21 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
                 live: true,
                 ..Default::default()
             }));
-            let feed = robosoc_net::live_feed(&data);
-            let srv = robosoc::serve_cli::start(addr, data)
+            let (hub, port) = robosoc_net::live::hub(
+                m.metadata(),
+                robosoc_net::live::LiveOptions {
+                    token: Some(token.clone()),
+                    ..Default::default()
+                },
+            );
+            let feed = robosoc_net::live_feed(&data, Some(hub.clone()));
+            let srv = robosoc::serve_cli::start(addr, data, Some(hub))
                 .map_err(|(code, message)| Failure { code, message })?;
-            Some((feed, srv))
+            eprintln!(
+                "spectators: http://{0}/   controller: http://{0}/?token={token}",
+                srv.addr()
+            );
+            Some((feed, srv, port))
         }
         None => None,
     };
@@ -569,21 +589,28 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames {msg} [{elapsed}<{eta}]")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let result = m.run(|f| {
-        if f.frame_number % 60 == 0 {
+    let mut sink = |f: &robosoc_log::proto::Frame, feed: Option<&robosoc_net::LiveFeed>| {
+        if f.frame_number.is_multiple_of(60) {
             bar.set_position(f.frame_number);
             bar.set_message(format!("{}-{}", f.score_home, f.score_away));
         }
-        if let Some((feed, _)) = &live {
+        if let Some(feed) = feed {
             feed.send(f);
         }
         match writer.as_mut() {
             Some(w) => w.write_frame(f),
             None => Ok(()),
         }
-    });
+    };
+    let result = match live.as_mut() {
+        Some((feed, _, port)) => {
+            let feed = feed.clone();
+            robosoc::serve_cli::run_live(&mut m, port, |f| sink(f, Some(&feed)))
+        }
+        None => m.run(|f| sink(f, None)),
+    };
     bar.finish_and_clear();
-    if let Some((feed, _)) = &live {
+    if let Some((feed, _, _)) = &live {
         feed.finish();
     }
     if let Err(e) = result {
@@ -604,7 +631,7 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     } else {
         print_summary(&s, a.log.as_deref());
     }
-    if let Some((_, srv)) = live {
+    if let Some((_, srv, _)) = live {
         eprintln!(
             "match over; still serving it at http://{}/ (Ctrl-C to stop)",
             srv.addr()
@@ -641,6 +668,7 @@ fn cmd_serve(a: ServeArgs) -> Result<(), Failure> {
         realtime: true,
         log: a.live_log,
         serve: Some(a.addr),
+        token: a.token,
         json: false,
     })
 }

@@ -21,6 +21,9 @@ struct TeamSlot {
     side: Side,
     strategy: Box<dyn Strategy>,
     motion: Box<dyn MotionController>,
+    /// The motion controller's name and its thesis parameters (changeable while playing).
+    controller: String,
+    motion_params: robosoc_motion::ThesisParams,
     robots: Vec<RobotId>,
     /// The team's auto placement while the referee runs a `robots` placement.
     placer: Option<AutoPlacement>,
@@ -138,6 +141,8 @@ impl Match {
                 side,
                 strategy,
                 motion: make_controller(controller, &cfg.motion, &cfg.controllers)?,
+                controller: controller.clone(),
+                motion_params: cfg.controllers.clone(),
                 robots: robots.iter().copied().filter(|r| r.side == side).collect(),
                 placer: None,
             })
@@ -223,6 +228,65 @@ impl Match {
             .find(|s| s.side == side)
             .map(|s| s.strategy.params_toml())
             .unwrap_or_default()
+    }
+
+    /// Switches a team's strategy while the match runs; a parameter set given to the team
+    /// carries over to a strategy that takes one.
+    pub fn set_strategy(&mut self, side: Side, name: &str) -> Result<(), String> {
+        let mut strategy = make_strategy(name).map_err(|e| e.to_string())?;
+        let params = match side {
+            Side::Home => &self.cfg.home_params,
+            Side::Away => &self.cfg.away_params,
+        };
+        if let Some(p) = params {
+            // Strategies without parameters refuse them; that is not an error here.
+            let _ = strategy.set_params_toml(&p.to_toml());
+        }
+        let slot = self
+            .teams
+            .iter_mut()
+            .find(|s| s.side == side)
+            .ok_or_else(|| format!("no {side} team"))?;
+        slot.strategy = strategy;
+        slot.placer = None;
+        match side {
+            Side::Home => self.cfg.home = name.into(),
+            Side::Away => self.cfg.away = name.into(),
+        }
+        Ok(())
+    }
+
+    /// A team's strategy name.
+    pub fn strategy_name(&self, side: Side) -> &str {
+        match side {
+            Side::Home => &self.cfg.home,
+            Side::Away => &self.cfg.away,
+        }
+    }
+
+    /// A team's motion parameters (the thesis controllers' `[controllers]` tables) as TOML.
+    pub fn team_motion(&self, side: Side) -> String {
+        self.teams
+            .iter()
+            .find(|s| s.side == side)
+            .and_then(|s| toml::to_string(&s.motion_params).ok())
+            .unwrap_or_default()
+    }
+
+    /// Replaces a team's motion parameters (TOML of the `[controllers]` tables, complete): the
+    /// controller is rebuilt with them at this frame boundary.
+    pub fn set_team_motion(&mut self, side: Side, text: &str) -> Result<(), String> {
+        let params: robosoc_motion::ThesisParams =
+            toml::from_str(text).map_err(|e| format!("motion parameters: {e}"))?;
+        params.profile.validate()?;
+        let slot = self
+            .teams
+            .iter_mut()
+            .find(|s| s.side == side)
+            .ok_or_else(|| format!("no {side} team"))?;
+        slot.motion = make_controller(&slot.controller, &self.cfg.motion, &params)?;
+        slot.motion_params = params;
+        Ok(())
     }
 
     /// Forgets every track and vision window, as after a set piece: call it after moving
@@ -431,6 +495,7 @@ impl Match {
             score_home: score.home,
             score_away: score.away,
             half,
+            changes: Vec::new(),
         };
         self.hasher.add(&out);
         self.previous_truth = Some(truth);

@@ -15,14 +15,15 @@ pub struct PlotArgs {
     /// The match log (MCAP).
     log: PathBuf,
     /// work-intervals (work per robot over N equal intervals, line), work-share (pie),
-    /// distance (stacked bar by team), series (a variable against time or another), heatmap
-    /// (where an object was), trajectories (every robot's path).
-    #[arg(long, value_parser = ["work-intervals", "work-share", "distance", "series", "heatmap", "trajectories"])]
+    /// distance (a bar per robot stacked by the intervals), compare (any statistic per robot,
+    /// --stat), series (a variable against time or another), heatmap (where an object was),
+    /// trajectories (every robot's path).
+    #[arg(long, value_parser = ["work-intervals", "work-share", "distance", "compare", "series", "heatmap", "trajectories"])]
     chart: String,
     /// The chart file to write: .svg, or .png (rendered with the system's fonts).
     #[arg(long)]
     out: PathBuf,
-    /// Intervals of the work-intervals chart.
+    /// Intervals of the work-intervals and distance charts.
     #[arg(long, default_value_t = 4)]
     intervals: u64,
     /// For series: OBJECT.FIELD, OBJECT = ball, home:N, away:N; FIELD = x, y, theta, vx, vy,
@@ -35,6 +36,10 @@ pub struct PlotArgs {
     /// For heatmap: the object (ball, home:N, away:N).
     #[arg(long, default_value = "ball")]
     object: String,
+    /// For compare: the statistic, a field of `robosoc stats --json` (distance_m, max_speed,
+    /// total_work_j, active_s, on_ball_s, avg_speed, sprints, …).
+    #[arg(long)]
+    stat: Option<String>,
     /// Positions: tracked or truth.
     #[arg(long, default_value = "tracked", value_parser = ["tracked", "truth"])]
     source: String,
@@ -51,7 +56,7 @@ pub struct PlotArgs {
 pub struct ChartSpec {
     /// Chart kind (see `PlotArgs::chart`).
     pub chart: String,
-    /// Intervals of the work-intervals chart.
+    /// Intervals of the work-intervals and distance charts.
     pub intervals: u64,
     /// The series variable.
     pub var: Option<String>,
@@ -59,6 +64,8 @@ pub struct ChartSpec {
     pub vs: Option<String>,
     /// The heat map's object.
     pub object: String,
+    /// The comparison chart's statistic.
+    pub stat: Option<String>,
     /// tracked or truth.
     pub source: String,
     /// Window start (frame number or mm:ss).
@@ -71,10 +78,11 @@ impl ChartSpec {
     /// A spec from query parameters named like the CLI's options.
     pub fn from_params(p: &std::collections::HashMap<String, String>) -> Result<Self, String> {
         let chart = p.get("chart").cloned().ok_or("chart: missing")?;
-        const KINDS: [&str; 6] = [
+        const KINDS: [&str; 7] = [
             "work-intervals",
             "work-share",
             "distance",
+            "compare",
             "series",
             "heatmap",
             "trajectories",
@@ -101,6 +109,7 @@ impl ChartSpec {
             var: p.get("var").filter(|s| !s.is_empty()).cloned(),
             vs: p.get("vs").filter(|s| !s.is_empty()).cloned(),
             object: p.get("object").cloned().unwrap_or_else(|| "ball".into()),
+            stat: p.get("stat").filter(|s| !s.is_empty()).cloned(),
             source,
             from: p.get("from").filter(|s| !s.is_empty()).cloned(),
             to: p.get("to").filter(|s| !s.is_empty()).cloned(),
@@ -176,6 +185,39 @@ fn pick(s: Option<(f64, f64, f64, f64, f64)>, field: &str) -> Option<Option<f64>
     }
 }
 
+/// The statistics a comparison chart can show (fields of the statistics JSON).
+pub const STATS: [&str; 14] = [
+    "active_s",
+    "active_pct",
+    "on_ball_s",
+    "on_ball_pct",
+    "distance_m",
+    "linear_work_j",
+    "rotational_work_j",
+    "total_work_j",
+    "max_speed",
+    "avg_speed",
+    "avg_angular_speed_deg",
+    "avg_acceleration",
+    "sprints",
+    "accelerations",
+];
+
+/// Spec §2.7: `n` consecutive intervals of ⌊|W|/n⌋ frames, the last also taking the leftover
+/// frames (fewer intervals when the window is shorter than `n` frames).
+pub fn intervals(from: u64, to: u64, n: u64) -> Vec<(u64, u64)> {
+    let w = to - from;
+    let n = n.min(w).max(1);
+    let size = w / n;
+    (0..n)
+        .map(|k| {
+            let f0 = from + k * size;
+            let f1 = if k + 1 == n { to } else { f0 + size };
+            (f0, f1)
+        })
+        .collect()
+}
+
 /// Runs `robosoc plot`.
 pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
     let log =
@@ -187,6 +229,7 @@ pub fn run(a: PlotArgs) -> Result<(), (u8, String)> {
         var: a.var.clone(),
         vs: a.vs.clone(),
         object: a.object.clone(),
+        stat: a.stat.clone(),
         source: a.source.clone(),
         from: a.from.clone(),
         to: a.to.clone(),
@@ -245,7 +288,7 @@ pub fn draw(
         report(&rec, &args, from, to)
     };
     match a.chart.as_str() {
-        "work-intervals" => {
+        "work-intervals" | "distance" => {
             if a.intervals == 0 || a.intervals > 1000 {
                 return Err((2, "--intervals must be 1..=1000".into()));
             }
@@ -253,37 +296,65 @@ pub fn draw(
             let rec = Recording::build(meta, frames, &a.source, "auto")
                 .map_err(|e| (1u8, format!("{}: {e}", label.display())))?;
             let whole = report(&rec, &args, from, to)?;
-            let (from, to) = (whole.from_frame, whole.to_frame);
-            let n = a.intervals;
-            let mut series: Vec<Series> = whole
-                .robots
-                .iter()
-                .map(|r| Series {
-                    name: label_of(&r.team, r.id),
-                    points: Vec::new(),
+            let parts = intervals(whole.from_frame, whole.to_frame, a.intervals)
+                .into_iter()
+                .map(|(f0, f1)| report(&rec, &args, Some(f0), Some(f1)))
+                .collect::<Result<Vec<_>, _>>()?;
+            let n = parts.len();
+            if a.chart == "distance" {
+                // Spec §2.7: one bar per robot, stacked by the same intervals, so the bar's
+                // height is the robot's whole distance.
+                let groups: Vec<(String, Vec<(String, f64)>)> = whole
+                    .robots
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| {
+                        (
+                            label_of(&r.team, r.id),
+                            parts
+                                .iter()
+                                .enumerate()
+                                .map(|(k, p)| {
+                                    (format!("interval {}", k + 1), p.robots[i].stats.distance_m)
+                                })
+                                .collect(),
+                        )
+                    })
+                    .collect();
+                charts::write_chart(out, |out| {
+                    charts::stacked_bar_svg(
+                        out,
+                        &format!("Distance travelled, stacked by {n} equal intervals"),
+                        "distance (m)",
+                        &groups,
+                    )
                 })
-                .collect();
-            for k in 0..n {
-                let f0 = from + (to - from) * k / n;
-                let f1 = from + (to - from) * (k + 1) / n;
-                if f1 <= f0 {
-                    continue;
-                }
-                let part = report(&rec, &args, Some(f0), Some(f1))?;
-                for (s, r) in series.iter_mut().zip(&part.robots) {
-                    s.points.push(((k + 1) as f64, r.stats.total_work_j));
-                }
+                .map_err(io)?;
+            } else {
+                let series: Vec<Series> = whole
+                    .robots
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| Series {
+                        name: label_of(&r.team, r.id),
+                        points: parts
+                            .iter()
+                            .enumerate()
+                            .map(|(k, p)| ((k + 1) as f64, p.robots[i].stats.total_work_j))
+                            .collect(),
+                    })
+                    .collect();
+                charts::write_chart(out, |out| {
+                    charts::line_svg(
+                        out,
+                        &format!("Work per robot over {n} equal intervals"),
+                        "interval",
+                        "total work (J)",
+                        series,
+                    )
+                })
+                .map_err(io)?;
             }
-            charts::write_chart(out, |out| {
-                charts::line_svg(
-                    out,
-                    &format!("Work per robot over {n} equal intervals"),
-                    "interval",
-                    "total work (J)",
-                    series,
-                )
-            })
-            .map_err(io)?;
         }
         "work-share" => {
             let s = stats()?;
@@ -292,28 +363,34 @@ pub fn draw(
                 .iter()
                 .map(|r| (label_of(&r.team, r.id), r.stats.total_work_j))
                 .collect();
+            // Spec §2.7: shares of a zero total mean nothing; no pie is drawn.
+            if slices.iter().all(|s| s.1 <= 0.0) {
+                return Err((
+                    1,
+                    "no pie chart: every robot's total work in the window is zero".into(),
+                ));
+            }
             charts::write_chart(out, |out| {
                 charts::pie_svg(out, "Share of the total work", &slices)
             })
             .map_err(io)?;
         }
-        "distance" => {
+        "compare" => {
+            let stat = a.stat.as_deref().unwrap_or("distance_m");
             let s = stats()?;
             let mut groups: Vec<(String, Vec<(String, f64)>)> = Vec::new();
             for r in &s.robots {
-                let g = match groups.iter().position(|g| g.0 == r.team) {
-                    Some(g) => g,
-                    None => {
-                        groups.push((r.team.clone(), Vec::new()));
-                        groups.len() - 1
-                    }
-                };
-                groups[g]
-                    .1
-                    .push((format!("robot {}", r.id), r.stats.distance_m));
+                let v = serde_json::to_value(&r.stats).map_err(|e| (1u8, e.to_string()))?;
+                let x = v.get(stat).and_then(|x| x.as_f64()).ok_or_else(|| {
+                    (
+                        2u8,
+                        format!("--stat: '{stat}' is not one of {}", STATS.join(", ")),
+                    )
+                })?;
+                groups.push((label_of(&r.team, r.id), vec![(stat.to_string(), x)]));
             }
             charts::write_chart(out, |out| {
-                charts::stacked_bar_svg(out, "Distance travelled", "distance (m)", &groups)
+                charts::stacked_bar_svg(out, &format!("{stat} per robot"), stat, &groups)
             })
             .map_err(io)?;
         }
@@ -424,4 +501,21 @@ pub fn draw(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::intervals;
+
+    #[test]
+    fn intervals_are_floor_sized_and_the_last_takes_the_leftover() {
+        // Spec §2.7: ⌊|W|/4⌋ frames each, the last also takes the leftover frames.
+        assert_eq!(intervals(0, 10, 4), vec![(0, 2), (2, 4), (4, 6), (6, 10)]);
+        assert_eq!(
+            intervals(100, 3700, 4),
+            vec![(100, 1000), (1000, 1900), (1900, 2800), (2800, 3700)]
+        );
+        // A window shorter than the intervals asked for: one frame each.
+        assert_eq!(intervals(5, 7, 4), vec![(5, 6), (6, 7)]);
+    }
 }

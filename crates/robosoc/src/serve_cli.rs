@@ -2,12 +2,17 @@
 //! `system.md` §2.4–2.7) on the `net` crate's server, with statistics and charts computed by the
 //! same code as `robosoc stats` and `robosoc plot`.
 
-use robosoc_log::read_log;
+use robosoc_geom::{Side, Vec2, FRAME_DT};
+use robosoc_log::{proto, read_log};
+use robosoc_net::live::proto::client_message::Command;
+use robosoc_net::live::{ControlPort, ControlState, Hub};
 use robosoc_net::{Analyst, Params, ReplayData, Shared};
 use serde_json::Value;
 use std::path::Path;
 use std::sync::{Arc, Mutex, RwLock};
+use std::time::{Duration, Instant};
 
+use crate::match_loop::Match;
 use crate::plot_cli::{chart_svg, ChartSpec};
 use crate::stats_cli::{params_args, report, window, Recording};
 
@@ -56,12 +61,235 @@ impl Analyst for WebAnalyst {
     }
 }
 
-/// Starts the web app on `addr` for `data` and says where.
-pub fn start(addr: &str, data: Shared) -> Result<robosoc_net::RunningServer, (u8, String)> {
-    let srv =
-        robosoc_net::start(addr, data, Arc::new(WebAnalyst::default())).map_err(|e| (1u8, e))?;
+/// Starts the web app on `addr` for `data` (and the live stream of `hub`) and says where.
+pub fn start(
+    addr: &str,
+    data: Shared,
+    hub: Option<Arc<Hub>>,
+) -> Result<robosoc_net::RunningServer, (u8, String)> {
+    let srv = robosoc_net::start(addr, data, Arc::new(WebAnalyst::default()), hub)
+        .map_err(|e| (1u8, e))?;
     eprintln!("serving http://{}/ (Ctrl-C to stop)", srv.addr());
     Ok(srv)
+}
+
+/// The controller token: the one given, `ROBOSOC_TOKEN`, or 128 random bits from the
+/// operating system.
+pub fn controller_token(given: Option<&str>) -> Result<String, String> {
+    if let Some(t) = given
+        .map(str::to_string)
+        .or_else(|| std::env::var("ROBOSOC_TOKEN").ok())
+    {
+        if t.len() < 8
+            || !t
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err("the controller token must be at least 8 letters, digits, - or _".into());
+        }
+        return Ok(t);
+    }
+    let mut b = [0u8; 16];
+    std::fs::File::open("/dev/urandom")
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut b))
+        .map_err(|e| {
+            format!("cannot make a controller token (/dev/urandom: {e}); set ROBOSOC_TOKEN")
+        })?;
+    Ok(b.iter().map(|x| format!("{x:02x}")).collect())
+}
+
+fn side_of(team: i32) -> Result<Side, String> {
+    match proto::Team::try_from(team) {
+        Ok(proto::Team::Home) => Ok(Side::Home),
+        Ok(proto::Team::Away) => Ok(Side::Away),
+        _ => Err("team must be home or away".into()),
+    }
+}
+
+/// Sets `path` (dotted) in a TOML document to `value` (TOML syntax); with `must_exist` the key
+/// must already be there (parameter sets that would otherwise ignore a misspelt name).
+pub fn set_toml_path(
+    text: &str,
+    path: &str,
+    value: &str,
+    must_exist: bool,
+) -> Result<String, String> {
+    let mut table: toml::Table =
+        toml::from_str(text).map_err(|e| format!("current parameters: {e}"))?;
+    let v = toml::from_str::<toml::Table>(&format!("v = {value}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .ok_or_else(|| {
+            format!("'{value}' is not a value (numbers as 70, words in quotes as \"normal\")")
+        })?;
+    let parts: Vec<&str> = path.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("'{path}' is not a parameter name (section.name)"));
+    }
+    let mut cur = &mut table;
+    for p in &parts[..parts.len() - 1] {
+        if !cur.contains_key(*p) {
+            if must_exist {
+                return Err(format!("unknown parameter '{path}'"));
+            }
+            cur.insert(p.to_string(), toml::Value::Table(toml::Table::new()));
+        }
+        cur = match cur.get_mut(*p) {
+            Some(toml::Value::Table(t)) => t,
+            _ => return Err(format!("unknown parameter '{path}'")),
+        };
+    }
+    let last = parts[parts.len() - 1];
+    match cur.get(last) {
+        Some(toml::Value::Table(_)) => {
+            return Err(format!("'{path}' is a section, not a parameter"))
+        }
+        None if must_exist => return Err(format!("unknown parameter '{path}'")),
+        _ => {}
+    }
+    cur.insert(last.to_string(), v);
+    toml::to_string(&table).map_err(|e| e.to_string())
+}
+
+/// Applies one controller command between two frames (spec §2.8: a single step at a frame
+/// boundary); the change as logged, or why it was refused.
+pub fn apply(
+    m: &mut Match,
+    cmd: &Command,
+    paused: &mut bool,
+) -> Result<proto::ControlChange, String> {
+    let change = |kind: &str, team: i32, name: String, value: String| proto::ControlChange {
+        frame: 0,
+        kind: kind.into(),
+        team,
+        name,
+        value,
+        request_id: 0,
+    };
+    match cmd {
+        Command::SetParam(p) => {
+            let side = side_of(p.team)?;
+            if let Some(rest) = p.name.strip_prefix("motion.") {
+                let next = set_toml_path(&m.team_motion(side), rest, &p.value, true)?;
+                m.set_team_motion(side, &next)?;
+            } else {
+                let current = m.team_params(side);
+                if current.is_empty() {
+                    return Err(format!(
+                        "the {side} team's strategy ({}) has no behaviour parameters",
+                        m.strategy_name(side)
+                    ));
+                }
+                let next = set_toml_path(&current, &p.name, &p.value, false)?;
+                m.set_team_params(side, &next)?;
+            }
+            Ok(change("set_param", p.team, p.name.clone(), p.value.clone()))
+        }
+        Command::SetStrategy(s) => {
+            let side = side_of(s.team)?;
+            m.set_strategy(side, &s.name)?;
+            Ok(change(
+                "set_strategy",
+                s.team,
+                s.name.clone(),
+                String::new(),
+            ))
+        }
+        Command::Pause(_) => {
+            *paused = true;
+            Ok(change("pause", 0, String::new(), String::new()))
+        }
+        Command::Resume(_) => {
+            *paused = false;
+            Ok(change("resume", 0, String::new(), String::new()))
+        }
+        Command::PlaceBall(b) => {
+            let f = m.config().field_geometry()?;
+            let ok = |v: f64, lim: f64| v.is_finite() && v.abs() <= lim;
+            if !ok(b.x, f.length / 2.0) || !ok(b.y, f.width / 2.0) {
+                return Err(format!(
+                    "({}, {}) is off the field ({} × {} m, centre origin)",
+                    b.x, b.y, f.length, f.width
+                ));
+            }
+            if !ok(b.vx, 10.0) || !ok(b.vy, 10.0) || b.vx.hypot(b.vy) > 10.0 {
+                return Err("ball speed must be at most 10 m/s".into());
+            }
+            m.simulator()
+                .place_ball(Vec2::new(b.x, b.y), Vec2::new(b.vx, b.vy));
+            m.reset_tracking();
+            Ok(change(
+                "place_ball",
+                0,
+                String::new(),
+                format!("{} {} {} {}", b.x, b.y, b.vx, b.vy),
+            ))
+        }
+    }
+}
+
+fn publish_state(m: &Match, port: &ControlPort, paused: bool) {
+    port.set_state(ControlState {
+        home_params: m.team_params(Side::Home),
+        away_params: m.team_params(Side::Away),
+        home_strategy: m.strategy_name(Side::Home).into(),
+        away_strategy: m.strategy_name(Side::Away).into(),
+        home_motion: m.team_motion(Side::Home),
+        away_motion: m.team_motion(Side::Away),
+        paused,
+    });
+}
+
+/// Plays a served match in real time, applying the controller's commands between frames
+/// (pause stops the clock; frames resume on their own 60 Hz ticks). Every applied change is
+/// acknowledged with the frame from which it takes effect and logged on that frame.
+pub fn run_live<E>(
+    m: &mut Match,
+    port: &mut ControlPort,
+    mut sink: impl FnMut(&proto::Frame) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut paused = false;
+    let mut pending: Vec<proto::ControlChange> = Vec::new();
+    let (mut t0, mut n0) = (Instant::now(), m.frame());
+    publish_state(m, port, paused);
+    while !m.finished() {
+        let mut changed = false;
+        while let Some(req) = port.try_next() {
+            let frame = m.frame();
+            let was_paused = paused;
+            match apply(m, &req.command, &mut paused) {
+                Ok(mut c) => {
+                    c.frame = frame;
+                    c.request_id = req.request_id;
+                    if paused || was_paused {
+                        // No frame goes out while paused: tell the clients now.
+                        port.notice(frame, vec![c.clone()], paused);
+                    }
+                    pending.push(c);
+                    port.answer(req, Ok(frame));
+                    changed = true;
+                }
+                Err(e) => port.answer(req, Err(e)),
+            }
+        }
+        if changed {
+            publish_state(m, port, paused);
+        }
+        if paused {
+            std::thread::sleep(Duration::from_millis(5));
+            (t0, n0) = (Instant::now(), m.frame());
+            continue;
+        }
+        let due = t0 + Duration::from_secs_f64((m.frame() - n0) as f64 * FRAME_DT);
+        let now = Instant::now();
+        if due > now {
+            std::thread::sleep(due - now);
+        }
+        let mut f = m.step();
+        f.changes = std::mem::take(&mut pending);
+        sink(&f)?;
+    }
+    Ok(())
 }
 
 /// Runs `robosoc serve LOG`: loads the log and serves it until interrupted.
@@ -78,5 +306,5 @@ pub fn serve_log(log: &Path, addr: &str) -> Result<(), (u8, String)> {
         meta,
         contents.frames,
     )));
-    start(addr, data)?.wait().map_err(|e| (1, e))
+    start(addr, data, None)?.wait().map_err(|e| (1, e))
 }

@@ -397,7 +397,12 @@ fn stats_of_a_match_log_add_up_across_windows() {
     for (chart, extra, needle) in [
         ("work-intervals", vec!["--intervals", "3"], "home 1"),
         ("work-share", vec![], "%"),
-        ("distance", vec![], "robot 2"),
+        ("distance", vec![], "interval 4"),
+        (
+            "compare",
+            vec!["--stat", "max_speed"],
+            "max_speed per robot",
+        ),
         ("series", vec!["--var", "ball.speed"], "ball.speed"),
         ("heatmap", vec!["--object", "home:1"], "home:1"),
         ("trajectories", vec![], "away 2"),
@@ -431,6 +436,46 @@ fn stats_of_a_match_log_add_up_across_windows() {
     let (c, _, e) = robosoc(&["plot", log_s, "--chart", "series", "--out", "/tmp/x.svg"]);
     assert_eq!(c, 2);
     assert!(e.contains("needs --var"), "{e}");
+    let bad = dir.path().join("bad.svg");
+    let (c, _, e) = robosoc(&[
+        "plot",
+        log_s,
+        "--chart",
+        "compare",
+        "--stat",
+        "height",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 2);
+    assert!(e.contains("not one of") && e.contains("distance_m"), "{e}");
+    // Robots that never move do no work: no pie chart is drawn (spec §2.7).
+    let idle = dir.path().join("idle.mcap");
+    let (c, _, e) = robosoc(&[
+        "match",
+        "--home",
+        "idle",
+        "--away",
+        "idle",
+        "--duration",
+        "2",
+        "--log",
+        idle.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let (c, _, e) = robosoc(&[
+        "plot",
+        idle.to_str().unwrap(),
+        "--chart",
+        "work-share",
+        "--source",
+        "truth",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 1);
+    assert!(e.contains("no pie chart"), "{e}");
+    assert!(!bad.exists());
     // CSV: a header and one row per robot; the table names every robot.
     let (_, csv, _) = robosoc(&["stats", log_s, "--csv"]);
     assert_eq!(csv.lines().count(), 7);

@@ -1,0 +1,339 @@
+//! Networked mode over real WebSockets (spec `system.md` §2.8, §2.10 #13): roles and tokens,
+//! exactly-once changes that reach the match, the spectators and the log, decimation, pause,
+//! ball placement, malformed and oversized messages, clients vanishing mid-stream.
+
+mod common;
+use common::start;
+
+use futures_util::{SinkExt, StreamExt};
+use prost::Message as _;
+use robosoc_log::proto as log;
+use robosoc_net::live::proto::{
+    client_message::Command, server_message::Body, ClientMessage, Pause, PlaceBall, Resume,
+    ServerMessage, SetParam, SetStrategy,
+};
+use std::time::Duration;
+use tokio::net::TcpStream;
+use tokio_tungstenite::tungstenite::Message;
+use tokio_tungstenite::{connect_async, MaybeTlsStream, WebSocketStream};
+
+type Ws = WebSocketStream<MaybeTlsStream<TcpStream>>;
+const TOKEN: &str = "test-token-1234";
+
+async fn connect(addr: &str, query: &str) -> Result<Ws, String> {
+    connect_async(format!("ws://{addr}/ws{query}"))
+        .await
+        .map(|(ws, _)| ws)
+        .map_err(|e| e.to_string())
+}
+
+/// The next server message (skipping nothing), within 10 s.
+async fn next(ws: &mut Ws) -> Option<Body> {
+    loop {
+        let m = tokio::time::timeout(Duration::from_secs(10), ws.next())
+            .await
+            .ok()??
+            .ok()?;
+        match m {
+            Message::Binary(b) => return ServerMessage::decode(&b[..]).ok()?.body,
+            Message::Close(_) => return None,
+            _ => continue,
+        }
+    }
+}
+
+/// The next Ack or Reject, skipping frames.
+async fn answer(ws: &mut Ws) -> Body {
+    loop {
+        match next(ws).await.expect("the server answers") {
+            b @ (Body::Ack(_) | Body::Reject(_)) => return b,
+            _ => continue,
+        }
+    }
+}
+
+async fn send(ws: &mut Ws, id: u64, command: Command) {
+    let m = ClientMessage {
+        request_id: id,
+        command: Some(command),
+    };
+    ws.send(Message::Binary(m.encode_to_vec().into()))
+        .await
+        .unwrap();
+}
+
+fn set(name: &str, value: &str) -> Command {
+    Command::SetParam(SetParam {
+        team: log::Team::Home as i32,
+        name: name.into(),
+        value: value.into(),
+    })
+}
+
+fn rejected(b: &Body, want: &str) {
+    match b {
+        Body::Reject(r) => assert!(r.reason.contains(want), "{}", r.reason),
+        other => panic!("expected a refusal with '{want}', got {other:?}"),
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn roles_tokens_and_exactly_once_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let log_path = dir.path().join("live.mcap");
+    let srv = start(&[
+        "match",
+        "--home",
+        "stbc",
+        "--away",
+        "chaser",
+        "--duration",
+        "12",
+        "--log",
+        log_path.to_str().unwrap(),
+        "--serve",
+        "127.0.0.1:0",
+        "--token",
+        TOKEN,
+    ]);
+    let a = srv.addr.clone();
+    assert!(
+        srv.lines
+            .iter()
+            .any(|l| l.contains(&format!("?token={TOKEN}"))),
+        "{:?}",
+        srv.lines
+    );
+
+    // A spectator: no credentials, receives frames, may not change anything.
+    let mut spec = connect(&a, "").await.unwrap();
+    match next(&mut spec).await.unwrap() {
+        Body::Hello(h) => {
+            assert_eq!(h.role, "spectator");
+            assert_eq!(h.frame_rate, 60.0);
+            assert!(
+                h.home_params.contains("attack_line_pct"),
+                "{}",
+                h.home_params
+            );
+            assert_eq!(h.home_strategy, "stbc");
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut numbers = Vec::new();
+    while numbers.len() < 5 {
+        if let Some(Body::Frame(f)) = next(&mut spec).await {
+            assert_eq!(f.robots.len(), 6);
+            numbers.push(f.frame_number);
+        }
+    }
+    assert!(numbers.windows(2).all(|w| w[1] > w[0]), "{numbers:?}");
+    send(&mut spec, 1, set("roles.attack_line_pct", "75")).await;
+    rejected(&answer(&mut spec).await, "spectators may only watch");
+
+    // Wrong token: refused before the upgrade.
+    let e = connect(&a, "?token=wrong-token-00").await.unwrap_err();
+    assert!(e.contains("401"), "{e}");
+
+    // The controller.
+    let mut ctl = connect(&a, &format!("?token={TOKEN}")).await.unwrap();
+    match next(&mut ctl).await.unwrap() {
+        Body::Hello(h) => assert_eq!(h.role, "controller"),
+        other => panic!("{other:?}"),
+    }
+    // Only one controller at a time.
+    let e = connect(&a, &format!("?token={TOKEN}")).await.unwrap_err();
+    assert!(e.contains("409"), "{e}");
+
+    send(&mut ctl, 1, set("roles.attack_line_pct", "75")).await;
+    let frame = match answer(&mut ctl).await {
+        Body::Ack(k) => {
+            assert!(!k.duplicate);
+            k.frame
+        }
+        other => panic!("{other:?}"),
+    };
+    // A resend of the same request is acknowledged, not applied again.
+    send(&mut ctl, 1, set("roles.attack_line_pct", "75")).await;
+    match answer(&mut ctl).await {
+        Body::Ack(k) => {
+            assert!(k.duplicate);
+            assert_eq!(k.frame, frame);
+        }
+        other => panic!("{other:?}"),
+    }
+    send(&mut ctl, 2, set("roles.no_such_thing", "1")).await;
+    rejected(&answer(&mut ctl).await, "unknown");
+    send(&mut ctl, 3, set("roles.attack_line_pct", "500")).await;
+    rejected(&answer(&mut ctl).await, "attack");
+    send(&mut ctl, 4, set("roles.attack_line_pct", "seventy")).await;
+    rejected(&answer(&mut ctl).await, "not a value");
+    send(&mut ctl, 5, set("motion.profile.no_such", "1")).await;
+    rejected(&answer(&mut ctl).await, "unknown parameter");
+    let mut strategy = Command::SetStrategy(SetStrategy {
+        team: log::Team::Away as i32,
+        name: "nonsense".into(),
+    });
+    send(&mut ctl, 6, strategy.clone()).await;
+    rejected(&answer(&mut ctl).await, "nonsense");
+    if let Command::SetStrategy(s) = &mut strategy {
+        s.name = "idle".into();
+    }
+    send(&mut ctl, 7, strategy).await;
+    assert!(matches!(answer(&mut ctl).await, Body::Ack(_)));
+    send(
+        &mut ctl,
+        8,
+        Command::PlaceBall(PlaceBall {
+            x: 5.0,
+            y: 0.0,
+            vx: 0.0,
+            vy: 0.0,
+        }),
+    )
+    .await;
+    rejected(&answer(&mut ctl).await, "off the field");
+    send(
+        &mut ctl,
+        9,
+        Command::PlaceBall(PlaceBall {
+            x: 0.3,
+            y: 0.2,
+            vx: 0.0,
+            vy: 0.0,
+        }),
+    )
+    .await;
+    assert!(matches!(answer(&mut ctl).await, Body::Ack(_)));
+    // Malformed bytes and a message with no command.
+    ctl.send(Message::Binary(vec![0xff, 0xff, 0xff].into()))
+        .await
+        .unwrap();
+    rejected(&answer(&mut ctl).await, "malformed");
+    ctl.send(Message::Binary(
+        ClientMessage {
+            request_id: 10,
+            command: None,
+        }
+        .encode_to_vec()
+        .into(),
+    ))
+    .await
+    .unwrap();
+    rejected(&answer(&mut ctl).await, "no command");
+
+    // The spectator sees the change on the frame it took effect.
+    let mut seen = None;
+    for _ in 0..600 {
+        if let Some(Body::Frame(f)) = next(&mut spec).await {
+            if let Some(c) = f.changes.iter().find(|c| c.request_id == 1) {
+                seen = Some((f.frame_number, c.clone()));
+                break;
+            }
+        }
+    }
+    let (at, c) = seen.expect("the spectator is told of the change");
+    assert_eq!(at, frame);
+    assert_eq!(c.name, "roles.attack_line_pct");
+    assert_eq!(c.value, "75");
+
+    // Pause: frames stop (a notice says so); resume: they continue.
+    send(&mut ctl, 11, Command::Pause(Pause {})).await;
+    let paused_at = match answer(&mut ctl).await {
+        Body::Ack(k) => k.frame,
+        other => panic!("{other:?}"),
+    };
+    let mut notice = false;
+    let mut last = 0;
+    let t = std::time::Instant::now();
+    while t.elapsed() < Duration::from_millis(600) {
+        match tokio::time::timeout(Duration::from_millis(100), next(&mut spec)).await {
+            Ok(Some(Body::Frame(f))) if f.notice => notice |= f.paused,
+            Ok(Some(Body::Frame(f))) => last = f.frame_number,
+            _ => {}
+        }
+    }
+    assert!(notice, "spectators are told of the pause");
+    assert!(
+        last <= paused_at,
+        "no frame after the pause: {last} > {paused_at}"
+    );
+    send(&mut ctl, 12, Command::Resume(Resume {})).await;
+    assert!(matches!(answer(&mut ctl).await, Body::Ack(_)));
+    let mut resumed = false;
+    for _ in 0..200 {
+        if let Some(Body::Frame(f)) = next(&mut spec).await {
+            if !f.notice && f.frame_number > paused_at {
+                resumed = true;
+                break;
+            }
+        }
+    }
+    assert!(resumed, "frames continue after resume");
+
+    // An oversized message closes that connection only.
+    ctl.send(Message::Binary(vec![0u8; 64 * 1024].into()))
+        .await
+        .ok();
+    let mut closed = false;
+    for _ in 0..100 {
+        match tokio::time::timeout(Duration::from_secs(5), ctl.next()).await {
+            Ok(None) | Ok(Some(Err(_))) | Ok(Some(Ok(Message::Close(_)))) | Err(_) => {
+                closed = true;
+                break;
+            }
+            _ => continue,
+        }
+    }
+    assert!(closed, "the oversized sender is disconnected");
+    // A spectator that decimates to 20 frames per second gets every third frame.
+    let mut thin = connect(&a, "?rate=20").await.unwrap();
+    match next(&mut thin).await.unwrap() {
+        Body::Hello(h) => assert_eq!(h.decimation, 3),
+        other => panic!("{other:?}"),
+    }
+    let mut nums = Vec::new();
+    while nums.len() < 4 {
+        if let Some(Body::Frame(f)) = next(&mut thin).await {
+            nums.push(f.frame_number);
+        }
+    }
+    assert!(nums.iter().all(|n| n % 3 == 0), "{nums:?}");
+    // A client that vanishes mid-stream (no close handshake) harms nobody.
+    let raw = connect(&a, "").await.unwrap();
+    drop(raw.into_inner());
+    // The controller's seat is free again after its connection ended.
+    let mut ctl2 = connect(&a, &format!("?token={TOKEN}")).await.unwrap();
+    assert!(matches!(next(&mut ctl2).await.unwrap(), Body::Hello(_)));
+    assert!(matches!(next(&mut spec).await.unwrap(), Body::Frame(_)));
+    drop((spec, thin, ctl2));
+
+    // The log holds each accepted change exactly once, on the frame it took effect.
+    let mut child = srv;
+    let t0 = std::time::Instant::now();
+    loop {
+        let info = std::process::Command::new(env!("CARGO_BIN_EXE_robosoc"))
+            .args(["log", "info", log_path.to_str().unwrap(), "--json"])
+            .output()
+            .unwrap();
+        let done = info.status.success()
+            && String::from_utf8_lossy(&info.stdout).contains("\"integrity\":\"complete\"");
+        if done {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(60), "the match ends");
+        tokio::time::sleep(Duration::from_millis(250)).await;
+    }
+    let _ = child.child.kill();
+    let contents = robosoc_log::read_log(&log_path).unwrap();
+    let changes: Vec<(u64, log::ControlChange)> = contents
+        .frames
+        .iter()
+        .flat_map(|f| f.changes.iter().map(move |c| (f.frame_number, c.clone())))
+        .collect();
+    let ids: Vec<u64> = changes.iter().map(|c| c.1.request_id).collect();
+    assert_eq!(ids, vec![1, 7, 9, 11, 12], "{changes:?}");
+    assert_eq!(changes[0].0, frame);
+    assert_eq!(changes[0].1.frame, frame);
+    assert_eq!(changes[1].1.kind, "set_strategy");
+}
