@@ -302,6 +302,54 @@ try {
     }
     await p.close();
   });
+  await test('two browsers on one live match: the controller moves a slider, the spectator and the log see it', async () => {
+    const liveLog = join(dir, 'controlled.mcap');
+    const token = 'browser-test-token';
+    const { url: u } = await serve(['match', '--home', 'stbc', '--seed', '4', '--duration', '8', '--log', liveLog, '--serve', '127.0.0.1:0', '--token', token]);
+    const ctl = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+    const spec = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+    await ctl.goto(`${u}?token=${token}`);
+    await spec.goto(u);
+    for (const p of [ctl, spec]) {
+      await p.waitForSelector('body[data-ready="1"]');
+      await p.click('[data-tab="control"]');
+    }
+    await ctl.waitForFunction(() => document.getElementById('panel-role').textContent.startsWith('controller'));
+    await spec.waitForFunction(() => document.getElementById('panel-role').textContent.startsWith('spectator'));
+    const slider = '#slider-roles-attack_line_pct';
+    assert.equal(await ctl.inputValue(slider), '60');
+    assert.equal(await spec.isDisabled(slider), true, 'the spectator cannot move the slider');
+    assert.equal(await ctl.isDisabled(slider), false);
+    // The spectator's live view is drawn from the WebSocket stream.
+    await spec.click('[data-tab="replay"]');
+    await spec.waitForFunction(() => window.robosocLive.L.frames > 10);
+    // proto3 zeros decode as zeros: the score reads 0 – 0, not "undefined".
+    assert.match(await spec.textContent('#score'), /stbc 0 – 0 chaser/);
+    await spec.click('[data-tab="control"]');
+    await ctl.$eval(slider, (el) => { el.value = '80'; el.dispatchEvent(new Event('input', { bubbles: true })); el.dispatchEvent(new Event('change', { bubbles: true })); });
+    await ctl.waitForFunction(() => /applied from frame \d+/.test(document.getElementById('panel-message').textContent));
+    const applied = parseInt(/frame (\d+)/.exec(await ctl.textContent('#panel-message'))[1], 10);
+    await spec.waitForFunction(() => document.querySelector('#changes li') !== null);
+    const line = await spec.textContent('#changes li');
+    assert.match(line, new RegExp(`frame ${applied}: set param home roles.attack_line_pct 80`));
+    if (shots) await ctl.screenshot({ path: join(shots, 'control.png'), fullPage: true });
+    // A spectator's command is refused by the server even if the page were changed to send it.
+    await spec.evaluate(() => window.robosocLive.command({ pause: true }, 'pause'));
+    await spec.waitForFunction(() => document.getElementById('panel-message').textContent.includes('spectators may only watch'));
+    await ctl.close();
+    await spec.close();
+    // The log records the change on the frame it took effect.
+    for (let k = 0; k < 100; k++) {
+      try {
+        if (JSON.parse(run('log', 'info', liveLog, '--json')).integrity === 'complete') break;
+      } catch (e) { /* still being written */ }
+      await new Promise((r) => setTimeout(r, 200));
+    }
+    run('export', liveLog, '--csv', join(dir, 'controlled-csv'));
+    const changes = readFileSync(join(dir, 'controlled-csv', 'changes.csv'), 'utf8').trim().split('\n');
+    assert.equal(changes.length, 2, changes.join('\n'));
+    assert.match(changes[1], new RegExp(`^${applied},set_param,home,roles.attack_line_pct,80,`));
+  });
 } finally {
   await browser.close();
   for (const c of children) c.kill();

@@ -126,6 +126,7 @@ pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError>
         "events.csv",
         "frame,time,kind,team,half,score_home,score_away,x,y,description",
     )?;
+    let mut changes = Csv::create(dir, "changes.csv", "frame,kind,team,name,value,request_id")?;
     let mut timings = Csv::create(
         dir,
         "timings.csv",
@@ -203,6 +204,17 @@ pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError>
                 field(&e.description)
             ))?;
         }
+        for c in &f.changes {
+            changes.line(&format!(
+                "{},{},{},{},{},{}",
+                f.frame_number,
+                field(&c.kind),
+                if c.team == 0 { "" } else { team_name(c.team) },
+                field(&c.name),
+                field(&c.value),
+                c.request_id
+            ))?;
+        }
         if let Some(t) = &f.timings {
             timings.line(&format!(
                 "{},{},{},{},{},{},{},{},{}",
@@ -219,7 +231,7 @@ pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError>
         }
     }
     let mut written = Vec::new();
-    for c in [det, tracked, truth, cmds, events, timings] {
+    for c in [det, tracked, truth, cmds, events, changes, timings] {
         written.push(c.path.clone());
         c.finish()?;
     }

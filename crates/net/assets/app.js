@@ -547,7 +547,15 @@ function latestLoaded(n) {
 function render() {
   const m = S.meta;
   if (!m || S.cur === null) return;
-  let f = frame(S.cur);
+  let f = null;
+  const LV = window.robosocLive;
+  if (m.live && $('follow').checked && LV && LV.L.cur) {
+    // Following a live match: the WebSocket stream, interpolated between its last two frames.
+    f = LV.interpolated(performance.now());
+    S.cur = f.n;
+  } else {
+    f = frame(S.cur);
+  }
   // Following a live match, the newest frame may not have arrived yet: show the newest that
   // has (a fraction of a second behind, like a jitter buffer).
   if (!f && m.live && $('follow').checked) {
@@ -645,6 +653,14 @@ async function main() {
   if (!m.runs.length) $('status').textContent = 'no frames yet';
   render();
   if (m.live) {
+    $('control-tab').hidden = false;
+    window.robosocLive.bindPanel();
+    window.robosocLive.connectLive();
+    const animate = () => {
+      if (S.meta.live && $('follow').checked && S.tab === 'replay') render();
+      requestAnimationFrame(animate);
+    };
+    requestAnimationFrame(animate);
     const poll = async () => {
       try { await loadMeta(); } catch (e) { $('status').textContent = `server: ${e.message}`; }
       $('mode').textContent = S.meta.live ? 'LIVE' : 'replay (match over)';

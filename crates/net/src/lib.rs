@@ -241,6 +241,10 @@ fn router(state: AppState) -> Router {
             get(|| async { asset("text/javascript; charset=utf-8", APP_JS) }),
         )
         .route(
+            "/live.js",
+            get(|| async { asset("text/javascript; charset=utf-8", LIVE_JS) }),
+        )
+        .route(
             "/style.css",
             get(|| async { asset("text/css; charset=utf-8", STYLE_CSS) }),
         )
@@ -257,6 +261,8 @@ fn router(state: AppState) -> Router {
 pub const INDEX_HTML: &str = include_str!("../assets/index.html");
 /// The application script.
 pub const APP_JS: &str = include_str!("../assets/app.js");
+/// The live stream client and the controller panel.
+pub const LIVE_JS: &str = include_str!("../assets/live.js");
 /// The style sheet.
 pub const STYLE_CSS: &str = include_str!("../assets/style.css");
 
