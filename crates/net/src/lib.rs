@@ -134,6 +134,9 @@ pub fn live_feed(shared: &Shared, hub: Option<Arc<live::Hub>>) -> LiveFeed {
                         None => {
                             d.finished = true;
                             d.live = false;
+                            if let Some(h) = &hub {
+                                h.end(d.frames.last().map_or(0, |f| f.frame_number));
+                            }
                         }
                     }
                 }

@@ -269,6 +269,22 @@ impl Hub {
         });
     }
 
+    /// Tells every client the match is over (a notice with a `match_over` change).
+    pub fn end(&self, frame: u64) {
+        let msg = proto::LiveFrame {
+            frame_number: frame,
+            changes: vec![log::ControlChange {
+                frame,
+                kind: "match_over".into(),
+                ..Default::default()
+            }],
+            notice: true,
+            sent_unix_us: unix_us(),
+            ..Default::default()
+        };
+        self.publish(frame, true, msg);
+    }
+
     /// Clients connected now.
     pub fn clients(&self) -> usize {
         self.clients.load(Ordering::Relaxed)

@@ -35,6 +35,7 @@ pub mod timing;
 pub mod v4l2;
 pub mod vision_cli;
 pub mod vision_tools;
+pub mod watch_cli;
 
 pub use config::{MatchConfig, VisionKind};
 pub use match_loop::{Match, MatchSummary};

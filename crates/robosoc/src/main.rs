@@ -69,6 +69,12 @@ enum Command {
         after_help = "Examples:\n  robosoc serve demo.mcap --addr 127.0.0.1:8080\n  robosoc serve --live --seed 7 --log live.mcap"
     )]
     Serve(ServeArgs),
+    /// Watch a live match from a terminal (a remote station): score, events, robot states;
+    /// --record keeps a log of the stream, --set changes parameters with the controller token.
+    #[command(
+        after_help = "Examples:\n  robosoc watch ws://127.0.0.1:8080 --record remote.mcap\n  robosoc watch ws://127.0.0.1:8080 --token T --set home:roles.attack_line_pct=75 --seconds 5"
+    )]
+    Watch(robosoc::watch_cli::WatchArgs),
     /// Real tracking data (FIFA EPTS, plain CSV) into a match log for stats and replay.
     #[command(subcommand)]
     Import(robosoc::stats_cli::ImportCommand),
@@ -475,6 +481,9 @@ fn main() -> ExitCode {
                 robosoc::plot_cli::run(a).map_err(|(code, message)| Failure { code, message })
             }
             Command::Serve(a) => cmd_serve(a),
+            Command::Watch(a) => {
+                robosoc::watch_cli::run(a).map_err(|(code, message)| Failure { code, message })
+            }
             Command::Import(c) => robosoc::stats_cli::run_import(c)
                 .map_err(|(code, message)| Failure { code, message }),
             Command::Experiment(c) => robosoc::play_cli::run_experiment(c)

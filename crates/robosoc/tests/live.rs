@@ -337,3 +337,72 @@ async fn roles_tokens_and_exactly_once_changes() {
     assert_eq!(changes[0].1.frame, frame);
     assert_eq!(changes[1].1.kind, "set_strategy");
 }
+
+#[test]
+fn a_remote_station_records_the_stream_frame_for_frame() {
+    // Spec §2.10 #13: over a lossless link the remote copy matches the server's log frame for
+    // frame (poses to the stream's f32 precision), and robosoc stats reads it.
+    let dir = tempfile::tempdir().unwrap();
+    let server_log = dir.path().join("server.mcap");
+    let remote_log = dir.path().join("remote.mcap");
+    let srv = start(&[
+        "match",
+        "--home",
+        "stbc",
+        "--duration",
+        "5",
+        "--log",
+        server_log.to_str().unwrap(),
+        "--serve",
+        "127.0.0.1:0",
+        "--token",
+        TOKEN,
+    ]);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_robosoc"))
+        .args([
+            "watch",
+            &format!("ws://{}", srv.addr),
+            "--token",
+            TOKEN,
+            "--set",
+            "home:roles.overlap_pct=8",
+            "--record",
+            remote_log.to_str().unwrap(),
+            "--quiet",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["acked"].as_array().unwrap().len(), 1, "{summary}");
+    assert_eq!(summary["last"], 299);
+    drop(srv);
+    let server = robosoc_log::read_log(&server_log).unwrap();
+    let remote = robosoc_log::read_log(&remote_log).unwrap();
+    assert!(remote.recovery.clean());
+    let first = remote.frames[0].frame_number as usize;
+    assert_eq!(remote.frames.len(), 300 - first);
+    for (r, s) in remote.frames.iter().zip(&server.frames[first..]) {
+        assert_eq!(r.frame_number, s.frame_number);
+        assert_eq!(r.changes, s.changes);
+        assert_eq!(r.tracked_robots.len(), s.tracked_robots.len());
+        for (a, b) in r.tracked_robots.iter().zip(&s.tracked_robots) {
+            assert_eq!((a.team, a.id, a.visible), (b.team, b.id, b.visible));
+            assert!((a.x - b.x).abs() < 1e-6 && (a.y - b.y).abs() < 1e-6);
+        }
+    }
+    let applied: Vec<_> = server
+        .frames
+        .iter()
+        .flat_map(|f| f.changes.iter())
+        .collect();
+    assert_eq!(applied.len(), 1);
+    assert_eq!(applied[0].name, "roles.overlap_pct");
+    let (c, _, e) = common::robosoc(&["stats", remote_log.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+}
