@@ -22,6 +22,7 @@
 
 mod frames;
 pub mod live;
+pub mod netem;
 
 use axum::extract::{Query, State};
 use axum::http::{header, StatusCode};

@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod bench_live;
 pub mod capture;
 pub mod clock;
 pub mod config;

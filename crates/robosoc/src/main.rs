@@ -431,13 +431,26 @@ struct ExportArgs {
 }
 
 #[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
 struct BenchArgs {
+    #[command(subcommand)]
+    what: Option<BenchCommand>,
     /// Shorter runs (seconds instead of minutes).
     #[arg(long)]
     quick: bool,
     /// Print JSON instead of Markdown.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// Spectators on loopback: delivery latency, bytes, server CPU, loop punctuality.
+    #[command(after_help = "Example:\n  robosoc bench live --spectators 100 --seconds 60")]
+    Live(robosoc::bench_live::LiveBenchArgs),
+    /// A spectator and the controller through a delayed, lossy link that is also cut once.
+    #[command(after_help = "Example:\n  robosoc bench wan --delay-ms 100 --loss 2 --seconds 20")]
+    Wan(robosoc::bench_live::WanBenchArgs),
 }
 
 /// An error for the user: one line, and the exit code it deserves.
@@ -880,6 +893,17 @@ fn cmd_export(a: ExportArgs) -> Result<(), Failure> {
 }
 
 fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
+    match a.what {
+        Some(BenchCommand::Live(l)) => {
+            return robosoc::bench_live::run_live(l)
+                .map_err(|(code, message)| Failure { code, message })
+        }
+        Some(BenchCommand::Wan(w)) => {
+            return robosoc::bench_live::run_wan(w)
+                .map_err(|(code, message)| Failure { code, message })
+        }
+        None => {}
+    }
     let rows = bench::run_all(a.quick).map_err(runtime)?;
     if a.json {
         println!(

@@ -251,6 +251,8 @@ pub fn run_live<E>(
     let mut paused = false;
     let mut pending: Vec<proto::ControlChange> = Vec::new();
     let (mut t0, mut n0) = (Instant::now(), m.frame());
+    // Punctuality of the loop: frames that started more than one period after their tick.
+    let (mut late, mut max_late) = (0u64, Duration::ZERO);
     publish_state(m, port, paused);
     while !m.finished() {
         let mut changed = false;
@@ -285,10 +287,19 @@ pub fn run_live<E>(
         if due > now {
             std::thread::sleep(due - now);
         }
+        let behind = Instant::now().saturating_duration_since(due);
+        if behind > Duration::from_secs_f64(FRAME_DT) {
+            late += 1;
+        }
+        max_late = max_late.max(behind);
         let mut f = m.step();
         f.changes = std::mem::take(&mut pending);
         sink(&f)?;
     }
+    eprintln!(
+        "live loop: {late} frames started late (max {:.3} ms after the tick)",
+        max_late.as_secs_f64() * 1000.0
+    );
     Ok(())
 }
 
