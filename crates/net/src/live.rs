@@ -479,6 +479,41 @@ fn reject(request_id: u64, reason: &str) -> proto::server_message::Body {
     })
 }
 
+/// Decodes and checks a controller's message: its request id and command, or (request id,
+/// reason) for a refusal. Never panics, whatever the bytes (fuzzed: `fuzz/`).
+pub fn parse_client(data: &[u8]) -> Result<(u64, Command), (u64, String)> {
+    let msg = proto::ClientMessage::decode(data)
+        .map_err(|e| (0, format!("malformed message: {e}")))?;
+    let id = msg.request_id;
+    let command = msg
+        .command
+        .ok_or((id, "the message has no command".to_string()))?;
+    let text_ok = |s: &str, what: &str| {
+        if s.len() > 4096 {
+            Err((id, format!("{what} is too long ({} bytes, at most 4096)", s.len())))
+        } else {
+            Ok(())
+        }
+    };
+    match &command {
+        Command::SetParam(p) => {
+            text_ok(&p.name, "the parameter name")?;
+            text_ok(&p.value, "the value")?;
+            if p.name.is_empty() {
+                return Err((id, "the parameter name is empty".into()));
+            }
+        }
+        Command::SetStrategy(s) => text_ok(&s.name, "the strategy name")?,
+        Command::PlaceBall(b) => {
+            if ![b.x, b.y, b.vx, b.vy].iter().all(|v| v.is_finite()) {
+                return Err((id, "ball position and speed must be finite numbers".into()));
+            }
+        }
+        Command::Pause(_) | Command::Resume(_) => {}
+    }
+    Ok((id, command))
+}
+
 /// Checks one client message; forwards a controller's command to the match loop, whose answer
 /// arrives later on `answers`. Returns an immediate answer when there is one.
 fn handle(
@@ -487,19 +522,16 @@ fn handle(
     data: &[u8],
     answers: &tokio::sync::mpsc::Sender<proto::server_message::Body>,
 ) -> Option<proto::server_message::Body> {
-    let msg = match proto::ClientMessage::decode(data) {
-        Ok(m) => m,
-        Err(e) => return Some(reject(0, &format!("malformed message: {e}"))),
-    };
-    let id = msg.request_id;
     if role == Role::Spectator {
+        let id = proto::ClientMessage::decode(data).map_or(0, |m| m.request_id);
         return Some(reject(
             id,
             "spectators may only watch (connect with the controller token to change anything)",
         ));
     }
-    let Some(command) = msg.command else {
-        return Some(reject(id, "the message has no command"));
+    let (id, command) = match parse_client(data) {
+        Ok(x) => x,
+        Err((id, reason)) => return Some(reject(id, &reason)),
     };
     let (reply, wait) = oneshot::channel();
     let req = ControlRequest {

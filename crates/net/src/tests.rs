@@ -172,3 +172,59 @@ fn a_taken_or_malformed_address_is_one_clear_error() {
         .unwrap();
     assert!(e.contains("cannot listen"), "{e}");
 }
+
+mod decoder {
+    use crate::live::parse_client;
+    use crate::live::proto::{client_message::Command, ClientMessage, PlaceBall, SetParam};
+    use prost::Message;
+    use proptest::prelude::*;
+
+    fn valid() -> Vec<u8> {
+        ClientMessage {
+            request_id: 42,
+            command: Some(Command::SetParam(SetParam {
+                team: 1,
+                name: "roles.attack_line_pct".into(),
+                value: "70".into(),
+            })),
+        }
+        .encode_to_vec()
+    }
+
+    #[test]
+    fn a_valid_message_decodes_and_bad_ones_are_refused_with_a_reason() {
+        let (id, c) = parse_client(&valid()).unwrap();
+        assert_eq!(id, 42);
+        assert!(matches!(c, Command::SetParam(_)));
+        assert!(parse_client(&[0xff, 0xff]).unwrap_err().1.contains("malformed"));
+        let nan = ClientMessage {
+            request_id: 3,
+            command: Some(Command::PlaceBall(PlaceBall {
+                x: f64::NAN,
+                ..Default::default()
+            })),
+        };
+        let e = parse_client(&nan.encode_to_vec()).unwrap_err();
+        assert_eq!(e.0, 3);
+        assert!(e.1.contains("finite"), "{}", e.1);
+    }
+
+    proptest! {
+        // The decoder's robustness (the cargo-fuzz target in fuzz/ explores further).
+        #[test]
+        fn any_bytes_are_decoded_or_refused_never_a_panic(data in proptest::collection::vec(any::<u8>(), 0..512)) {
+            let _ = parse_client(&data);
+        }
+
+        #[test]
+        fn a_mutated_valid_message_never_panics(flips in proptest::collection::vec((0usize..64, any::<u8>()), 1..8), cut in 0usize..64) {
+            let mut b = valid();
+            for (i, v) in flips {
+                let n = b.len();
+                b[i % n] ^= v;
+            }
+            b.truncate(cut.min(b.len()));
+            let _ = parse_client(&b);
+        }
+    }
+}

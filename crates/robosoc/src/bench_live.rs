@@ -262,6 +262,13 @@ pub fn run_live(a: LiveBenchArgs) -> Result<(), (u8, String)> {
         return Err((2, "--seconds must be in (0, 600]".into()));
     }
     let mut served = spawn_match(a.seconds + 4.0, &[]).map_err(|e| (1u8, e))?;
+    // The spectators stand in for remote machines: on this one they must not take the
+    // server's processor, so they run below its priority (the server's threads are at +10).
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority only reads its integer arguments (0 = this process).
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, 0, 19);
+    }
     let url = match a.rate {
         Some(r) => format!("ws://{}/ws?rate={r}", served.addr),
         None => format!("ws://{}/ws", served.addr),
