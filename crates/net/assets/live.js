@@ -70,6 +70,7 @@ const FRAME = {
 const HELLO = {
   1: ['role', 'string'], 2: ['frame_rate', 'double'], 3: ['decimation', 'varint'], 5: ['home_params', 'string'], 6: ['away_params', 'string'],
   7: ['home_strategy', 'string'], 8: ['away_strategy', 'string'], 9: ['paused', 'bool'], 10: ['home_motion', 'string'], 11: ['away_motion', 'string'],
+  12: ['vision_thresholds', 'string'],
 };
 const SERVER = {
   1: ['hello', 'message', false, HELLO], 2: ['frame', 'message', false, FRAME],
@@ -118,7 +119,8 @@ function parseToml(text) {
     if (v === 'true' || v === 'false') { type = 'bool'; value = v === 'true'; }
     else if (/^[-+]?[0-9.eE+-]+$/.test(v)) { type = 'number'; value = parseFloat(v); }
     else if (/^".*"$/.test(v)) value = JSON.parse(v);
-    else continue; // arrays and tables are not tuned from the panel
+    else if (/^\[[-+0-9.,\s]*\]$/.test(v)) type = 'array';
+    else continue; // inline tables are not tuned from the panel
     out.push({ name: section ? `${section}.${kv[1]}` : kv[1], type, value });
   }
   return out;
@@ -251,6 +253,7 @@ function inputFor(p, prefix) {
   const id = `param-${name.replace(/\./g, '-')}`;
   const v = p.type === 'string' ? JSON.stringify(p.value) : String(p.value);
   if (p.type === 'bool') return `<label title="${name}"><input type="checkbox" id="${id}" data-param="${name}" data-type="bool" ${p.value ? 'checked' : ''}> ${name}</label>`;
+  if (p.type === 'array') return `<label title="${name}">${name} <input type="text" id="${id}" data-param="${name}" data-type="array" value="${p.value}" size="14"></label>`;
   if (p.type === 'number') return `<label title="${name}">${name} <input type="number" step="any" id="${id}" data-param="${name}" data-type="number" value="${p.value}" size="7"></label>`;
   return `<label title="${name}">${name} <input type="text" id="${id}" data-param="${name}" data-type="string" value='${v.replace(/'/g, '&#39;')}' size="12"></label>`;
 }
@@ -270,6 +273,10 @@ function panelHello() {
   document.getElementById('panel-gui').innerHTML = params.length ? goalie + sliders : '<p class="muted">this team\'s strategy has no behaviour parameters</p>';
   document.getElementById('panel-params').innerHTML = params.filter((p) => p.name !== 'goalie.mode').map((p) => inputFor(p, '')).join('');
   document.getElementById('panel-motion').innerHTML = motion.map((p) => inputFor(p, 'motion.')).join('');
+  const vision = parseToml((L.hello || {}).vision_thresholds);
+  document.getElementById('panel-vision').innerHTML = vision.length
+    ? vision.map((p) => inputFor(p, 'vision.')).join('')
+    : '<p class="muted">this match\'s vision stage has no colour classes (play with --vision camera)</p>';
   document.querySelectorAll('#tab-control input, #tab-control select, #tab-control button').forEach((el) => {
     if (el.id !== 'panel-team') el.disabled = !ctl;
   });
@@ -287,9 +294,13 @@ function bindPanel() {
     }
     const name = el.dataset.param;
     if (!name) return;
+    if (name.startsWith('vision.')) {
+      command({ setParam: { team: 'home', name, value: String(el.value) } }, `${name} = ${el.value} (LUT re-posted)`);
+      return;
+    }
     let value;
     if (el.dataset.type === 'bool') value = el.checked ? 'true' : 'false';
-    else if (el.dataset.type === 'number') value = String(el.value);
+    else if (el.dataset.type === 'number' || el.dataset.type === 'array') value = String(el.value);
     else value = el.tagName === 'SELECT' ? JSON.stringify(el.value) : el.value;
     if (el.type === 'range' && el.nextElementSibling) el.nextElementSibling.textContent = el.value;
     command({ setParam: { team: panelTeam(), name, value } }, `${panelTeam()} ${name} = ${value}`);

@@ -79,6 +79,8 @@ pub struct ControlState {
     pub home_motion: String,
     /// Away team's motion parameters (TOML).
     pub away_motion: String,
+    /// The vision stage's colour thresholds (TOML, a table per class), empty without them.
+    pub vision_thresholds: String,
     /// True while the match is paused.
     pub paused: bool,
 }
@@ -406,6 +408,7 @@ async fn client(socket: WebSocket, slot: Slot, decimation: u32) {
             paused: s.paused,
             home_motion: s.home_motion,
             away_motion: s.away_motion,
+            vision_thresholds: s.vision_thresholds,
         }
     };
     let mut frames = hub.frames.subscribe();
@@ -482,15 +485,18 @@ fn reject(request_id: u64, reason: &str) -> proto::server_message::Body {
 /// Decodes and checks a controller's message: its request id and command, or (request id,
 /// reason) for a refusal. Never panics, whatever the bytes (fuzzed: `fuzz/`).
 pub fn parse_client(data: &[u8]) -> Result<(u64, Command), (u64, String)> {
-    let msg = proto::ClientMessage::decode(data)
-        .map_err(|e| (0, format!("malformed message: {e}")))?;
+    let msg =
+        proto::ClientMessage::decode(data).map_err(|e| (0, format!("malformed message: {e}")))?;
     let id = msg.request_id;
     let command = msg
         .command
         .ok_or((id, "the message has no command".to_string()))?;
     let text_ok = |s: &str, what: &str| {
         if s.len() > 4096 {
-            Err((id, format!("{what} is too long ({} bytes, at most 4096)", s.len())))
+            Err((
+                id,
+                format!("{what} is too long ({} bytes, at most 4096)", s.len()),
+            ))
         } else {
             Ok(())
         }

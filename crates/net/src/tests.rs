@@ -176,8 +176,8 @@ fn a_taken_or_malformed_address_is_one_clear_error() {
 mod decoder {
     use crate::live::parse_client;
     use crate::live::proto::{client_message::Command, ClientMessage, PlaceBall, SetParam};
-    use prost::Message;
     use proptest::prelude::*;
+    use prost::Message;
 
     fn valid() -> Vec<u8> {
         ClientMessage {
@@ -196,7 +196,10 @@ mod decoder {
         let (id, c) = parse_client(&valid()).unwrap();
         assert_eq!(id, 42);
         assert!(matches!(c, Command::SetParam(_)));
-        assert!(parse_client(&[0xff, 0xff]).unwrap_err().1.contains("malformed"));
+        assert!(parse_client(&[0xff, 0xff])
+            .unwrap_err()
+            .1
+            .contains("malformed"));
         let nan = ClientMessage {
             request_id: 3,
             command: Some(Command::PlaceBall(PlaceBall {

@@ -289,6 +289,55 @@ impl Match {
         Ok(())
     }
 
+    /// The vision stage's colour thresholds as TOML, a table per class with `min` and `max`
+    /// (empty for a stage without colour classes).
+    pub fn vision_thresholds(&self) -> String {
+        let mut t = toml::Table::new();
+        for c in self.vision.colour_thresholds() {
+            let mut e = toml::Table::new();
+            let arr = |v: [i32; 3]| {
+                toml::Value::Array(v.iter().map(|x| toml::Value::Integer(*x as i64)).collect())
+            };
+            e.insert("min".into(), arr(c.min));
+            e.insert("max".into(), arr(c.max));
+            t.insert(c.name.clone(), toml::Value::Table(e));
+        }
+        if t.is_empty() {
+            String::new()
+        } else {
+            toml::to_string(&t).unwrap_or_default()
+        }
+    }
+
+    /// Replaces the colour thresholds (TOML as [`Match::vision_thresholds`] gives) and
+    /// re-posts the look-up tables [Fig 3.47] at this frame boundary.
+    pub fn set_vision_thresholds(&mut self, text: &str) -> Result<(), String> {
+        let table: toml::Table =
+            toml::from_str(text).map_err(|e| format!("colour thresholds: {e}"))?;
+        let mut next = self.vision.colour_thresholds();
+        for c in &mut next {
+            let e = table
+                .get(&c.name)
+                .and_then(|v| v.as_table())
+                .ok_or_else(|| format!("colour thresholds: class {} is missing", c.name))?;
+            for (key, slot) in [("min", &mut c.min), ("max", &mut c.max)] {
+                let v = e
+                    .get(key)
+                    .and_then(|v| v.as_array())
+                    .filter(|a| a.len() == 3)
+                    .ok_or_else(|| format!("{}.{key} must be three numbers", c.name))?;
+                for (k, x) in v.iter().enumerate() {
+                    slot[k] = x
+                        .as_integer()
+                        .filter(|x| (-1024..=1024).contains(x))
+                        .ok_or_else(|| format!("{}.{key} must be three whole numbers", c.name))?
+                        as i32;
+                }
+            }
+        }
+        self.vision.set_colour_thresholds(&next)
+    }
+
     /// Forgets every track and vision window, as after a set piece: call it after moving
     /// objects by hand (experiments), so the jump does not look like impossible motion.
     pub fn reset_tracking(&mut self) {

@@ -167,6 +167,18 @@ pub fn apply(
         request_id: 0,
     };
     match cmd {
+        Command::SetParam(p) if p.name.starts_with("vision.") => {
+            let current = m.vision_thresholds();
+            if current.is_empty() {
+                return Err(
+                    "this match's vision stage has no colour thresholds (use --vision camera)"
+                        .into(),
+                );
+            }
+            let next = set_toml_path(&current, &p.name["vision.".len()..], &p.value, true)?;
+            m.set_vision_thresholds(&next)?;
+            Ok(change("set_param", 0, p.name.clone(), p.value.clone()))
+        }
         Command::SetParam(p) => {
             let side = side_of(p.team)?;
             if let Some(rest) = p.name.strip_prefix("motion.") {
@@ -236,6 +248,7 @@ fn publish_state(m: &Match, port: &ControlPort, paused: bool) {
         away_strategy: m.strategy_name(Side::Away).into(),
         home_motion: m.team_motion(Side::Home),
         away_motion: m.team_motion(Side::Away),
+        vision_thresholds: m.vision_thresholds(),
         paused,
     });
 }

@@ -170,6 +170,8 @@ async fn roles_tokens_and_exactly_once_changes() {
     rejected(&answer(&mut ctl).await, "not a value");
     send(&mut ctl, 5, set("motion.profile.no_such", "1")).await;
     rejected(&answer(&mut ctl).await, "unknown parameter");
+    send(&mut ctl, 5, set("vision.ball.min", "[0, 0, 0]")).await;
+    rejected(&answer(&mut ctl).await, "no colour thresholds");
     let mut strategy = Command::SetStrategy(SetStrategy {
         team: log::Team::Away as i32,
         name: "nonsense".into(),
@@ -405,4 +407,55 @@ fn a_remote_station_records_the_stream_frame_for_frame() {
     assert_eq!(applied[0].name, "roles.overlap_pct");
     let (c, _, e) = common::robosoc(&["stats", remote_log.to_str().unwrap(), "--json"]);
     assert_eq!(c, 0, "{e}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn colour_thresholds_are_tuned_live_with_camera_vision() {
+    let srv = start(&[
+        "match",
+        "--vision",
+        "camera",
+        "--duration",
+        "4",
+        "--serve",
+        "127.0.0.1:0",
+        "--token",
+        TOKEN,
+    ]);
+    let mut ctl = connect(&srv.addr, &format!("?token={TOKEN}"))
+        .await
+        .unwrap();
+    let thresholds = match next(&mut ctl).await.unwrap() {
+        Body::Hello(h) => h.vision_thresholds,
+        other => panic!("{other:?}"),
+    };
+    let table: toml::Table = toml::from_str(&thresholds).unwrap();
+    let (class, entry) = table
+        .iter()
+        .next()
+        .expect("camera vision has colour classes");
+    let min: Vec<i64> = entry["min"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_integer().unwrap())
+        .collect();
+    let max: Vec<i64> = entry["max"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_integer().unwrap())
+        .collect();
+    // Narrow the class by one step: accepted, the tables re-posted between two frames.
+    let narrower = format!("[{}, {}, {}]", min[0] + 1, min[1], min[2]);
+    send(&mut ctl, 1, set(&format!("vision.{class}.min"), &narrower)).await;
+    assert!(matches!(answer(&mut ctl).await, Body::Ack(_)));
+    // A minimum above its maximum, an unknown class, a malformed triple: refused.
+    let above = format!("[{}, {}, {}]", max[0] + 1, max[1] + 1, max[2] + 1);
+    send(&mut ctl, 2, set(&format!("vision.{class}.min"), &above)).await;
+    rejected(&answer(&mut ctl).await, "at most");
+    send(&mut ctl, 3, set("vision.no_class.min", "[0, 0, 0]")).await;
+    rejected(&answer(&mut ctl).await, "unknown parameter");
+    send(&mut ctl, 4, set(&format!("vision.{class}.max"), "[1, 2]")).await;
+    rejected(&answer(&mut ctl).await, "three");
 }

@@ -127,4 +127,17 @@ pub trait Vision: Send {
     fn needs_image(&self) -> bool;
     /// Finds the objects in one frame.
     fn process(&mut self, input: &VisionInput<'_>) -> DetectionFrame;
+    /// The colour thresholds in use, one `(class, min, max)` per class, for a tuning screen
+    /// [Fig 3.46]; empty for stages without colour classes.
+    fn colour_thresholds(&self) -> Vec<lut::ClassThresholds> {
+        Vec::new()
+    }
+    /// Replaces the colour thresholds and re-posts the look-up tables [Fig 3.47], between two
+    /// frames.
+    fn set_colour_thresholds(&mut self, _t: &[lut::ClassThresholds]) -> Result<(), String> {
+        Err(format!(
+            "the {} vision stage has no colour thresholds (use --vision camera)",
+            self.name()
+        ))
+    }
 }

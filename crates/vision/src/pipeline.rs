@@ -765,6 +765,27 @@ impl Vision for CameraVision {
         "camera"
     }
 
+    fn colour_thresholds(&self) -> Vec<ClassThresholds> {
+        self.thresholds().to_vec()
+    }
+
+    fn set_colour_thresholds(&mut self, t: &[ClassThresholds]) -> Result<(), String> {
+        if t.len() != self.thresholds().len()
+            || t.iter()
+                .zip(self.thresholds())
+                .any(|(a, b)| a.name != b.name)
+        {
+            return Err("the colour classes cannot be added, removed or renamed live".into());
+        }
+        if let Some(c) = t.iter().find(|c| (0..3).any(|k| c.min[k] > c.max[k])) {
+            return Err(format!(
+                "class {}: each minimum must be at most its maximum",
+                c.name
+            ));
+        }
+        self.set_thresholds(t)
+    }
+
     fn needs_image(&self) -> bool {
         true
     }
