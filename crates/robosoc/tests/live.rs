@@ -459,3 +459,138 @@ async fn colour_thresholds_are_tuned_live_with_camera_vision() {
     send(&mut ctl, 4, set(&format!("vision.{class}.max"), "[1, 2]")).await;
     rejected(&answer(&mut ctl).await, "three");
 }
+
+/// The home field robots' role-region states in the next stream frame after frame `after`.
+async fn regions_after(ws: &mut Ws, after: u64) -> Vec<String> {
+    loop {
+        if let Some(Body::Frame(f)) = next(ws).await {
+            if f.notice || f.frame_number <= after {
+                continue;
+            }
+            return f
+                .robots
+                .iter()
+                .filter(|r| r.team == log::Team::Home as i32)
+                .filter_map(|r| {
+                    r.state_path
+                        .split("Roles/")
+                        .nth(1)
+                        .map(|s| s.split('/').next().unwrap_or("").to_string())
+                })
+                .collect();
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn moving_the_attack_line_changes_role_selection() {
+    // Ball on the centre spot (75 cm from the home goal line): with the attack line at 60 %
+    // (90 cm) the ball is in the middle regions; at 30 % (45 cm) it is in AA (Table 4.5).
+    let srv = start(&[
+        "match",
+        "--home",
+        "stbc",
+        "--away",
+        "idle",
+        "--duration",
+        "20",
+        "--serve",
+        "127.0.0.1:0",
+        "--token",
+        TOKEN,
+    ]);
+    let mut ctl = connect(&srv.addr, &format!("?token={TOKEN}"))
+        .await
+        .unwrap();
+    let mut spec = connect(&srv.addr, "").await.unwrap();
+    let centre = || {
+        Command::PlaceBall(PlaceBall {
+            x: 0.0,
+            y: 0.0,
+            vx: 0.0,
+            vy: 0.0,
+        })
+    };
+    let ack = |b: Body| match b {
+        Body::Ack(k) => k.frame,
+        other => panic!("{other:?}"),
+    };
+    send(&mut ctl, 1, Command::Pause(Pause {})).await;
+    ack(answer(&mut ctl).await);
+    send(&mut ctl, 2, centre()).await;
+    ack(answer(&mut ctl).await);
+    send(&mut ctl, 3, Command::Resume(Resume {})).await;
+    let f = ack(answer(&mut ctl).await);
+    let before = regions_after(&mut spec, f + 3).await;
+    assert!(!before.is_empty(), "stbc state paths name the role region");
+    assert!(before.iter().all(|r| r != "AA"), "{before:?}");
+    send(&mut ctl, 4, Command::Pause(Pause {})).await;
+    ack(answer(&mut ctl).await);
+    send(&mut ctl, 5, centre()).await;
+    ack(answer(&mut ctl).await);
+    send(&mut ctl, 6, set("roles.attack_line_pct", "30")).await;
+    ack(answer(&mut ctl).await);
+    send(&mut ctl, 7, Command::Resume(Resume {})).await;
+    let f = ack(answer(&mut ctl).await);
+    let after = regions_after(&mut spec, f + 3).await;
+    assert!(after.iter().all(|r| r == "AA"), "{after:?}");
+}
+
+#[test]
+fn over_a_delayed_lossy_cut_link_the_stream_recovers_and_changes_apply_once() {
+    // Issue item 5 in miniature: 100 ms each way, 2 % retransmissions, the link cut once.
+    let (c, out, e) = common::robosoc(&[
+        "bench",
+        "wan",
+        "--delay-ms",
+        "100",
+        "--loss",
+        "2",
+        "--seconds",
+        "8",
+        "--json",
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(r["changes_in_log"], serde_json::json!([1, 1, 1]), "{r}");
+    assert_eq!(r["changes_acked"], 3, "{r}");
+    assert!(r["reconnections"].as_u64().unwrap() >= 1, "{r}");
+    // Most frames arrive despite the cut; latency is about the link's delay.
+    assert!(r["spectator_frames"].as_u64().unwrap() > 300, "{r}");
+    let p50 = r["latency_p50_ms"].as_f64().unwrap();
+    assert!((95.0..200.0).contains(&p50), "{r}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_flooding_controller_is_rate_limited() {
+    let srv = start(&[
+        "match",
+        "--home",
+        "stbc",
+        "--duration",
+        "6",
+        "--serve",
+        "127.0.0.1:0",
+        "--token",
+        TOKEN,
+    ]);
+    let mut ctl = connect(&srv.addr, &format!("?token={TOKEN}"))
+        .await
+        .unwrap();
+    for id in 0..60 {
+        send(&mut ctl, 100 + id, set("roles.overlap_pct", "6")).await;
+    }
+    let (mut acks, mut limited) = (0, 0);
+    for _ in 0..60 {
+        match answer(&mut ctl).await {
+            Body::Ack(_) => acks += 1,
+            Body::Reject(r) if r.reason.contains("too many messages") => limited += 1,
+            other => panic!("{other:?}"),
+        }
+    }
+    assert!(
+        (15..=25).contains(&acks),
+        "a burst of about 20 is accepted: {acks}"
+    );
+    assert_eq!(acks + limited, 60);
+}
