@@ -81,16 +81,16 @@ try {
   await test('the page loads on the first frame with the field and the default step of 1', async () => {
     assert.equal(await frameNo(), 0);
     assert.equal(await page.inputValue('#step'), '1');
-    assert.match(await page.textContent('#score'), /0 – 0/);
-    // The canvas has drawn something other than the background.
-    const coloured = await page.evaluate(() => {
+    // The first frames arrive after the page: wait for them to be drawn.
+    await page.waitForFunction(() => /0 – 0/.test(document.getElementById('score').textContent));
+    // The canvas has drawn the robots, not only the field.
+    await page.waitForFunction(() => {
       const c = document.getElementById('field');
       const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
       let n = 0;
       for (let i = 0; i < d.length; i += 4) if (d[i + 2] > 180 && d[i] < 100) n++; // blue jackets
-      return n;
+      return n > 50;
     });
-    assert.ok(coloured > 50, `blue jacket pixels drawn: ${coloured}`);
     if (shots) await page.screenshot({ path: join(shots, 'replay.png') });
   });
 
@@ -244,17 +244,20 @@ try {
       await page.keyboard.press('Home');
       await page.selectOption('#speed', speed);
       const t = await page.evaluate(async () => {
+        const S = window.robosoc.S;
         const start = parseInt(document.getElementById('frame-number').textContent, 10);
-        const t0 = performance.now();
         document.getElementById('play').click();
         await new Promise((r) => setTimeout(r, 1500));
+        // The frame on screen and the wall-clock time it was drawn for (a busy machine may
+        // draw less often; the frame shown must still match its time).
         const n = parseInt(document.getElementById('frame-number').textContent, 10);
-        const dt = performance.now() - t0;
+        const seconds = (S.lastTick - S.playT0) / 1000;
         document.getElementById('play').click();
-        return { frames: n - start, seconds: dt / 1000 };
+        return { frames: n - start, seconds };
       });
       const want = t.seconds * 60 * parseFloat(speed);
-      close(t.frames, want, 6, `frames played in ${t.seconds.toFixed(2)} s at ×${speed}`);
+      assert.ok(t.seconds > 1.0, `the replay kept drawing: ${t.seconds} s`);
+      close(t.frames, want, 1.5, `frames played in ${t.seconds.toFixed(2)} s at ×${speed}`);
     }
   });
 

@@ -174,6 +174,7 @@ function tick(now) {
   if (!S.playing) return;
   const m = S.meta;
   const n = frameAt(S.playN0, S.playT0, now, m.frame_rate, S.speed);
+  S.lastTick = now;
   if (n >= m.last) {
     goTo(m.last);
     if (!m.live) { stopPlay(); return; }
