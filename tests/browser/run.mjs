@@ -335,6 +335,14 @@ try {
     await spec.waitForFunction(() => document.querySelector('#changes li') !== null);
     const line = await spec.textContent('#changes li');
     assert.match(line, new RegExp(`frame ${applied}: set param home roles.attack_line_pct 80`));
+    // The panel shows the values the match now runs with: the away chaser has none, home its
+    // new attack line.
+    await ctl.selectOption('#panel-team', 'away');
+    await ctl.waitForFunction(() => document.getElementById('panel-gui').textContent.includes('no behaviour parameters'));
+    await ctl.selectOption('#panel-team', 'home');
+    await ctl.waitForFunction((s) => document.querySelector(s)?.value === '80', slider);
+    const control = await (await fetch(`${u}api/control`)).json();
+    assert.match(control.home_params, /attack_line_pct = 80/);
     if (shots) await ctl.screenshot({ path: join(shots, 'control.png'), fullPage: true });
     // A spectator's command is refused by the server even if the page were changed to send it.
     await spec.evaluate(() => window.robosocLive.command({ pause: true }, 'pause'));

@@ -166,6 +166,7 @@ function connectLive(onFrame) {
       const c = L.pending.get(m.ack.request_id);
       L.pending.delete(m.ack.request_id);
       setPanelMessage(`applied from frame ${m.ack.frame}${m.ack.duplicate ? ' (resend: applied once)' : ''}${c ? `: ${c}` : ''}`, false);
+      refreshControl();
     } else if (m.reject) {
       L.pending.delete(m.reject.request_id);
       setPanelMessage(`refused: ${m.reject.reason}`, true);
@@ -240,6 +241,21 @@ function panelStatus(extra) {
   el.textContent = extra || `${L.role || 'connecting'}${L.paused ? ' — match paused' : ''}`;
 }
 
+/** Re-reads the values in use (after a change, or another team chosen) so the panel shows
+ *  what the match now runs with. */
+async function refreshControl() {
+  try {
+    const r = await fetch('/api/control');
+    if (!r.ok) return;
+    const c = await r.json();
+    L.hello = Object.assign({}, L.hello || {}, c);
+    L.paused = c.paused;
+    const focused = document.activeElement;
+    // Do not rebuild under the user's hand while a slider is being dragged.
+    if (!(focused && focused.type === 'range')) panelHello();
+  } catch (e) { /* the next change retries */ }
+}
+
 function panelTeam() { return document.getElementById('panel-team').value; }
 
 function currentParams() {
@@ -287,7 +303,7 @@ function bindPanel() {
   const tab = document.getElementById('tab-control');
   tab.addEventListener('change', (e) => {
     const el = e.target;
-    if (el.id === 'panel-team') { panelHello(); return; }
+    if (el.id === 'panel-team') { refreshControl(); return; }
     if (el.id === 'panel-strategy') {
       command({ setStrategy: { team: panelTeam(), name: el.value } }, `${panelTeam()} strategy ${el.value}`);
       return;
@@ -316,4 +332,4 @@ function bindPanel() {
   };
 }
 
-window.robosocLive = { L, decode, encodeCommand, parseToml, SERVER, connectLive, interpolated, command, bindPanel };
+window.robosocLive = { L, decode, encodeCommand, parseToml, SERVER, connectLive, interpolated, command, bindPanel, refreshControl };

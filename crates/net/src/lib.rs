@@ -12,6 +12,8 @@
 //! | `/api/frames?from=&to=&source=` | each object's pose per frame (`tracked`, `detections` or `truth`), in metres and pixels |
 //! | `/api/stats?from=&to=&…` | the statistics report, the same JSON as `robosoc stats --json` |
 //! | `/api/chart?chart=&…` | a chart as SVG, drawn by the same code as `robosoc plot` |
+//! | `/ws?token=&rate=` | live match only: the WebSocket stream and the controller's commands ([`live`]) |
+//! | `/api/control` | live match only: the parameter sets, strategies and pause state in use |
 //!
 //! Statistics and charts are computed by an [`Analyst`] the caller supplies, so this crate
 //! depends only on the log's plain data types. In real-time mode the match loop hands frames to
@@ -257,6 +259,7 @@ fn router(state: AppState) -> Router {
         .route("/api/stats", get(stats_api))
         .route("/api/chart", get(chart_api))
         .route("/ws", get(live::ws_handler))
+        .route("/api/control", get(control_api))
         .fallback(|| async { error(StatusCode::NOT_FOUND, "no such page".into()) })
         .with_state(state)
 }
@@ -299,6 +302,13 @@ async fn with_data<T: Send + 'static>(
     .await
     .map_err(|_| error(StatusCode::INTERNAL_SERVER_ERROR, "request failed".into()))?
     .map_err(|e| error(StatusCode::INTERNAL_SERVER_ERROR, e.into()))
+}
+
+async fn control_api(State(st): State<AppState>) -> Response {
+    match &st.hub {
+        Some(h) => axum::Json(h.control_json()).into_response(),
+        None => error(StatusCode::NOT_FOUND, "not a live match".into()),
+    }
 }
 
 async fn meta(State(st): State<AppState>) -> Response {

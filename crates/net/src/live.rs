@@ -287,6 +287,19 @@ impl Hub {
         self.publish(frame, true, msg);
     }
 
+    /// The values a controller panel shows, as JSON (`/api/control`).
+    pub fn control_json(&self) -> serde_json::Value {
+        let s = self.state.read().map(|s| s.clone()).unwrap_or_default();
+        serde_json::json!({
+            "home_params": s.home_params, "away_params": s.away_params,
+            "home_strategy": s.home_strategy, "away_strategy": s.away_strategy,
+            "home_motion": s.home_motion, "away_motion": s.away_motion,
+            "vision_thresholds": s.vision_thresholds, "paused": s.paused,
+            "clients": self.clients(),
+            "controller_connected": self.controller.load(Ordering::Acquire),
+        })
+    }
+
     /// Clients connected now.
     pub fn clients(&self) -> usize {
         self.clients.load(Ordering::Relaxed)
