@@ -145,6 +145,9 @@ struct MatchArgs {
     /// printed at start).
     #[arg(long, requires = "serve")]
     token: Option<String>,
+    /// With --serve: most WebSocket clients at once (spectators and the controller).
+    #[arg(long, requires = "serve", default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    max_clients: u32,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -592,6 +595,7 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
                 m.metadata(),
                 robosoc_net::live::LiveOptions {
                     token: Some(token.clone()),
+                    max_clients: a.max_clients as usize,
                     ..Default::default()
                 },
             );
@@ -691,6 +695,7 @@ fn cmd_serve(a: ServeArgs) -> Result<(), Failure> {
         log: a.live_log,
         serve: Some(a.addr),
         token: a.token,
+        max_clients: 256,
         json: false,
     })
 }

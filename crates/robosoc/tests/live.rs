@@ -594,3 +594,33 @@ async fn a_flooding_controller_is_rate_limited() {
     );
     assert_eq!(acks + limited, 60);
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_client_limit_refuses_one_more_and_frees_a_slot_on_leaving() {
+    let srv = start(&[
+        "match",
+        "--duration",
+        "6",
+        "--serve",
+        "127.0.0.1:0",
+        "--token",
+        TOKEN,
+        "--max-clients",
+        "2",
+    ]);
+    let a = connect(&srv.addr, "").await.unwrap();
+    let _b = connect(&srv.addr, "").await.unwrap();
+    let e = connect(&srv.addr, "").await.unwrap_err();
+    assert!(e.contains("503"), "{e}");
+    drop(a);
+    // The slot frees when the server notices the connection is gone.
+    let mut ok = false;
+    for _ in 0..50 {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        if connect(&srv.addr, "").await.is_ok() {
+            ok = true;
+            break;
+        }
+    }
+    assert!(ok, "a slot frees after a client leaves");
+}
