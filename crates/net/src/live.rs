@@ -169,7 +169,8 @@ impl ControlPort {
     }
 }
 
-fn unix_us() -> u64 {
+/// Wall-clock microseconds since the Unix epoch, as `LiveFrame.sent_unix_us` carries them.
+pub fn unix_us() -> u64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_micros() as u64)
@@ -246,6 +247,57 @@ pub fn live_frame(f: &log::Frame) -> proto::LiveFrame {
         paused: false,
         sent_unix_us: 0,
         notice: false,
+    }
+}
+
+/// The inverse of [`live_frame`]: a log frame from a live frame, as a remote station records it
+/// (poses are the stream's f32 values).
+pub fn log_frame(f: &proto::LiveFrame) -> log::Frame {
+    log::Frame {
+        frame_number: f.frame_number,
+        sim_time: f.time,
+        capture_time: f.time,
+        parity: f.parity,
+        tracked_robots: f
+            .robots
+            .iter()
+            .map(|r| log::RobotState {
+                team: r.team,
+                id: r.id,
+                x: r.x as f64,
+                y: r.y as f64,
+                theta: r.theta as f64,
+                vx: r.vx as f64,
+                vy: r.vy as f64,
+                omega: r.omega as f64,
+                visible: r.visible,
+                ..Default::default()
+            })
+            .collect(),
+        tracked_ball: f.ball.as_ref().map(|b| log::BallState {
+            x: b.x as f64,
+            y: b.y as f64,
+            vx: b.vx as f64,
+            vy: b.vy as f64,
+            visible: b.visible,
+            ..Default::default()
+        }),
+        commands: f
+            .robots
+            .iter()
+            .map(|r| log::RobotCommand {
+                team: r.team,
+                id: r.id,
+                state_path: r.state_path.clone(),
+                ..Default::default()
+            })
+            .collect(),
+        events: f.events.clone(),
+        changes: f.changes.clone(),
+        score_home: f.score_home,
+        score_away: f.score_away,
+        half: f.half,
+        ..Default::default()
     }
 }
 

@@ -11,6 +11,7 @@ use robosoc_log::proto as log;
 use robosoc_net::live::proto::{
     client_message::Command, server_message::Body, ClientMessage, ServerMessage, SetParam,
 };
+use robosoc_net::live::unix_us;
 use robosoc_net::netem::{Conditions, Proxy};
 use serde::Serialize;
 use std::io::{BufRead, BufReader, Read};
@@ -166,12 +167,6 @@ fn cpu_ticks(pid: u32) -> Option<u64> {
 
 fn ticks_per_s() -> f64 {
     100.0 // Linux USER_HZ
-}
-
-fn unix_us() -> u64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_micros() as u64)
 }
 
 /// One spectator: frames, bytes, latencies (µs) until `until`.

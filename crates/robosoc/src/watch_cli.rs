@@ -7,9 +7,9 @@ use clap::Args;
 use futures_util::{SinkExt, StreamExt};
 use prost::Message as _;
 use robosoc_log::{proto, LogWriter};
+use robosoc_net::live::log_frame;
 use robosoc_net::live::proto::{
-    client_message::Command, server_message::Body, ClientMessage, LiveFrame, ServerMessage,
-    SetParam,
+    client_message::Command, server_message::Body, ClientMessage, ServerMessage, SetParam,
 };
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -79,56 +79,6 @@ fn parse_set(s: &str) -> Result<SetParam, String> {
         name: name.into(),
         value: value.into(),
     })
-}
-
-/// A log frame from a live frame (poses are the stream's f32 values).
-pub fn log_frame(f: &LiveFrame) -> proto::Frame {
-    proto::Frame {
-        frame_number: f.frame_number,
-        sim_time: f.time,
-        capture_time: f.time,
-        parity: f.parity,
-        tracked_robots: f
-            .robots
-            .iter()
-            .map(|r| proto::RobotState {
-                team: r.team,
-                id: r.id,
-                x: r.x as f64,
-                y: r.y as f64,
-                theta: r.theta as f64,
-                vx: r.vx as f64,
-                vy: r.vy as f64,
-                omega: r.omega as f64,
-                visible: r.visible,
-                ..Default::default()
-            })
-            .collect(),
-        tracked_ball: f.ball.as_ref().map(|b| proto::BallState {
-            x: b.x as f64,
-            y: b.y as f64,
-            vx: b.vx as f64,
-            vy: b.vy as f64,
-            visible: b.visible,
-            ..Default::default()
-        }),
-        commands: f
-            .robots
-            .iter()
-            .map(|r| proto::RobotCommand {
-                team: r.team,
-                id: r.id,
-                state_path: r.state_path.clone(),
-                ..Default::default()
-            })
-            .collect(),
-        events: f.events.clone(),
-        changes: f.changes.clone(),
-        score_home: f.score_home,
-        score_away: f.score_away,
-        half: f.half,
-        ..Default::default()
-    }
 }
 
 fn request_base() -> u64 {
