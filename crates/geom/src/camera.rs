@@ -23,6 +23,10 @@ pub struct PinholeCamera {
     pub height_m: f64,
     /// Radial distortion k1 on the half-diagonal-normalised radius (negative = barrel).
     pub k1: f64,
+    /// Field x (m) under the optical axis: 0 for the one camera over the centre, ±L/4 for the
+    /// two cameras of the distributed set-up [§3.8].
+    #[serde(default)]
+    pub x0: f64,
 }
 
 impl PinholeCamera {
@@ -38,7 +42,7 @@ impl PinholeCamera {
     /// Projects without lens distortion.
     pub fn project_undistorted(&self, p: Vec2, z: f64) -> [f64; 2] {
         let s = self.focal_px / (self.height_m - z);
-        [self.cx + s * p.x, self.cy - s * p.y]
+        [self.cx + s * (p.x - self.x0), self.cy - s * p.y]
     }
 
     /// Applies the radial distortion to an ideal pixel position.
@@ -75,7 +79,7 @@ impl PinholeCamera {
     pub fn pixel_to_plane(&self, px: [f64; 2], z: f64) -> Vec2 {
         let u = self.undistort(px);
         let s = (self.height_m - z) / self.focal_px;
-        Vec2::new((u[0] - self.cx) * s, -(u[1] - self.cy) * s)
+        Vec2::new((u[0] - self.cx) * s + self.x0, -(u[1] - self.cy) * s)
     }
 
     /// Metres per pixel on the floor at the image centre.
@@ -98,6 +102,7 @@ mod tests {
             cy: 239.5,
             height_m: 2.0,
             k1: -0.08,
+            x0: 0.0,
         };
         for &(x, y, z) in &[(0.0, 0.0, 0.0), (0.7, -0.6, 0.075), (-0.8, 0.5, 0.02)] {
             let p = Vec2::new(x, y);

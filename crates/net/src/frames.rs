@@ -140,6 +140,7 @@ fn camera(m: &proto::Metadata) -> Option<PinholeCamera> {
             cy: c.cy,
             height_m: c.height_m,
             k1: c.k1,
+            x0: c.x0,
         })
 }
 

@@ -19,12 +19,31 @@
 //! depends only on the log's plain data types. In real-time mode the match loop hands frames to
 //! a [`LiveFeed`] — an unbounded channel, so the 16.67 ms loop never waits for the server
 //! (spec §2.8 "no waiting on the network") — and a thread of the server appends them.
+//!
+//! The crate also speaks the robot-soccer ecosystem's wire protocols over UDP ([`udp`]):
+//! SSL-Vision's detection/geometry packets ([`ssl`]), FIRASim's environment/command packets
+//! ([`fira`]), VSSReferee's commands and placements ([`vssref`]), the distributed-vision node
+//! messages of thesis §3.8 ([`node`]), and the serial/UDP radio link to real robots ([`radio`]).
 
 #![warn(missing_docs)]
 
+pub mod fira;
 mod frames;
 pub mod live;
 pub mod netem;
+pub mod node;
+pub mod radio;
+pub mod ssl;
+pub mod udp;
+pub mod vssref;
+
+/// The ecosystem's generated messages, from our own `.proto` files written after the public
+/// definitions: SSL-Vision (`SSL_*`, no package), FIRASim (`fira_message`) and VSSReferee
+/// (`VSSRef`), with the same packages, names, numbers and types, so our bytes are theirs.
+#[allow(missing_docs, clippy::all)]
+pub mod ecosystem {
+    include!(concat!(env!("OUT_DIR"), "/ecosystem.rs"));
+}
 
 use axum::extract::{Query, State};
 use axum::http::{header, StatusCode};

@@ -196,5 +196,6 @@ pub fn camera(c: &PinholeCamera) -> proto::CameraModel {
         cy: c.cy,
         height_m: c.height_m,
         k1: c.k1,
+        x0: c.x0,
     }
 }

@@ -159,6 +159,11 @@ pub struct CameraConfig {
     pub colours: ColourConfig,
     /// Jacket layout.
     pub jacket: JacketLayout,
+    /// Field x (m) the camera hangs above: 0 over the centre; ±L/4 for the two cameras of
+    /// the distributed set-up [§3.8].
+    pub view_centre_x: f64,
+    /// Length of field (m, along x) the view must cover, 0 for the whole field with its goals.
+    pub view_length: f64,
 }
 
 impl Default for CameraConfig {
@@ -180,6 +185,8 @@ impl Default for CameraConfig {
             exposure: 0.5,
             colours: ColourConfig::default(),
             jacket: JacketLayout::default(),
+            view_centre_x: 0.0,
+            view_length: 0.0,
         }
     }
 }
@@ -223,6 +230,12 @@ impl CameraConfig {
         }
         if !(-0.5..=0.5).contains(&self.barrel_k1) {
             return Err("camera.barrel_k1 must be within -0.5..=0.5".into());
+        }
+        if !(self.view_centre_x.is_finite()
+            && self.view_length.is_finite()
+            && self.view_length >= 0.0)
+        {
+            return Err("camera.view_centre_x must be finite and camera.view_length >= 0".into());
         }
         if !(self.exposure > 0.0 && self.exposure <= 1.0) {
             return Err("camera.exposure must be within (0, 1]".into());
@@ -306,8 +319,11 @@ impl Camera {
     ) -> Result<Self, String> {
         cfg.validate()?;
         let (w, h) = (cfg.width as usize, cfg.height as usize);
-        let extent_x =
-            field.length + 2.0 * (field.goal_depth.max(field.wall_thickness) + cfg.margin);
+        let extent_x = if cfg.view_length > 0.0 {
+            cfg.view_length + 2.0 * cfg.margin
+        } else {
+            field.length + 2.0 * (field.goal_depth.max(field.wall_thickness) + cfg.margin)
+        };
         let extent_y = field.width + 2.0 * (field.wall_thickness + cfg.margin);
         let focal =
             cfg.camera_height * ((w as f64 - 2.0) / extent_x).min((h as f64 - 2.0) / extent_y);
@@ -319,6 +335,7 @@ impl Camera {
             cy: (h as f64 - 1.0) / 2.0,
             height_m: cfg.camera_height,
             k1: cfg.barrel_k1,
+            x0: cfg.view_centre_x,
         };
         let mut cam = Camera {
             model,
@@ -436,7 +453,7 @@ impl Camera {
                 // The scene is drawn undistorted; distortion is a remap at the end.
                 let sc = self.model.floor_scale();
                 let p = Vec2::new(
-                    (i as f64 - self.model.cx) * sc,
+                    (i as f64 - self.model.cx) * sc + self.model.x0,
                     -(j as f64 - self.model.cy) * sc,
                 );
                 let (base, line_cov) = if f.contains(p) {

@@ -261,6 +261,7 @@ mod tests {
             cy: 239.5,
             height_m: 2.0,
             k1,
+            x0: 0.0,
         }
     }
 

@@ -179,6 +179,7 @@ mod tests {
         cy: 239.5,
         height_m: 2.0,
         k1: 0.0,
+        x0: 0.0,
     };
 
     #[test]

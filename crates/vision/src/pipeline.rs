@@ -265,9 +265,26 @@ pub struct CameraVision {
     pub pixels_processed: u64,
     /// Frames that needed a full scan (start-up or a lost object).
     pub full_scans: u64,
+    /// Image columns `[x0, x1)` scanned fully every frame besides the tracking windows: the
+    /// overlap band EFJI of the distributed set-up [§3.8, Fig 3.29].
+    band: Option<(u32, u32)>,
+    /// Frames still to scan whole, as the strategy server asked [§3.8 rule 2].
+    forced: u32,
 }
 
 impl CameraVision {
+    /// Scans image columns `[x0, x1)` fully every frame, whatever incremental tracking does
+    /// elsewhere (the overlap band of two cameras [§3.8]); `None` turns it off.
+    pub fn set_full_scan_band(&mut self, columns: Option<(u32, u32)>) {
+        self.band = columns.filter(|(a, b)| b > a);
+    }
+
+    /// Scans the whole image for the next `frames` frames (the strategy server's request when
+    /// both cameras have lost an object [§3.8 rule 2]).
+    pub fn request_full_scans(&mut self, frames: u32) {
+        self.forced = self.forced.max(frames);
+    }
+
     /// Builds the pipeline and posts its colour tables.
     pub fn new(cfg: CameraVisionConfig, colours: JacketColours) -> Result<Self, String> {
         cfg.validate()?;
@@ -294,6 +311,8 @@ impl CameraVision {
             last: Vec::new(),
             pixels_processed: 0,
             full_scans: 0,
+            band: None,
+            forced: 0,
         })
     }
 
@@ -423,6 +442,18 @@ impl CameraVision {
                 )
             })
             .collect();
+        if let Some((x0, x1)) = self.band {
+            let x0 = x0.min(width);
+            let x1 = x1.min(width);
+            if x1 > x0 {
+                wins.push(Window {
+                    x: x0,
+                    y: 0,
+                    w: x1 - x0,
+                    h: height,
+                });
+            }
+        }
         // Overlapping windows become one, so no pixel is labelled twice.
         let mut merged = true;
         while merged {
@@ -686,7 +717,10 @@ impl CameraVision {
         if !predictions.is_empty() {
             self.last = predictions.to_vec();
         }
-        let incremental = self.cfg.incremental && !self.last.is_empty() && row_scale == 1.0;
+        let forced = self.forced > 0;
+        self.forced = self.forced.saturating_sub(1);
+        let incremental =
+            self.cfg.incremental && !forced && !self.last.is_empty() && row_scale == 1.0;
         if incremental {
             let wins = self.windows(camera, width, height);
             self.segment(img, width, height, Some(&wins));
@@ -840,6 +874,7 @@ mod tests {
         cy: 23.5,
         height_m: 2.0,
         k1: 0.0,
+        x0: 0.0,
     };
 
     /// A dark frame with an orange disc at brightness `b`.
@@ -943,6 +978,7 @@ mod field_tests {
             cy: 23.5,
             height_m: 2.0,
             k1: 0.0,
+            x0: 0.0,
         };
         let colours = JacketColours {
             home_team: [30, 80, 235],
