@@ -7,7 +7,8 @@
 mod generated {
     include!(concat!(env!("OUT_DIR"), "/robosoc.node.rs"));
 }
-pub use generated::{CameraFeed, FeedBall, FeedRobot, NodeControl};
+pub use generated::server_to_node::Msg;
+pub use generated::{CameraFeed, FeedBall, FeedRobot, NodeControl, ServerToNode};
 
 use prost::Message;
 use robosoc_geom::{BallState, Pose, RobotId, RobotState, Side, Vec2, WorldState};
@@ -70,6 +71,19 @@ pub fn world(f: &CameraFeed) -> Option<WorldState> {
             vel: Vec2::new(ball.vx, ball.vy),
         },
     })
+}
+
+/// A server-to-node datagram's bytes.
+pub fn encode(msg: Msg) -> Vec<u8> {
+    ServerToNode { msg: Some(msg) }.encode_to_vec()
+}
+
+/// Decodes a server-to-node datagram.
+pub fn decode(bytes: &[u8]) -> Result<Msg, String> {
+    ServerToNode::decode(bytes)
+        .map_err(|e| format!("malformed node message: {e}"))?
+        .msg
+        .ok_or_else(|| "node message with nothing in it".to_string())
 }
 
 /// Decodes a feed datagram.

@@ -239,8 +239,8 @@ impl UdpLink {
 
 impl RadioLink for UdpLink {
     fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
-        match self.sock.send(bytes) {
-            Ok(_) => Ok(()),
+        match crate::udp::send(&self.sock, bytes) {
+            Ok(()) => Ok(()),
             // Nobody listening yet: the bridge may start later; not an error for a radio.
             Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => Ok(()),
             Err(e) => Err(e),

@@ -77,3 +77,17 @@ pub fn recv(sock: &UdpSocket, buf: &mut [u8]) -> io::Result<Option<(usize, Socke
         Err(e) => Err(e),
     }
 }
+
+/// Sends one datagram on a connected socket. A unicast receiver that was not listening for an
+/// earlier datagram makes the kernel report "connection refused" on the next send, dropping
+/// it; that report is stale, so the send is retried once.
+pub fn send(sock: &UdpSocket, bytes: &[u8]) -> io::Result<()> {
+    match sock.send(bytes) {
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => match sock.send(bytes) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(e),
+        },
+        Err(e) => Err(e),
+    }
+}

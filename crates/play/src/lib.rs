@@ -15,7 +15,8 @@
 //! CB1–CB3), and [`formation`] turning on the spot, the moving contingent and the synchronised
 //! about-turn (Tables 4.8–4.10; rows Q1–Q2, M1–M5, A1–A6), and [`avoid`] obstacle avoidance by side
 //! positions (Fig 4.17; rows V1–V4), and [`placement`] the group auto placement (Table 4.7; rows
-//! P1–P3) that drives the referee's set pieces. [`StbcTeam`] (`stbc`) wires them into a team.
+//! P1–P3) that drives the referee's set pieces, and [`setpiece`] the set-piece positions it
+//! drives to (also the answer to an outside referee). [`StbcTeam`] (`stbc`) wires them into a team.
 
 #![warn(missing_docs)]
 
@@ -27,6 +28,7 @@ pub mod goalie;
 pub mod params;
 pub mod placement;
 pub mod roles;
+pub mod setpiece;
 pub mod stbc;
 mod team;
 pub mod zones;

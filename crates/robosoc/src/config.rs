@@ -16,6 +16,12 @@ pub enum VisionKind {
     Ideal,
     /// The synthetic camera renders every frame and the image-based vision finds the objects.
     Camera,
+    /// A real SSL-Vision over UDP (`vision.ssl_vision`).
+    #[serde(rename = "ssl-vision")]
+    SslVision,
+    /// Two vision nodes, one per half of the field, merged by the strategy server [§3.8]
+    /// (`vision.nodes`).
+    Nodes,
 }
 
 impl VisionKind {
@@ -24,6 +30,8 @@ impl VisionKind {
         match self {
             VisionKind::Ideal => "ideal",
             VisionKind::Camera => "camera",
+            VisionKind::SslVision => "ssl-vision",
+            VisionKind::Nodes => "nodes",
         }
     }
 }
@@ -38,6 +46,10 @@ pub struct VisionConfig {
     pub ideal: IdealVisionConfig,
     /// Settings of the image-based vision.
     pub camera: robosoc_vision::CameraVisionConfig,
+    /// Settings of the SSL-Vision source.
+    pub ssl_vision: crate::ssl_vision::SslVisionConfig,
+    /// Settings of the distributed two-camera vision.
+    pub nodes: crate::distributed::NodesConfig,
 }
 
 impl Default for VisionConfig {
@@ -46,6 +58,8 @@ impl Default for VisionConfig {
             kind: VisionKind::Ideal,
             ideal: IdealVisionConfig::default(),
             camera: robosoc_vision::CameraVisionConfig::default(),
+            ssl_vision: crate::ssl_vision::SslVisionConfig::default(),
+            nodes: crate::distributed::NodesConfig::default(),
         }
     }
 }

@@ -84,9 +84,31 @@ enum Command {
     /// Catadioptric stereo for local vision (thesis §3.9).
     #[command(subcommand)]
     Stereo(StereoCommand),
+    /// Our team in the league's simulator (FIRASim, or `robosoc sim serve --fira`), or on a
+    /// real SSL-Vision with a radio, following a VSSReferee.
+    #[command(
+        after_help = "Examples:\n  robosoc play --fira --team yellow --vision-addr 224.0.0.1:10002 --command-addr 127.0.0.1:20011\n  robosoc play --vision ssl-vision:224.5.23.2:10006 --radio serial:/dev/ttyUSB0@115200 --team blue"
+    )]
+    Play(robosoc::fira_cli::PlayArgs),
+    /// The simulator as a server: our physics and referee behind FIRASim's protocol.
+    #[command(subcommand)]
+    Sim(SimCommand),
+    /// The radio link to real robots: a UDP-to-serial bridge and a test sender.
+    #[command(subcommand)]
+    Radio(robosoc::radio_cli::RadioCommand),
     /// Measure simulation and rendering speed on this machine (Markdown table).
     #[command(after_help = "Example:\n  robosoc bench --quick")]
     Bench(BenchArgs),
+}
+
+#[derive(Subcommand)]
+enum SimCommand {
+    /// Serve the simulator over FIRASim's protocol (Environment out, Packet in), with a seed,
+    /// a synchronous mode and VSSRef commands.
+    #[command(
+        after_help = "Examples:\n  robosoc sim serve --fira --yellow chaser --seed 3\n  robosoc sim serve --fira --sync --duration 60 --json"
+    )]
+    Serve(robosoc::fira_cli::SimServeArgs),
 }
 
 #[derive(Args, Clone)]
@@ -115,9 +137,18 @@ struct MatchArgs {
     /// Simulated seconds to play (default: the full match, 2 × 5 min).
     #[arg(long, value_name = "SECS")]
     duration: Option<f64>,
-    /// Vision stage: ideal (truth + noise) or camera (rendered frames, colour vision).
-    #[arg(long, value_parser = ["ideal", "camera"])]
+    /// Vision stage: ideal (truth + noise), camera (rendered frames, colour vision),
+    /// ssl-vision:ADDR (a real SSL-Vision over UDP) or nodes (two vision nodes, one per half,
+    /// `robosoc vision node`; addresses in the config's [vision.nodes]).
+    #[arg(long)]
     vision: Option<String>,
+    /// Publish every frame's detections as SSL-Vision packets (224.5.23.2:10006 without a
+    /// value), so SSL-Vision clients show our vision.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = robosoc_net::ssl::DEFAULT_ADDR)]
+    ssl_out: Option<String>,
+    /// Interface address for the multicast output.
+    #[arg(long, default_value = "127.0.0.1")]
+    ssl_iface: String,
     /// Tracking stage: gh (the thesis's g-h filters, default) or raw (no filter).
     #[arg(long, value_parser = ["gh", "raw"])]
     tracking: Option<String>,
@@ -231,6 +262,43 @@ enum LogCommand {
 
 #[derive(Subcommand)]
 enum VisionCommand {
+    /// A vision node of the distributed two-camera vision (thesis §3.8): processes one
+    /// camera's half of the field (overlap band scanned fully, the rest tracked incrementally)
+    /// and sends SSL-Vision detection frames with its camera id to the strategy server
+    /// (`robosoc match --vision nodes`).
+    #[command(
+        after_help = "Example:\n  robosoc vision node --camera 0 --listen 127.0.0.1:10031 --server 127.0.0.1:10030"
+    )]
+    Node {
+        /// Camera id: 0 (left half) or 1 (right half).
+        #[arg(long)]
+        camera: u32,
+        /// This node's address (the server's feed and requests arrive here; default: the
+        /// config's vision.nodes entry for this camera).
+        #[arg(long)]
+        listen: Option<String>,
+        /// The strategy server's address (default: the config's vision.nodes.listen).
+        #[arg(long)]
+        server: Option<String>,
+        /// Field preset (must match the server's).
+        #[arg(long)]
+        field: Option<String>,
+        /// Camera resolution WxH (default: the config's camera).
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        /// Configuration file (TOML), as the server's.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Stop after this many frames (default: run until killed).
+        #[arg(long, default_value_t = 0)]
+        frames: u64,
+        /// Exit when nothing arrives for this many seconds.
+        #[arg(long)]
+        quit_after_silence: Option<f64>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Table 3.1 reproduced: the four colour systems (and the run-length labeller) × 4, 7 and 11
     /// objects × incremental and full tracking, on rendered frames.
     #[command(after_help = "Example:\n  robosoc vision bench --frames 200 --resolution 320x240")]
@@ -497,6 +565,14 @@ fn main() -> ExitCode {
                 robosoc::plot_cli::run(a).map_err(|(code, message)| Failure { code, message })
             }
             Command::Serve(a) => cmd_serve(a),
+            Command::Play(a) => {
+                robosoc::fira_cli::run_play(a).map_err(|(code, message)| Failure { code, message })
+            }
+            Command::Sim(SimCommand::Serve(a)) => robosoc::fira_cli::run_sim_serve(a)
+                .map_err(|(code, message)| Failure { code, message }),
+            Command::Radio(c) => {
+                robosoc::radio_cli::run(c).map_err(|(code, message)| Failure { code, message })
+            }
             Command::Watch(a) => {
                 robosoc::watch_cli::run(a).map_err(|(code, message)| Failure { code, message })
             }
@@ -551,10 +627,21 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         cfg.duration = Some(d);
     }
     if let Some(v) = &a.vision {
-        cfg.vision.kind = if v == "camera" {
-            VisionKind::Camera
-        } else {
-            VisionKind::Ideal
+        cfg.vision.kind = match v.as_str() {
+            "camera" => VisionKind::Camera,
+            "ideal" => VisionKind::Ideal,
+            "nodes" => VisionKind::Nodes,
+            other => match other.strip_prefix("ssl-vision:") {
+                Some(addr) => {
+                    cfg.vision.ssl_vision.addr = addr.to_string();
+                    VisionKind::SslVision
+                }
+                None => {
+                    return Err(usage(format!(
+                        "--vision: '{other}' is not ideal, camera, nodes or ssl-vision:ADDR"
+                    )))
+                }
+            },
         };
     }
     if let Some(t) = &a.tracking {
@@ -573,6 +660,13 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     }
     cfg.realtime |= a.realtime || a.serve.is_some();
     let mut m = Match::new(cfg).map_err(usage)?;
+    let mut ssl_out = match &a.ssl_out {
+        Some(addr) => Some(
+            robosoc::ssl_vision::SslPublisher::new(addr, &a.ssl_iface, &m.metadata())
+                .map_err(usage)?,
+        ),
+        None => None,
+    };
     let mut writer = match &a.log {
         Some(p) => Some(LogWriter::create(p, &m.metadata()).map_err(|e| runtime(e.to_string()))?),
         None => None,
@@ -622,6 +716,9 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         }
         if let Some(feed) = feed {
             feed.send(f);
+        }
+        if let Some(p) = ssl_out.as_mut() {
+            p.publish(f);
         }
         match writer.as_mut() {
             Some(w) => w.write_frame(f),
@@ -687,6 +784,8 @@ fn cmd_serve(a: ServeArgs) -> Result<(), Failure> {
         setup: a.setup,
         duration: a.duration,
         vision: None,
+        ssl_out: None,
+        ssl_iface: "127.0.0.1".into(),
         tracking: None,
         controller: None,
         params: None,
@@ -1147,6 +1246,55 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 );
             } else {
                 print!("{}", robosoc::vision_tools::adaptive_markdown(&rows));
+            }
+        }
+        VisionCommand::Node {
+            camera,
+            listen,
+            server,
+            field,
+            resolution,
+            config,
+            frames,
+            quit_after_silence,
+            json,
+        } => {
+            let mut cfg = build_config(&SetupArgs {
+                home: None,
+                away: None,
+                field,
+                seed: None,
+                config,
+            })?;
+            if let Some((w, h)) = resolution {
+                cfg.camera.width = w;
+                cfg.camera.height = h;
+            }
+            let listen = listen
+                .or_else(|| cfg.vision.nodes.nodes.get(camera as usize).cloned())
+                .ok_or_else(|| {
+                    usage("--listen is needed (no vision.nodes entry for this camera)")
+                })?;
+            let server = server.unwrap_or_else(|| cfg.vision.nodes.listen.clone());
+            let o = robosoc::distributed::NodeOptions {
+                camera,
+                listen: robosoc_net::udp::parse_addr("--listen", &listen).map_err(usage)?,
+                server: robosoc_net::udp::parse_addr("--server", &server).map_err(usage)?,
+                frames,
+                quit_after_silence,
+            };
+            eprintln!("vision node {camera}: listening on {listen}, reporting to {server}");
+            let s = robosoc::distributed::run_node(&cfg, &o).map_err(usage)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&s).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                println!(
+                    "vision node {}: {} frames, {} full scans ({} asked by the server), {:.0} pixels per frame",
+                    s.camera, s.frames, s.full_scans, s.scan_requests, s.mean_pixels
+                );
             }
         }
         VisionCommand::Accuracy {

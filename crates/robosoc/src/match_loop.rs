@@ -123,6 +123,10 @@ impl Match {
         let vision: Box<dyn Vision> = match cfg.vision.kind {
             VisionKind::Ideal => Box::new(IdealVision::new(cfg.vision.ideal.clone(), cfg.seed)?),
             VisionKind::Camera => Box::new(crate::vision_tools::camera_vision(&cfg)?),
+            VisionKind::SslVision => Box::new(crate::ssl_vision::SslVisionSource::new(
+                &cfg.vision.ssl_vision,
+            )?),
+            VisionKind::Nodes => Box::new(crate::distributed::MergedVision::new(&cfg)?),
         };
         let tracker: Box<dyn Tracker> = make_tracker(&cfg.tracking, &cfg.tracker)?;
         let slot = |side: Side, name: &str| -> Result<TeamSlot, String> {

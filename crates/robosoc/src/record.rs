@@ -199,3 +199,40 @@ pub fn camera(c: &PinholeCamera) -> proto::CameraModel {
         x0: c.x0,
     }
 }
+
+/// Field geometry from protobuf (the inverse of [`field`]; the wall height, not logged, is
+/// the presets' 5 cm).
+pub fn field_geometry(f: &proto::FieldGeometry) -> FieldGeometry {
+    FieldGeometry {
+        name: f.name.clone(),
+        length: f.length,
+        width: f.width,
+        goal_width: f.goal_width,
+        goal_depth: f.goal_depth,
+        corner: f.corner,
+        goal_area_depth: f.goal_area_depth,
+        goal_area_width: f.goal_area_width,
+        penalty_area_depth: f.penalty_area_depth,
+        penalty_area_width: f.penalty_area_width,
+        penalty_mark_distance: f.penalty_mark_distance,
+        centre_circle_radius: f.centre_circle_radius,
+        free_ball_mark: robosoc_geom::Vec2::new(f.free_ball_mark_x, f.free_ball_mark_y),
+        line_width: f.line_width,
+        wall_thickness: f.wall_thickness,
+        wall_height: 0.05,
+    }
+}
+
+/// Camera model from protobuf (the inverse of [`camera`]).
+pub fn pinhole(c: &proto::CameraModel) -> PinholeCamera {
+    PinholeCamera {
+        width: c.width,
+        height: c.height,
+        focal_px: c.focal_px,
+        cx: c.cx,
+        cy: c.cy,
+        height_m: c.height_m,
+        k1: c.k1,
+        x0: c.x0,
+    }
+}

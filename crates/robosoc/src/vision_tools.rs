@@ -58,7 +58,7 @@ pub fn camera_vision(cfg: &MatchConfig) -> Result<CameraVision, String> {
 }
 
 /// The synthetic camera over the field of `base`, configured by `cfg`.
-fn camera_at(base: &MatchConfig, cfg: CameraConfig, seed: u64) -> Result<Camera, String> {
+pub fn camera_at(base: &MatchConfig, cfg: CameraConfig, seed: u64) -> Result<Camera, String> {
     Camera::new(
         cfg,
         &base.field_geometry()?,

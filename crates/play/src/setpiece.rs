@@ -1,0 +1,187 @@
+//! Set-piece positions: where a team's robots stand for a kick-off, a free ball, a penalty
+//! kick, a goal kick or a free kick, in the team's own frame (own goal at -x). They are the
+//! preset poses of the auto placement [Table 4.7, spec `behaviour.md` §8], and what a team
+//! answers an outside referee (VSSReferee's `VSSRef_Placement`) with.
+//!
+//! Robot 0 is the goalkeeper. Distances follow the VSSS rules the built-in referee uses:
+//! the kicker stands just behind the ball, everyone else outside the centre circle for a
+//! kick-off, 20 cm from a free ball, behind the ball's line or in the other half for penalties.
+
+use robosoc_geom::{FieldGeometry, Pose, Vec2};
+use std::f64::consts::FRAC_PI_2;
+
+/// The stoppage being set up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SetPiece {
+    /// Kick-off from the centre spot.
+    KickOff,
+    /// Free ball on a mark (team frame).
+    FreeBall {
+        /// The mark (m, team frame).
+        mark: Vec2,
+    },
+    /// Penalty kick.
+    PenaltyKick,
+    /// Goal kick (from the goal area).
+    GoalKick,
+    /// Free kick (taken, like a penalty, from the penalty mark).
+    FreeKick,
+}
+
+/// Sizes the positions depend on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sizes {
+    /// Robot side (m).
+    pub robot: f64,
+    /// Ball radius (m).
+    pub ball: f64,
+    /// Distance of each team's free-ball robot from the ball (m).
+    pub free_ball_distance: f64,
+}
+
+/// The pose of every robot in `numbers` for `piece`, awarded to this team when `ours`.
+pub fn poses(
+    piece: SetPiece,
+    ours: bool,
+    numbers: &[u8],
+    field: &FieldGeometry,
+    s: Sizes,
+) -> Vec<(u8, Pose)> {
+    let hl = field.half_length();
+    let half = s.robot / 2.0;
+    let gap = half + s.ball + 0.01;
+    let keeper = Pose::new(-hl + half + 0.02, 0.0, FRAC_PI_2);
+    let r_circle = field.centre_circle_radius.max(0.1) + half + 0.02;
+    let waiting = [
+        (-r_circle, 0.0),
+        (-r_circle, 0.25),
+        (-r_circle, -0.25),
+        (-r_circle - 0.2, 0.15),
+        (-r_circle - 0.2, -0.15),
+        (-r_circle - 0.2, 0.40),
+        (-r_circle - 0.2, -0.40),
+    ];
+    let lane = |k: usize| 0.15 * (k as f64 - 1.0) * if k.is_multiple_of(2) { 1.0 } else { -1.0 };
+    let solo = numbers.len() == 1;
+    let mut out = Vec::with_capacity(numbers.len());
+    let mut slot = 0usize;
+    for &n in numbers {
+        let keeper_here = n == 0 && !solo;
+        let pose = match piece {
+            SetPiece::KickOff => {
+                if keeper_here {
+                    keeper
+                } else if ours && slot == 0 {
+                    slot = 1;
+                    Pose::new(-gap, 0.0, 0.0)
+                } else {
+                    let (x, y) = waiting[slot.min(waiting.len() - 1)];
+                    slot += 1;
+                    Pose::new(x.max(-hl + 0.15), y, 0.0)
+                }
+            }
+            SetPiece::FreeBall { mark } => {
+                if keeper_here {
+                    keeper
+                } else if slot == 0 {
+                    slot = 1;
+                    Pose::new(mark.x - s.free_ball_distance, mark.y, 0.0)
+                } else {
+                    slot += 1;
+                    let x = (mark.x - s.free_ball_distance - 0.15).clamp(-hl + 0.1, hl - 0.1);
+                    let y = (mark.y - 0.2 * (slot as f64 - 1.5) * mark.y.signum())
+                        .clamp(-field.half_width() + half, field.half_width() - half);
+                    Pose::new(x, y, 0.0)
+                }
+            }
+            SetPiece::PenaltyKick | SetPiece::FreeKick => {
+                if ours {
+                    // The kicker behind the mark in front of the opponents' goal; the others
+                    // wait in our half.
+                    let mark = hl - field.penalty_mark_distance;
+                    if slot == 0 && (n != 0 || solo) {
+                        slot = 1;
+                        Pose::new(mark - gap, 0.0, 0.0)
+                    } else if keeper_here {
+                        keeper
+                    } else {
+                        slot += 1;
+                        Pose::new(-0.10, lane(slot), 0.0)
+                    }
+                } else if keeper_here {
+                    Pose::new(-hl + half + 0.005, 0.0, FRAC_PI_2)
+                } else {
+                    slot += 1;
+                    Pose::new(0.30, lane(slot), 0.0)
+                }
+            }
+            SetPiece::GoalKick => {
+                let area_front = -hl + field.goal_area_depth;
+                if ours {
+                    if keeper_here || solo {
+                        Pose::new(-hl + field.goal_area_depth / 2.0, 0.0, 0.0)
+                    } else {
+                        slot += 1;
+                        Pose::new(area_front + 0.25, lane(slot) * 1.5, 0.0)
+                    }
+                } else if keeper_here {
+                    keeper
+                } else {
+                    // Outside the opponents' area, in front of the ball they kick.
+                    slot += 1;
+                    Pose::new(hl - field.goal_area_depth - 0.25, lane(slot) * 1.5, 0.0)
+                }
+            }
+        };
+        out.push((n, pose));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use robosoc_geom::FieldPreset;
+
+    const S: Sizes = Sizes {
+        robot: 0.075,
+        ball: 0.02135,
+        free_ball_distance: 0.20,
+    };
+
+    #[test]
+    fn kick_off_keeper_in_goal_kicker_behind_ball_rest_outside_circle() {
+        let f = FieldPreset::Vsss3v3.geometry();
+        let p = poses(SetPiece::KickOff, true, &[0, 1, 2], &f, S);
+        assert!(p[0].1.x < -0.65 && p[0].1.y == 0.0);
+        assert!(p[1].1.x < 0.0 && p[1].1.x > -0.08, "{:?}", p[1]);
+        assert!(p[2].1.position().norm() > f.centre_circle_radius);
+        let theirs = poses(SetPiece::KickOff, false, &[0, 1, 2], &f, S);
+        for (_, q) in &theirs[1..] {
+            assert!(q.x < 0.0 && q.position().norm() > f.centre_circle_radius);
+        }
+    }
+
+    #[test]
+    fn free_ball_robot_stands_the_rule_distance_behind_the_mark() {
+        let f = FieldPreset::Vsss3v3.geometry();
+        let mark = Vec2::new(0.375, -0.40);
+        let p = poses(SetPiece::FreeBall { mark }, false, &[0, 1, 2], &f, S);
+        assert!((p[1].1.x - (0.375 - 0.20)).abs() < 1e-12 && p[1].1.y == -0.40);
+        for (_, q) in &p {
+            assert!(f.contains(q.position()), "{q:?}");
+            assert!(q.position().distance(mark) >= 0.2 - 1e-9);
+        }
+    }
+
+    #[test]
+    fn penalty_kicker_behind_mark_defenders_keeper_on_line() {
+        let f = FieldPreset::Vsss3v3.geometry();
+        let ours = poses(SetPiece::PenaltyKick, true, &[0, 1, 2], &f, S);
+        let kicker = ours.iter().find(|(n, _)| *n == 1).unwrap().1;
+        assert!(kicker.x > 0.3 && kicker.x < 0.75 - 0.375);
+        let theirs = poses(SetPiece::PenaltyKick, false, &[0, 1, 2], &f, S);
+        assert!(theirs[0].1.x < -0.7);
+        assert!(theirs[1].1.x > 0.0 && theirs[2].1.x > 0.0);
+    }
+}
