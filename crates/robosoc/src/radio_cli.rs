@@ -42,8 +42,8 @@ pub struct BridgeArgs {
     pub baud: u32,
     /// Packet format: start=0xAA,bytes=1|2,scale=M/S,checksum=none|xor|sum (any subset; the
     /// rest default to start=0xAA,bytes=1,scale=1.5,checksum=xor).
-    #[arg(long, default_value = "", value_name = "KEY=VALUE,...")]
-    pub format: String,
+    #[arg(long, value_name = "KEY=VALUE,...")]
+    pub format: Option<String>,
     /// Silence on the UDP side (ms) after which every robot heard of is commanded to stop.
     #[arg(long, default_value_t = 300)]
     pub timeout_ms: u64,
@@ -71,8 +71,8 @@ pub struct SendArgs {
     #[arg(long, allow_negative_numbers = true, value_name = "M/S")]
     pub right: f64,
     /// Packet format (as for `radio bridge --format`).
-    #[arg(long, default_value = "", value_name = "KEY=VALUE,...")]
-    pub format: String,
+    #[arg(long, value_name = "KEY=VALUE,...")]
+    pub format: Option<String>,
     /// Commands per second.
     #[arg(long, default_value_t = 60.0)]
     pub rate: f64,
@@ -96,7 +96,7 @@ fn usage(msg: String) -> (u8, String) {
 
 fn bridge(a: BridgeArgs) -> Result<(), (u8, String)> {
     let addr = robosoc_net::udp::parse_addr("--listen", &a.listen).map_err(usage)?;
-    let format = RadioFormat::parse(&a.format).map_err(usage)?;
+    let format = RadioFormat::parse(a.format.as_deref().unwrap_or("")).map_err(usage)?;
     if a.timeout_ms == 0 {
         return Err(usage("--timeout-ms must be at least 1".into()));
     }
@@ -166,7 +166,7 @@ fn describe_format(f: &RadioFormat) -> String {
 }
 
 fn send(a: SendArgs) -> Result<(), (u8, String)> {
-    let format = RadioFormat::parse(&a.format).map_err(usage)?;
+    let format = RadioFormat::parse(a.format.as_deref().unwrap_or("")).map_err(usage)?;
     for (name, v) in [("--left", a.left), ("--right", a.right)] {
         if !v.is_finite() {
             return Err(usage(format!("{name} must be a number of m/s, got {v}")));
@@ -234,6 +234,33 @@ mod tests {
         Cli::try_parse_from(std::iter::once("radio").chain(args.iter().copied()))
             .unwrap_or_else(|e| panic!("{args:?}: {e}"))
             .radio
+    }
+
+    #[test]
+    fn command_line_parses() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+        let RadioCommand::Send(a) = parse(&[
+            "send",
+            "--link",
+            "udp:127.0.0.1:1",
+            "--robot",
+            "3",
+            "--left",
+            "-0.5",
+            "--right",
+            "0.25",
+        ]) else {
+            panic!("not send");
+        };
+        assert_eq!((a.robot, a.left, a.right), (3, -0.5, 0.25));
+        assert_eq!((a.rate, a.seconds, a.format.as_deref()), (60.0, 1.0, None));
+        let RadioCommand::Bridge(b) = parse(&["bridge", "--serial", "/dev/ttyUSB0"]) else {
+            panic!("not bridge");
+        };
+        assert_eq!(b.listen, "0.0.0.0:10100");
+        assert_eq!((b.baud, b.timeout_ms, b.stop_rate), (115_200, 300, 20.0));
+        assert_eq!(b.seconds, None);
     }
 
     #[test]

@@ -1,0 +1,664 @@
+//! The ecosystem's protocols end to end, each party in its own process over UDP on loopback:
+//! our FIRASim client against our FIRASim-compatible server (and two of our teams against each
+//! other), VSSRef commands and placements, SSL-Vision packets out of and into a match, a fake
+//! FIRASim driving the client with garbage first, and the two-camera vision with a node killed
+//! and restarted mid-match.
+
+mod common;
+
+use prost::Message;
+use robosoc_net::ecosystem::fira_message::sim_to_ref::{Environment, Packet};
+use robosoc_net::ecosystem::fira_message::{Ball, Field, Frame, Robot};
+use serde_json::Value;
+use std::net::UdpSocket;
+use std::process::{Child, Command, Stdio};
+use std::thread;
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_robosoc"))
+}
+
+/// A free UDP port on loopback (bound, read, released).
+fn port() -> u16 {
+    UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// A child process, killed when dropped.
+struct Kill(Option<Child>);
+impl Drop for Kill {
+    fn drop(&mut self) {
+        if let Some(c) = self.0.as_mut() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn spawn(args: &[&str]) -> Kill {
+    Kill(Some(
+        bin()
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    ))
+}
+
+/// Waits for a child and parses its JSON summary.
+fn finish(mut k: Kill) -> (Value, String) {
+    let child = k.0.take().unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "exit {:?}: {stderr}", out.status);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}\n{stderr}"));
+    (v, stderr)
+}
+
+fn addr(p: u16) -> String {
+    format!("127.0.0.1:{p}")
+}
+
+/// Done means: `robosoc sim serve --fira` and `robosoc play --fira` play a match in two
+/// processes, and our FIRASim client beats the chaser. Synchronous mode: every step waits for
+/// the client's commands, so the result is the same on any machine.
+#[test]
+fn fira_client_beats_the_chaser_on_our_fira_server() {
+    let (v, c) = (addr(port()), addr(port()));
+    let server = spawn(&[
+        "sim",
+        "serve",
+        "--fira",
+        "--sync",
+        "--yellow",
+        "chaser",
+        "--duration",
+        "120",
+        "--seed",
+        "1",
+        "--vision-addr",
+        &v,
+        "--command-addr",
+        &c,
+        "--json",
+    ]);
+    thread::sleep(Duration::from_millis(200));
+    let client = spawn(&[
+        "play",
+        "--fira",
+        "--team",
+        "blue",
+        "--vision-addr",
+        &v,
+        "--command-addr",
+        &c,
+        "--quit-after-silence",
+        "1",
+        "--json",
+    ]);
+    let (s, _) = finish(server);
+    let (p, _) = finish(client);
+    let (blue, yellow) = (
+        s["goals_blue"].as_u64().unwrap(),
+        s["goals_yellow"].as_u64().unwrap(),
+    );
+    assert_eq!(s["steps"], 7200);
+    assert!(
+        blue > yellow,
+        "our stbc team must beat the chaser: {blue}-{yellow}"
+    );
+    // One command packet per step, no step taken on the time-out.
+    assert_eq!(s["packets"]["blue"], 7200);
+    assert_eq!(s["sync_timeouts"].as_array().unwrap().len(), 0);
+    assert_eq!(p["goals_for"].as_u64(), Some(blue));
+    assert_eq!(p["goals_against"].as_u64(), Some(yellow));
+    assert_eq!(p["field"], serde_json::json!([1.5, 1.3]));
+}
+
+/// Another process's team against ours: two robosoc clients, both outside the server, and the
+/// seed makes the noisy synchronous match reproducible.
+#[test]
+fn two_outside_teams_play_and_the_seed_reproduces_the_match() {
+    let run = || {
+        // Two receivers of one stream: a multicast group (unicast would reach one of them).
+        let (v, c) = (format!("224.0.0.1:{}", port()), addr(port()));
+        let server = spawn(&[
+            "sim",
+            "serve",
+            "--fira",
+            "--sync",
+            "--duration",
+            "20",
+            "--seed",
+            "5",
+            "--noise-mm",
+            "2",
+            "--noise-deg",
+            "1",
+            "--kickoff-jitter-mm",
+            "30",
+            "--vision-addr",
+            &v,
+            "--command-addr",
+            &c,
+            "--json",
+        ]);
+        thread::sleep(Duration::from_millis(200));
+        let blue = spawn(&[
+            "play",
+            "--fira",
+            "--team",
+            "blue",
+            "--vision-addr",
+            &v,
+            "--command-addr",
+            &c,
+            "--quit-after-silence",
+            "1",
+            "--json",
+        ]);
+        let yellow = spawn(&[
+            "play",
+            "--fira",
+            "--team",
+            "yellow",
+            "--strategy",
+            "chaser",
+            "--vision-addr",
+            &v,
+            "--command-addr",
+            &c,
+            "--quit-after-silence",
+            "1",
+            "--json",
+        ]);
+        let (s, _) = finish(server);
+        let (b, _) = finish(blue);
+        let (y, _) = finish(yellow);
+        assert_eq!(s["steps"], 1200);
+        assert_eq!(s["packets"]["blue"], 1200);
+        assert_eq!(s["packets"]["yellow"], 1200);
+        assert!(b["frames"].as_u64().unwrap() >= 1200);
+        assert!(y["frames"].as_u64().unwrap() >= 1200);
+        (
+            s["goals_blue"].clone(),
+            s["goals_yellow"].clone(),
+            s["events"].clone(),
+        )
+    };
+    let first = run();
+    assert_eq!(first, run(), "same seed, same match");
+}
+
+/// Our referee publishes VSSRef commands; the client answers each stoppage with a placement
+/// from its set-piece positions, the server applies it, and play resumes on GAME_ON.
+#[test]
+fn vssref_commands_are_answered_with_placements() {
+    let (v, c, r, pl) = (addr(port()), addr(port()), addr(port()), addr(port()));
+    let server = spawn(&[
+        "sim",
+        "serve",
+        "--fira",
+        "--sync",
+        "--yellow",
+        "chaser",
+        "--duration",
+        "40",
+        "--vision-addr",
+        &v,
+        "--command-addr",
+        &c,
+        "--vssref",
+        &r,
+        "--placement-addr",
+        &pl,
+        "--json",
+    ]);
+    thread::sleep(Duration::from_millis(200));
+    let client = spawn(&[
+        "play",
+        "--fira",
+        "--team",
+        "blue",
+        "--vision-addr",
+        &v,
+        "--command-addr",
+        &c,
+        "--vssref",
+        &r,
+        "--placement-addr",
+        &pl,
+        "--quit-after-silence",
+        "1",
+        "--json",
+    ]);
+    let (s, _) = finish(server);
+    let (p, _) = finish(client);
+    let fouls = &p["referee_commands"];
+    assert!(fouls["KICKOFF"].as_u64().unwrap() >= 2, "{p}");
+    assert!(fouls["GAME_ON"].as_u64().unwrap() >= 2, "{p}");
+    assert!(p["placements_sent"].as_u64().unwrap() >= 2);
+    assert_eq!(
+        s["placements"].as_u64(),
+        p["placements_sent"].as_u64(),
+        "every placement arrives inside the stop window and is applied"
+    );
+    assert!(s["referee_commands"].as_u64().unwrap() >= 4);
+}
+
+fn env(step: u32, ball: (f64, f64)) -> Vec<u8> {
+    let robot = |id: u32, x: f64, y: f64, o: f64| Robot {
+        robot_id: id,
+        x,
+        y,
+        orientation: o,
+        ..Robot::default()
+    };
+    Environment {
+        step,
+        frame: Some(Frame {
+            ball: Some(Ball {
+                x: ball.0,
+                y: ball.1,
+                ..Ball::default()
+            }),
+            robots_yellow: vec![
+                robot(0, 0.70, 0.0, std::f64::consts::PI),
+                robot(1, 0.2, 0.1, 3.0),
+                robot(2, 0.3, -0.3, 3.0),
+            ],
+            robots_blue: vec![
+                robot(0, -0.70, 0.0, 1.57),
+                robot(1, -0.2, 0.0, 0.0),
+                robot(2, -0.3, 0.3, 0.0),
+            ],
+        }),
+        field: Some(Field {
+            width: 1.3,
+            length: 1.5,
+            goal_width: 0.4,
+            goal_depth: 0.1,
+            ..Field::default()
+        }),
+        goals_blue: 0,
+        goals_yellow: 3,
+    }
+    .encode_to_vec()
+}
+
+/// The client against a fake FIRASim: garbage is dropped and counted, real frames get one
+/// command packet each for our three yellow robots, in wheel rad/s within what the robots can
+/// do; when the simulator falls silent the robots are told to stop.
+#[test]
+fn fira_client_against_a_fake_simulator() {
+    let sim = UdpSocket::bind("127.0.0.1:0").unwrap();
+    sim.set_read_timeout(Some(Duration::from_millis(500)))
+        .unwrap();
+    let vision = port();
+    let client = spawn(&[
+        "play",
+        "--fira",
+        "--team",
+        "yellow",
+        "--strategy",
+        "chaser",
+        "--vision-addr",
+        &addr(vision),
+        "--command-addr",
+        &sim.local_addr().unwrap().to_string(),
+        "--quit-after-silence",
+        "0.6",
+        "--stop-after-ms",
+        "200",
+        "--json",
+    ]);
+    thread::sleep(Duration::from_millis(300));
+    let to = addr(vision);
+    for junk in [&b"\xff\xff\xff"[..], &[0x12, 0x80], &[0x0a; 40]] {
+        sim.send_to(junk, &to).unwrap();
+    }
+    let mut packets = Vec::new();
+    let mut buf = [0u8; 2048];
+    for step in 1..=30u32 {
+        sim.send_to(&env(step, (0.01 * step as f64, 0.0)), &to)
+            .unwrap();
+        let (n, _) = sim.recv_from(&mut buf).expect("a command packet per frame");
+        packets.push(Packet::decode(&buf[..n]).unwrap());
+    }
+    // Silence: the stop batch arrives.
+    let (n, _) = sim.recv_from(&mut buf).expect("stop after silence");
+    let stop = Packet::decode(&buf[..n]).unwrap();
+    let (p, _) = finish(client);
+    assert_eq!(p["bad_packets"], 3, "{p}");
+    assert_eq!(p["frames"], 30);
+    assert_eq!(p["goals_for"], 3, "yellow's goals");
+    for pk in &packets {
+        let cmds = &pk.cmd.as_ref().unwrap().robot_commands;
+        assert_eq!(cmds.iter().map(|c| c.id).collect::<Vec<_>>(), vec![0, 1, 2]);
+        for c in cmds {
+            assert!(c.yellowteam);
+            // Rim speeds of at most ~2 m/s on 26 mm wheels.
+            assert!(c.wheel_left.abs() <= 2.0 / 0.026 && c.wheel_right.abs() <= 2.0 / 0.026);
+        }
+    }
+    assert!(
+        packets.iter().any(|p| p
+            .cmd
+            .as_ref()
+            .unwrap()
+            .robot_commands
+            .iter()
+            .any(|c| c.wheel_left != 0.0)),
+        "the team moves"
+    );
+    for c in &stop.cmd.unwrap().robot_commands {
+        assert_eq!((c.wheel_left, c.wheel_right), (0.0, 0.0));
+    }
+}
+
+/// `match --ssl-out`: every frame's detections leave as SSL_WrapperPackets a plain protobuf
+/// decoder reads (mm, both colours, camera 0), with the geometry once a second.
+#[test]
+fn match_publishes_ssl_vision_packets() {
+    let rx = UdpSocket::bind("127.0.0.1:0").unwrap();
+    rx.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    let to = rx.local_addr().unwrap().to_string();
+    let (code, out, err) = common::robosoc(&[
+        "match",
+        "--duration",
+        "2",
+        "--seed",
+        "4",
+        "--ssl-out",
+        &to,
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let summary: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(summary["frames"], 120);
+    let mut buf = [0u8; 65536];
+    let mut frames = Vec::new();
+    let mut geometry = 0;
+    while let Ok((n, _)) = rx.recv_from(&mut buf) {
+        let p = robosoc_net::ecosystem::SslWrapperPacket::decode(&buf[..n]).unwrap();
+        if let Some(g) = &p.geometry {
+            assert_eq!((g.field.field_length, g.field.field_width), (1500, 1300));
+            geometry += 1;
+        }
+        frames.push(p.detection.unwrap());
+        if frames.len() == 120 {
+            break;
+        }
+    }
+    assert_eq!(frames.len(), 120);
+    assert_eq!(geometry, 2, "frames 0 and 60");
+    assert!(frames
+        .windows(2)
+        .all(|w| w[1].frame_number == w[0].frame_number + 1));
+    let f = &frames[30];
+    assert_eq!(
+        (f.robots_blue.len(), f.robots_yellow.len(), f.balls.len()),
+        (3, 3, 1)
+    );
+    // Millimetres on the wire: the keeper stands near its goal line.
+    assert!(f
+        .robots_blue
+        .iter()
+        .any(|r| r.robot_id == Some(0) && r.x < -600.0));
+}
+
+/// `--vision ssl-vision:ADDR`: a stand-in SSL-Vision sends a ball rolling along x and the six
+/// robots; the match tracks exactly that.
+#[test]
+fn match_runs_off_ssl_vision_packets() {
+    let p = port();
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("ssl.mcap");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let s2 = stop.clone();
+    let sender = thread::spawn(move || {
+        let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let start = Instant::now();
+        let mut n = 0u32;
+        while !s2.load(std::sync::atomic::Ordering::Relaxed) {
+            let t = start.elapsed().as_secs_f64();
+            let mut d = robosoc_vision::DetectionFrame {
+                frame_number: n as u64,
+                t_capture: t,
+                t_sent: t,
+                camera_id: 0,
+                balls: vec![robosoc_vision::DetectionBall {
+                    confidence: 1.0,
+                    area: 40,
+                    x: -0.3 + 0.2 * t.min(3.0),
+                    y: 0.1,
+                    z: 0.0,
+                    pixel_x: 0.0,
+                    pixel_y: 0.0,
+                }],
+                ..Default::default()
+            };
+            for k in 0..3u32 {
+                let r = |x: f64| robosoc_vision::DetectionRobot {
+                    confidence: 1.0,
+                    robot_id: Some(k),
+                    x,
+                    y: -0.3 + 0.3 * k as f64,
+                    orientation: Some(0.0),
+                    pixel_x: 0.0,
+                    pixel_y: 0.0,
+                    height: 0.075,
+                };
+                d.robots_home.push(r(-0.5));
+                d.robots_away.push(r(0.5));
+            }
+            let bytes =
+                robosoc_net::ssl::encode(Some(robosoc_net::ssl::detection_to_ssl(&d)), None);
+            let _ = tx.send_to(&bytes, ("127.0.0.1", p));
+            // Plus some garbage the source must drop.
+            if n.is_multiple_of(20) {
+                let _ = tx.send_to(&[0x0a, 0xff, 0x01], ("127.0.0.1", p));
+            }
+            n += 1;
+            thread::sleep(Duration::from_millis(16));
+        }
+    });
+    let (code, out, err) = common::robosoc(&[
+        "match",
+        "--vision",
+        &format!("ssl-vision:127.0.0.1:{p}"),
+        "--home",
+        "idle",
+        "--away",
+        "idle",
+        "--duration",
+        "1.5",
+        "--realtime",
+        "--log",
+        log.to_str().unwrap(),
+        "--json",
+    ]);
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    sender.join().unwrap();
+    assert_eq!(code, 0, "{err}");
+    let s: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(s["vision"], "ssl-vision");
+    let log = robosoc_log::read_log(&log).unwrap();
+    let last = log.frames.last().unwrap();
+    let ball = last.tracked_ball.as_ref().unwrap();
+    assert!((ball.y - 0.1).abs() < 0.01, "{ball:?}");
+    assert!(ball.x > -0.25 && ball.x < 0.35, "{ball:?}");
+    let blue = last
+        .tracked_robots
+        .iter()
+        .filter(|r| r.team == 1 || r.team == 2)
+        .count();
+    assert_eq!(blue, 6, "every robot the stand-in reports is tracked");
+    assert_eq!(last.detection.as_ref().unwrap().balls.len(), 1);
+}
+
+/// The two-camera match [§3.8]: two vision nodes in their own processes; node 1 is killed
+/// mid-match and restarted. While it is down the left camera covers what it sees, the team
+/// keeps playing and the gap is printed and recorded (camera mask 1); afterwards both cameras
+/// contribute again.
+#[test]
+fn two_camera_match_survives_a_node_restart() {
+    let dir = tempfile::tempdir().unwrap();
+    let (srv, n0, n1) = (port(), port(), port());
+    let cfg = dir.path().join("nodes.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "[camera]\nwidth = 320\nheight = 240\n\n[vision.nodes]\nlisten = \"127.0.0.1:{srv}\"\nnodes = [\"127.0.0.1:{n0}\", \"127.0.0.1:{n1}\"]\nwait_ms = 60\n"
+        ),
+    )
+    .unwrap();
+    let c = cfg.to_str().unwrap().to_string();
+    let node = |cam: &str| {
+        spawn(&[
+            "vision",
+            "node",
+            "--camera",
+            cam,
+            "--config",
+            &c,
+            "--quit-after-silence",
+            "5",
+        ])
+    };
+    let _left = node("0");
+    let mut right = Some(node("1"));
+    thread::sleep(Duration::from_millis(300));
+    let log = dir.path().join("two.mcap");
+    let m = bin()
+        .args([
+            "match",
+            "--config",
+            &c,
+            "--vision",
+            "nodes",
+            "--duration",
+            "9",
+            "--realtime",
+            "--seed",
+            "2",
+            "--log",
+            log.to_str().unwrap(),
+            "--json",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    thread::sleep(Duration::from_secs(3));
+    drop(right.take()); // kill -9 the right node
+    thread::sleep(Duration::from_secs(3));
+    right = Some(node("1"));
+    let out = m.wait_with_output().unwrap();
+    drop(right);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("vision node 1 lost at frame"), "{err}");
+    assert!(err.contains("vision node 1 is back at frame"), "{err}");
+    let log = robosoc_log::read_log(&log).unwrap();
+    let masks: Vec<u32> = log
+        .frames
+        .iter()
+        .map(|f| f.detection.as_ref().map_or(0, |d| d.camera_id))
+        .collect();
+    let both_before = masks[..150].iter().filter(|&&m| m == 3).count();
+    let left_only = masks.iter().filter(|&&m| m == 1).count();
+    let both_after = masks[masks.len() - 60..]
+        .iter()
+        .filter(|&&m| m == 3)
+        .count();
+    assert!(
+        both_before > 140,
+        "both cameras before the kill: {both_before}/150"
+    );
+    assert!(
+        left_only > 60,
+        "about 3 s on the left camera alone: {left_only} frames"
+    );
+    assert!(
+        both_after > 55,
+        "both cameras again at the end: {both_after}/60"
+    );
+    // The team keeps playing through the gap: commands move robots while only the left node
+    // reports, and objects in the left half are still seen.
+    let gap: Vec<&robosoc_log::proto::Frame> = log
+        .frames
+        .iter()
+        .filter(|f| f.detection.as_ref().is_some_and(|d| d.camera_id == 1))
+        .collect();
+    assert!(gap.iter().any(|f| f
+        .commands
+        .iter()
+        .any(|c| c.wheel_left != 0.0 || c.wheel_right != 0.0)));
+    assert!(gap.iter().all(|f| {
+        let d = f.detection.as_ref().unwrap();
+        d.robots_blue
+            .iter()
+            .chain(&d.robots_yellow)
+            .all(|r| r.x <= 0.12)
+    }));
+    assert!(gap
+        .iter()
+        .any(|f| !f.detection.as_ref().unwrap().robots_blue.is_empty()));
+    // Detections agree with the truth to a few millimetres where both exist.
+    let f = &log.frames[100];
+    let d = f.detection.as_ref().unwrap();
+    for r in &d.robots_blue {
+        let t = f
+            .truth_robots
+            .iter()
+            .find(|t| t.team == 1 && Some(t.id) == r.robot_id)
+            .unwrap();
+        assert!((t.x - r.x).hypot(t.y - r.y) < 0.01, "{r:?} vs {t:?}");
+    }
+}
+
+/// Bad command lines get one clear message and exit code 2.
+#[test]
+fn ecosystem_commands_reject_bad_arguments() {
+    for (args, needle) in [
+        (vec!["play"], "no vision"),
+        (
+            vec!["play", "--fira", "--vision-addr", "nowhere"],
+            "is not an IPv4 address",
+        ),
+        (vec!["play", "--fira", "--attack", "up"], "--attack"),
+        (vec!["sim", "serve"], "give --fira"),
+        (
+            vec!["sim", "serve", "--fira", "--noise-mm=-1"],
+            "--noise-mm",
+        ),
+        (
+            vec!["match", "--vision", "ssl"],
+            "is not ideal, camera, nodes or ssl-vision:ADDR",
+        ),
+        (
+            vec![
+                "vision",
+                "node",
+                "--camera",
+                "2",
+                "--listen",
+                "127.0.0.1:0",
+                "--server",
+                "127.0.0.1:9",
+            ],
+            "--camera must be 0",
+        ),
+    ] {
+        let (code, _, err) = common::robosoc(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
