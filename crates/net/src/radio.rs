@@ -301,11 +301,12 @@ impl Radio {
         self.link.describe()
     }
 
-    /// Sends one batch of wheel commands unless the last batch went out less than a send
-    /// period before `now` (s); true when sent.
+    /// Sends one batch of wheel commands unless the last batch went out less than three
+    /// quarters of a send period before `now` (s) — the slack lets a 60 Hz vision stream drive
+    /// a 60 Hz radio despite jitter; true when sent.
     pub fn send(&mut self, now: f64, wheels: &[(u8, WheelSpeeds)]) -> io::Result<bool> {
         if let Some(t) = self.last_sent {
-            if now - t < self.period * 0.999 {
+            if now - t < self.period * 0.75 {
                 return Ok(false);
             }
         }

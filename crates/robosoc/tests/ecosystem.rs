@@ -662,3 +662,90 @@ fn ecosystem_commands_reject_bad_arguments() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// Real robots: `robosoc play` on an SSL-Vision stream sends radio packets to a UDP radio
+/// bridge — one batch per frame for our three robots in the configured format — and when
+/// vision stops, a stop batch (link loss).
+#[test]
+fn play_on_ssl_vision_drives_robots_by_radio() {
+    let vision = port();
+    let radio = UdpSocket::bind("127.0.0.1:0").unwrap();
+    radio
+        .set_read_timeout(Some(Duration::from_millis(800)))
+        .unwrap();
+    let client = spawn(&[
+        "play",
+        "--vision",
+        &format!("ssl-vision:127.0.0.1:{vision}"),
+        "--team",
+        "blue",
+        "--strategy",
+        "chaser",
+        "--radio",
+        &format!("udp:{}", radio.local_addr().unwrap()),
+        "--radio-format",
+        "start=0x7E,bytes=2,scale=2,checksum=sum",
+        "--stop-after-ms",
+        "150",
+        "--quit-after-silence",
+        "0.5",
+        "--json",
+    ]);
+    thread::sleep(Duration::from_millis(300));
+    let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let format =
+        robosoc_net::radio::RadioFormat::parse("start=0x7E,bytes=2,scale=2,checksum=sum").unwrap();
+    let mut batches = Vec::new();
+    let mut buf = [0u8; 1024];
+    for n in 0..20u64 {
+        let mut d = robosoc_vision::DetectionFrame {
+            frame_number: n,
+            balls: vec![robosoc_vision::DetectionBall {
+                confidence: 1.0,
+                area: 30,
+                x: 0.2,
+                y: 0.1,
+                z: 0.0,
+                pixel_x: 0.0,
+                pixel_y: 0.0,
+            }],
+            ..Default::default()
+        };
+        for k in 0..3u32 {
+            d.robots_home.push(robosoc_vision::DetectionRobot {
+                confidence: 1.0,
+                robot_id: Some(k),
+                x: -0.4,
+                y: -0.3 + 0.3 * k as f64,
+                orientation: Some(0.0),
+                pixel_x: 0.0,
+                pixel_y: 0.0,
+                height: 0.075,
+            });
+        }
+        let bytes = robosoc_net::ssl::encode(Some(robosoc_net::ssl::detection_to_ssl(&d)), None);
+        tx.send_to(&bytes, ("127.0.0.1", vision)).unwrap();
+        let (len, _) = radio.recv_from(&mut buf).expect("a radio batch per frame");
+        batches.push(format.decode(&buf[..len]));
+        thread::sleep(Duration::from_millis(16));
+    }
+    let (len, _) = radio
+        .recv_from(&mut buf)
+        .expect("a stop batch on link loss");
+    let stop = format.decode(&buf[..len]);
+    let (p, _) = finish(client);
+    assert_eq!(p["frames"], 20);
+    assert_eq!(p["link_losses"], 1);
+    for b in &batches {
+        assert_eq!(
+            b.iter().map(|(id, _)| *id).collect::<Vec<_>>(),
+            vec![0, 1, 2]
+        );
+    }
+    assert!(batches
+        .iter()
+        .flatten()
+        .any(|(_, w)| w.left.abs() > 0.05 || w.right.abs() > 0.05));
+    assert_eq!(stop.len(), 3);
+    assert!(stop.iter().all(|(_, w)| w.left == 0.0 && w.right == 0.0));
+}
