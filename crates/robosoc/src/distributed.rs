@@ -143,6 +143,7 @@ pub struct Merger {
     labels: Vec<Label>,
     next_label: [u32; 2],
     last_request: Option<u64>,
+    last_ball: Option<Vec2>,
     /// Hand-overs of responsibility so far (each object counted every time it changes camera).
     pub handovers: u64,
     /// Full-scan requests sent.
@@ -163,6 +164,7 @@ impl Merger {
             labels: Vec::new(),
             next_label: [1, 1],
             last_request: None,
+            last_ball: None,
             handovers: 0,
             scan_requests: 0,
         }
@@ -278,11 +280,34 @@ impl Merger {
             }
         }
         let mut seen: Vec<Key> = Vec::new();
-        // The ball: each camera's best candidate.
-        let b = [c[0].balls.first().copied(), c[1].balls.first().copied()];
+        // The ball: each camera's candidate nearest the last merged ball (its best one at
+        // first); two cameras that disagree by more than 10 cm do not both see the ball — the
+        // one nearer the last ball (or the more confident) does.
+        let pick = |f: &DetectionFrame| -> Option<DetectionBall> {
+            match self.last_ball {
+                Some(p) => f.balls.iter().copied().min_by(|a, b| {
+                    let da = Vec2::new(a.x, a.y).distance(p);
+                    let db = Vec2::new(b.x, b.y).distance(p);
+                    da.total_cmp(&db)
+                }),
+                None => f.balls.first().copied(),
+            }
+        };
+        let mut b = [pick(c[0]), pick(c[1])];
+        if let (Some(l), Some(r)) = (b[0], b[1]) {
+            let (pl, pr) = (Vec2::new(l.x, l.y), Vec2::new(r.x, r.y));
+            if pl.distance(pr) > 0.10 {
+                let left_wins = match self.last_ball {
+                    Some(p) => pl.distance(p) <= pr.distance(p),
+                    None => l.confidence >= r.confidence,
+                };
+                b[usize::from(left_wins)] = None;
+            }
+        }
         let pos = |b: &Option<DetectionBall>| b.map(|b| Vec2::new(b.x, b.y));
         if let Some(cam) = self.choose(Key::Ball, pos(&b[0]), pos(&b[1])) {
             if let Some(ball) = b[cam as usize] {
+                self.last_ball = Some(Vec2::new(ball.x, ball.y));
                 out.balls.push(ball);
             }
             seen.push(Key::Ball);
@@ -779,6 +804,33 @@ mod tests {
         let (_, req) = m.merge(4, [Some(&e), Some(&e)]);
         assert!(req.is_none());
         assert_eq!(m.scan_requests, 1);
+    }
+
+    /// A false ball candidate in one camera (an orange patch far away) does not pull the
+    /// ball's responsibility to that camera.
+    #[test]
+    fn a_false_ball_in_the_other_camera_is_not_the_ball() {
+        let mut m = Merger::new(0.03, 3);
+        let ball = |x: f64, conf: f32| DetectionFrame {
+            balls: vec![DetectionBall {
+                confidence: conf,
+                area: 30,
+                x,
+                y: 0.0,
+                z: 0.0,
+                pixel_x: 0.0,
+                pixel_y: 0.0,
+            }],
+            ..DetectionFrame::default()
+        };
+        let (out, _) = m.merge(1, [Some(&ball(-0.12, 0.9)), Some(&ball(0.72, 0.3))]);
+        assert_eq!(out.balls[0].x, -0.12);
+        for f in 2..20 {
+            let x = -0.12 + 0.002 * f as f64;
+            let (out, _) = m.merge(f, [Some(&ball(x, 0.9)), Some(&ball(0.72, 0.9))]);
+            assert!((out.balls[0].x - x).abs() < 1e-12, "frame {f}");
+        }
+        assert_eq!(m.responsible(Key::Ball), Some(0));
     }
 
     #[test]

@@ -659,6 +659,12 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
     let out = udp::sender(vis_addr, ifc).map_err(|e| io_fail("vision socket", e))?;
     let cmd = udp::receiver(cmd_addr, ifc, Duration::from_millis(1))
         .map_err(|e| io_fail(&format!("command port {cmd_addr}"), e))?;
+    // Nothing to wait for (unpaced, or no outside team in sync mode): poll without blocking,
+    // since a read time-out is rounded up to the kernel's tick (several ms).
+    if a.fast || (a.sync && external.is_empty()) {
+        cmd.set_nonblocking(true)
+            .map_err(|e| io_fail("command port", e))?;
+    }
     let vssref_socks = match &a.vssref {
         Some(addr) => {
             let r = udp::parse_addr("--vssref", addr).map_err(usage)?;
