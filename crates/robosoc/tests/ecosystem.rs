@@ -749,3 +749,172 @@ fn play_on_ssl_vision_drives_robots_by_radio() {
     assert_eq!(stop.len(), 3);
     assert!(stop.iter().all(|(_, w)| w.left == 0.0 && w.right == 0.0));
 }
+
+/// Network namespaces for the two vision nodes, each with its own address on its own link to
+/// the strategy server; removed when dropped.
+struct Netns {
+    names: Vec<String>,
+}
+
+impl Netns {
+    fn ip(args: &[&str]) -> bool {
+        Command::new("ip")
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success())
+    }
+
+    /// Two namespaces `n0`, `n1`, with veth links 10.S.1.1 ↔ 10.S.1.2 and 10.S.2.1 ↔ 10.S.2.2;
+    /// `None` where namespaces cannot be made (not root, no iproute2).
+    fn make(subnet: u8) -> Option<Netns> {
+        let tag = std::process::id();
+        let mut ns = Netns { names: Vec::new() };
+        for k in 1..=2u8 {
+            let name = format!("rsoc{tag}n{k}");
+            if !Netns::ip(&["netns", "add", &name]) {
+                return None;
+            }
+            ns.names.push(name.clone());
+            let (host, peer) = (format!("rsh{tag}{k}"), format!("rsp{tag}{k}"));
+            let host_ip = format!("10.{subnet}.{k}.1/24");
+            let peer_ip = format!("10.{subnet}.{k}.2/24");
+            let ok = Netns::ip(&["link", "add", &host, "type", "veth", "peer", "name", &peer])
+                && Netns::ip(&["link", "set", &peer, "netns", &name])
+                && Netns::ip(&["addr", "add", &host_ip, "dev", &host])
+                && Netns::ip(&["link", "set", &host, "up"])
+                && Netns::ip(&[
+                    "netns", "exec", &name, "ip", "addr", "add", &peer_ip, "dev", &peer,
+                ])
+                && Netns::ip(&["netns", "exec", &name, "ip", "link", "set", &peer, "up"])
+                && Netns::ip(&["netns", "exec", &name, "ip", "link", "set", "lo", "up"])
+                && Netns::ip(&[
+                    "netns",
+                    "exec",
+                    &name,
+                    "ip",
+                    "route",
+                    "add",
+                    "default",
+                    "via",
+                    &format!("10.{subnet}.{k}.1"),
+                ]);
+            if !ok {
+                return None;
+            }
+        }
+        Some(ns)
+    }
+}
+
+impl Drop for Netns {
+    fn drop(&mut self) {
+        for n in &self.names {
+            // Deleting the namespace deletes its end of the veth pair, and so the pair.
+            Netns::ip(&["netns", "del", n]);
+        }
+    }
+}
+
+/// The two-camera match with each vision node in its own network namespace, reached over its
+/// own virtual link and address (root only; skipped with a message elsewhere — the loopback
+/// test above covers the same behaviour).
+#[test]
+fn two_camera_match_with_nodes_in_network_namespaces() {
+    let subnet = 100 + (std::process::id() % 100) as u8;
+    let Some(ns) = Netns::make(subnet) else {
+        eprintln!("skipping: cannot create network namespaces here (needs root and iproute2)");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let srv = port();
+    let cfg = dir.path().join("nodes.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "[camera]\nwidth = 320\nheight = 240\n\n[vision.nodes]\nlisten = \"10.{subnet}.1.1:{srv}\"\nnodes = [\"10.{subnet}.1.2:10031\", \"10.{subnet}.2.2:10032\"]\nwait_ms = 60\n"
+        ),
+    )
+    .unwrap();
+    let c = cfg.to_str().unwrap().to_string();
+    let node = |k: usize| {
+        let listen = format!("10.{subnet}.{}.2:{}", k + 1, 10031 + k);
+        // The server listens on one host-side address only, reached from both links.
+        let server = format!("10.{subnet}.1.1:{srv}");
+        Kill(Some(
+            Command::new("ip")
+                .args(["netns", "exec", &ns.names[k], env!("CARGO_BIN_EXE_robosoc")])
+                .args([
+                    "vision",
+                    "node",
+                    "--camera",
+                    &k.to_string(),
+                    "--config",
+                    &c,
+                    "--listen",
+                    &listen,
+                    "--server",
+                    &server,
+                    "--quit-after-silence",
+                    "5",
+                ])
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .unwrap(),
+        ))
+    };
+    let _left = node(0);
+    let mut right = Some(node(1));
+    thread::sleep(Duration::from_millis(300));
+    let log = dir.path().join("ns.mcap");
+    let m = bin()
+        .args([
+            "match",
+            "--config",
+            &c,
+            "--vision",
+            "nodes",
+            "--duration",
+            "6",
+            "--realtime",
+            "--seed",
+            "2",
+            "--log",
+            log.to_str().unwrap(),
+            "--json",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    thread::sleep(Duration::from_secs(2));
+    drop(right.take());
+    thread::sleep(Duration::from_secs(2));
+    right = Some(node(1));
+    let out = m.wait_with_output().unwrap();
+    drop(right);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("vision node 1 lost at frame"), "{err}");
+    assert!(err.contains("vision node 1 is back at frame"), "{err}");
+    let log = robosoc_log::read_log(&log).unwrap();
+    let masks: Vec<u32> = log
+        .frames
+        .iter()
+        .map(|f| f.detection.as_ref().map_or(0, |d| d.camera_id))
+        .collect();
+    assert!(
+        masks[..90].iter().filter(|&&m| m == 3).count() > 80,
+        "{masks:?}"
+    );
+    assert!(masks.iter().filter(|&&m| m == 1).count() > 40);
+    assert!(
+        masks[masks.len() - 30..]
+            .iter()
+            .filter(|&&m| m == 3)
+            .count()
+            > 25
+    );
+}
