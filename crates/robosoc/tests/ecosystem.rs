@@ -918,3 +918,89 @@ fn two_camera_match_with_nodes_in_network_namespaces() {
             > 25
     );
 }
+
+/// A vision node on its own: it answers every camera feed with an SSL-Vision detection frame
+/// carrying its camera id and only what lies in its half plus the band, and a full-scan
+/// request from the server makes it scan whole images for the frames asked.
+#[test]
+fn vision_node_answers_feeds_and_full_scan_requests() {
+    let server = UdpSocket::bind("127.0.0.1:0").unwrap();
+    server
+        .set_read_timeout(Some(Duration::from_secs(5)))
+        .unwrap();
+    let listen = port();
+    let node = spawn(&[
+        "vision",
+        "node",
+        "--camera",
+        "1",
+        "--listen",
+        &addr(listen),
+        "--server",
+        &server.local_addr().unwrap().to_string(),
+        "--frames",
+        "12",
+        "--json",
+    ]);
+    thread::sleep(Duration::from_millis(300));
+    let mut world = robosoc_geom::WorldState {
+        frame: 0,
+        time: 0.0,
+        robots: Vec::new(),
+        ball: robosoc_geom::BallState {
+            pos: robosoc_geom::Vec2::new(0.3, 0.2),
+            vel: robosoc_geom::Vec2::ZERO,
+        },
+    };
+    for (k, x) in [(0u8, -0.6), (1, 0.05), (2, 0.5)] {
+        for side in [robosoc_geom::Side::Home, robosoc_geom::Side::Away] {
+            let y = if side == robosoc_geom::Side::Home {
+                0.3
+            } else {
+                -0.3
+            };
+            world.robots.push(robosoc_geom::RobotState {
+                id: robosoc_geom::RobotId::new(side, k),
+                pose: robosoc_geom::Pose::new(x, y, 0.0),
+                vel: robosoc_geom::Vec2::ZERO,
+                omega: 0.0,
+            });
+        }
+    }
+    let mut buf = [0u8; 65536];
+    let mut got = Vec::new();
+    for f in 0..12u64 {
+        world.frame = f;
+        world.time = f as f64 / 60.0;
+        if f == 6 {
+            let c = robosoc::distributed::control_bytes(1, 3, f);
+            server.send_to(&c, ("127.0.0.1", listen)).unwrap();
+            thread::sleep(Duration::from_millis(50));
+        }
+        let feed = robosoc_net::node::encode(robosoc_net::node::Msg::Feed(
+            robosoc_net::node::feed(&world),
+        ));
+        server.send_to(&feed, ("127.0.0.1", listen)).unwrap();
+        let (n, _) = server
+            .recv_from(&mut buf)
+            .expect("a detection frame per feed");
+        let p = robosoc_net::ssl::decode(&buf[..n]).unwrap();
+        got.push(p.detection.unwrap());
+    }
+    let (s, _) = finish(node);
+    assert_eq!(s["frames"], 12);
+    assert_eq!(s["scan_requests"], 1);
+    // Start-up, then the three frames asked for.
+    assert!(s["full_scans"].as_u64().unwrap() >= 4, "{s}");
+    for (f, d) in got.iter().enumerate() {
+        assert_eq!(d.camera_id, 1);
+        assert_eq!(d.frame_number, f as u32);
+        // The right camera reports the robots at x = 0.05 (in the band) and 0.5, not -0.6.
+        let xs: Vec<f32> = d.robots_blue.iter().map(|r| r.x).collect();
+        assert_eq!(xs.len(), 2, "{xs:?}");
+        assert!(xs.iter().all(|&x| x > 0.0));
+        assert_eq!(d.robots_yellow.len(), 2);
+        // Ball candidates best first, as SSL-Vision lists them.
+        assert!((d.balls[0].x - 300.0).abs() < 5.0, "{:?}", d.balls);
+    }
+}
