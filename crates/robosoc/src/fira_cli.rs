@@ -24,7 +24,10 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crate::config::MatchConfig;
+use crate::record;
 use crate::team_client::{TeamCommand, TeamRunner};
+use crate::Match;
+use robosoc_log::{proto, LogWriter};
 
 type Fail = (u8, String);
 
@@ -567,6 +570,11 @@ pub struct SimServeArgs {
     /// Match configuration TOML (physics, referee, robots per team).
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// Write the match log (MCAP) here: the exact state (as truth and as the tracked state
+    /// the teams were sent), every robot's wheel command, the referee's events and the score,
+    /// for `robosoc stats`, `plot` and `serve`.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -721,6 +729,20 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
     };
     jitter_ball(&mut sim, &events, &mut gauss);
     let frames = (a.duration / robosoc_geom::FRAME_DT).round() as u64;
+    let mut writer = match &a.log {
+        Some(p) => {
+            // The log's metadata as a match on this configuration would write it.
+            let mut c = cfg.clone();
+            c.vision.kind = crate::config::VisionKind::Ideal;
+            let mut meta = Match::new(c).map_err(usage)?.metadata();
+            meta.home_team = a.blue.clone();
+            meta.away_team = a.yellow.clone();
+            meta.vision = "fira-server".into();
+            meta.tracking = "exact".into();
+            Some(LogWriter::create(p, &meta).map_err(|e| (1, e.to_string()))?)
+        }
+        None => None,
+    };
     let mut sum = ServeSummary::default();
     let mut buf = vec![0u8; udp::MAX_DATAGRAM];
     let mut wheels: BTreeMap<RobotId, WheelSpeeds> = BTreeMap::new();
@@ -913,8 +935,56 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
         }
 
         // 3. Physics and referee.
+        let before = sim.state();
+        let commands: Vec<proto::RobotCommand> = robots
+            .iter()
+            .map(|id| {
+                let w = sim.rim_speeds(*id).unwrap_or(WheelSpeeds::STOP);
+                let w = if stopped_for > 0 {
+                    WheelSpeeds::STOP
+                } else {
+                    wheels.get(id).copied().unwrap_or(w)
+                };
+                proto::RobotCommand {
+                    team: record::team(id.side),
+                    id: id.number as u32,
+                    state_path: if external.contains(&Colour::of(id.side)) {
+                        "External".into()
+                    } else {
+                        "Builtin".into()
+                    },
+                    intent: "wheels".into(),
+                    wheel_left: w.left,
+                    wheel_right: w.right,
+                }
+            })
+            .collect();
         sim.step();
         events = referee.update(&mut sim);
+        if let Some(w) = writer.as_mut() {
+            let (truth_robots, truth_ball) = record::truth(&before);
+            let score = referee.score();
+            let f = proto::Frame {
+                frame_number: before.frame,
+                sim_time: before.time,
+                capture_time: before.time,
+                tracked_robots: truth_robots.clone(),
+                tracked_ball: Some(truth_ball),
+                truth_robots,
+                truth_ball: Some(truth_ball),
+                commands,
+                events: events
+                    .iter()
+                    .map(|e| record::event(e, referee.half()))
+                    .collect(),
+                score_home: score.home,
+                score_away: score.away,
+                half: referee.half(),
+                ..proto::Frame::default()
+            };
+            w.write_frame(&f)
+                .map_err(|e| (1, format!("{e} (the frames before were saved)")))?;
+        }
         if events.iter().any(|e| {
             matches!(
                 e.kind,
@@ -936,6 +1006,9 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
         announce(&events, &referee, &mut sum, &mut stopped_for);
         last_env = publish_env(&sim, &referee, &mut gauss);
         last_publish = Instant::now();
+    }
+    if let Some(w) = writer {
+        w.finish().map_err(|e| (1, e.to_string()))?;
     }
     let s = referee.score();
     sum.steps = sim.frame();

@@ -71,9 +71,14 @@ fn addr(p: u16) -> String {
 #[test]
 fn fira_client_beats_the_chaser_on_our_fira_server() {
     let (v, c) = (addr(port()), addr(port()));
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("fira.mcap");
+    let log_arg = log.to_str().unwrap().to_string();
     let server = spawn(&[
         "sim",
         "serve",
+        "--log",
+        &log_arg,
         "--fira",
         "--sync",
         "--yellow",
@@ -119,6 +124,20 @@ fn fira_client_beats_the_chaser_on_our_fira_server() {
     assert_eq!(p["goals_for"].as_u64(), Some(blue));
     assert_eq!(p["goals_against"].as_u64(), Some(yellow));
     assert_eq!(p["field"], serde_json::json!([1.5, 1.3]));
+    // The server's log: every step, the client's wheel commands, the goals; stats read it.
+    let log = robosoc_log::read_log(&log).unwrap();
+    assert_eq!(log.frames.len(), 7200);
+    let last = log.frames.last().unwrap();
+    assert_eq!(
+        (last.score_home as u64, last.score_away as u64),
+        (blue, yellow)
+    );
+    assert!(log.frames[600]
+        .commands
+        .iter()
+        .any(|c| c.team == 1 && c.state_path == "External" && c.wheel_left != 0.0));
+    let (code, _, err) = common::robosoc(&["stats", &log_arg, "--json"]);
+    assert_eq!(code, 0, "{err}");
 }
 
 /// Another process's team against ours: two robosoc clients, both outside the server, and the
