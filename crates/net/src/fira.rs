@@ -135,16 +135,18 @@ pub fn environment(
 /// dropped.
 pub fn environment_to_detection(env: &Environment, ours: Colour, time: f64) -> DetectionFrame {
     let robot = |r: &Robot| -> Option<DetectionRobot> {
-        (r.x.is_finite() && r.y.is_finite() && r.orientation.is_finite()).then(|| DetectionRobot {
-            confidence: 1.0,
-            robot_id: Some(r.robot_id),
-            x: r.x,
-            y: r.y,
-            orientation: Some(robosoc_geom::normalize_angle(r.orientation)),
-            pixel_x: 0.0,
-            pixel_y: 0.0,
-            height: 0.0,
-        })
+        (r.x.is_finite() && r.y.is_finite() && r.orientation.is_finite() && r.robot_id < 256).then(
+            || DetectionRobot {
+                confidence: 1.0,
+                robot_id: Some(r.robot_id),
+                x: r.x,
+                y: r.y,
+                orientation: Some(robosoc_geom::normalize_angle(r.orientation)),
+                pixel_x: 0.0,
+                pixel_y: 0.0,
+                height: 0.0,
+            },
+        )
     };
     let frame = env.frame.clone().unwrap_or_default();
     let blue: Vec<DetectionRobot> = frame.robots_blue.iter().filter_map(robot).collect();

@@ -360,29 +360,29 @@ pub fn run_bridge(
     let mut ids: Vec<u8> = Vec::new();
     let mut last = Instant::now();
     let mut lost = false;
-    let mut last_stop = Instant::now() - Duration::from_secs(3600);
+    let mut last_stop: Option<Instant> = None;
     let stop_period = Duration::from_secs_f64(1.0 / stop_rate_hz.max(0.1));
     sock.set_read_timeout(Some(Duration::from_millis(5)))?;
     let mut stop_buf = Vec::new();
     while !quit.load(Ordering::Relaxed) {
         if let Some((n, _)) = crate::udp::recv(sock, &mut buf)? {
             let packets = format.decode(&buf[..n]);
-            if packets.is_empty() {
+            // Garbage is dropped, and does not count as the link being alive.
+            if !packets.is_empty() {
+                for (id, _) in &packets {
+                    if !ids.contains(id) {
+                        ids.push(*id);
+                    }
+                }
+                link.send(&buf[..n])?;
+                report.forwarded += 1;
+                last = Instant::now();
+                if lost {
+                    lost = false;
+                    on_event("link back: forwarding commands again");
+                }
                 continue;
             }
-            for (id, _) in &packets {
-                if !ids.contains(id) {
-                    ids.push(*id);
-                }
-            }
-            link.send(&buf[..n])?;
-            report.forwarded += 1;
-            last = Instant::now();
-            if lost {
-                lost = false;
-                on_event("link back: forwarding commands again");
-            }
-            continue;
         }
         if last.elapsed() > timeout && !ids.is_empty() {
             if !lost {
@@ -394,14 +394,14 @@ pub fn run_bridge(
                     ids.len()
                 ));
             }
-            if last_stop.elapsed() >= stop_period {
+            if last_stop.is_none_or(|t| t.elapsed() >= stop_period) {
                 stop_buf.clear();
                 for &id in &ids {
                     format.encode(id, WheelSpeeds::STOP, &mut stop_buf);
                 }
                 link.send(&stop_buf)?;
                 report.stops += 1;
-                last_stop = Instant::now();
+                last_stop = Some(Instant::now());
             }
         }
     }

@@ -69,7 +69,8 @@ pub enum HomeColour {
 pub fn ssl_to_detection(f: &SslDetectionFrame, home: HomeColour) -> DetectionFrame {
     let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
     let robot = |r: &SslDetectionRobot| -> Option<DetectionRobot> {
-        if !finite(&[r.x, r.y, r.confidence]) {
+        // Robot numbers beyond 255 name no robot robosoc can track.
+        if !finite(&[r.x, r.y, r.confidence]) || r.robot_id.is_some_and(|i| i > 255) {
             return None;
         }
         Some(DetectionRobot {

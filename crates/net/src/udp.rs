@@ -1,8 +1,8 @@
 //! UDP sockets for the ecosystem's protocols: multicast groups (SSL-Vision 224.5.23.2:10006,
 //! FIRASim 224.0.0.1:10002, VSSRef 224.5.23.2:10003) or plain unicast addresses.
 //!
-//! Receivers set `SO_REUSEADDR`/`SO_REUSEPORT` so several processes on one machine can listen
-//! to one group (two teams watching one simulator); senders pick the multicast interface
+//! Multicast receivers set `SO_REUSEADDR`/`SO_REUSEPORT` so several processes on one machine
+//! can listen to one group (two teams watching one simulator); senders pick the multicast interface
 //! (`--iface`, default the loopback address, where tests and single-machine set-ups run).
 
 use socket2::{Domain, Protocol, Socket, Type};
@@ -46,10 +46,12 @@ pub fn sender(dest: SocketAddrV4, iface: Ipv4Addr) -> io::Result<UdpSocket> {
 /// address, binds the address itself otherwise. Reads time out after `timeout`.
 pub fn receiver(addr: SocketAddrV4, iface: Ipv4Addr, timeout: Duration) -> io::Result<UdpSocket> {
     let s = Socket::new(Domain::IPV4, Type::DGRAM, Some(Protocol::UDP))?;
-    s.set_reuse_address(true)?;
-    #[cfg(all(unix, not(target_os = "solaris"), not(target_os = "illumos")))]
-    s.set_reuse_port(true)?;
     if addr.ip().is_multicast() {
+        // Several listeners of one group on one machine (two teams watching one simulator).
+        // Not for unicast: a second process there would silently take half the datagrams.
+        s.set_reuse_address(true)?;
+        #[cfg(all(unix, not(target_os = "solaris"), not(target_os = "illumos")))]
+        s.set_reuse_port(true)?;
         s.bind(&SocketAddr::from((Ipv4Addr::UNSPECIFIED, addr.port())).into())?;
         s.join_multicast_v4(addr.ip(), &iface)?;
     } else {

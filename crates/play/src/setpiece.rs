@@ -75,7 +75,9 @@ pub fn poses(
                     slot = 1;
                     Pose::new(-gap, 0.0, 0.0)
                 } else {
-                    let (x, y) = waiting[slot.min(waiting.len() - 1)];
+                    // Beyond the seven places, further rows behind them.
+                    let (x, y) = waiting[slot % waiting.len()];
+                    let x = x - 0.2 * (slot / waiting.len()) as f64;
                     slot += 1;
                     Pose::new(x.max(-hl + 0.15), y, 0.0)
                 }
@@ -135,6 +137,13 @@ pub fn poses(
         };
         out.push((n, pose));
     }
+    // Large teams on small fields: every pose inside the field, at least a robot from the
+    // walls; the lanes then overlap rather than leave the field.
+    let (mx, my) = (hl - half - 0.005, field.half_width() - half - 0.005);
+    for (_, p) in &mut out {
+        p.x = p.x.clamp(-mx, mx);
+        p.y = p.y.clamp(-my, my);
+    }
     out
 }
 
@@ -171,6 +180,30 @@ mod tests {
         for (_, q) in &p {
             assert!(f.contains(q.position()), "{q:?}");
             assert!(q.position().distance(mark) >= 0.2 - 1e-9);
+        }
+    }
+
+    #[test]
+    fn eleven_robots_stay_on_a_small_field() {
+        let f = FieldPreset::Vsss3v3.geometry();
+        let numbers: Vec<u8> = (0..11).collect();
+        for piece in [
+            SetPiece::KickOff,
+            SetPiece::FreeBall {
+                mark: Vec2::new(-0.375, 0.4),
+            },
+            SetPiece::PenaltyKick,
+            SetPiece::GoalKick,
+            SetPiece::FreeKick,
+        ] {
+            for ours in [true, false] {
+                for (n, p) in poses(piece, ours, &numbers, &f, S) {
+                    assert!(
+                        p.x.abs() <= 0.75 - 0.0375 && p.y.abs() <= 0.65 - 0.0375,
+                        "{piece:?} {ours} robot {n}: {p:?}"
+                    );
+                }
+            }
         }
     }
 

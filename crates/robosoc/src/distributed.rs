@@ -143,6 +143,7 @@ pub struct Merger {
     labels: Vec<Label>,
     next_label: [u32; 2],
     last_request: Option<u64>,
+    pending: bool,
     last_ball: Option<Vec2>,
     /// Hand-overs of responsibility so far (each object counted every time it changes camera).
     pub handovers: u64,
@@ -164,6 +165,7 @@ impl Merger {
             labels: Vec::new(),
             next_label: [1, 1],
             last_request: None,
+            pending: false,
             last_ball: None,
             handovers: 0,
             scan_requests: 0,
@@ -364,11 +366,25 @@ impl Merger {
                 }
             }
         }
-        let request = (both_lost
+        // Objects lost for two seconds are forgotten (anonymous labels expire then too).
+        let stale: Vec<Key> = self
+            .lost
+            .iter()
+            .filter(|(_, n)| **n > 120)
+            .map(|(k, _)| *k)
+            .collect();
+        for k in stale {
+            self.lost.remove(&k);
+            self.resp.remove(&k);
+        }
+        // A loss inside the rate-limit window is asked for when the window ends.
+        self.pending |= both_lost;
+        let request = (self.pending
             && self
                 .last_request
                 .is_none_or(|f| frame >= f + self.full_scan_frames as u64))
         .then(|| {
+            self.pending = false;
             self.last_request = Some(frame);
             self.scan_requests += 1;
             ScanRequest {
@@ -411,6 +427,9 @@ impl MergedVision {
         if !(n.hysteresis.is_finite() && n.hysteresis >= 0.0) {
             return Err("vision.nodes.hysteresis must be >= 0".into());
         }
+        if !(n.overlap.is_finite() && n.overlap > 0.0 && n.overlap < 0.9) {
+            return Err("vision.nodes.overlap must be within (0, 0.9)".into());
+        }
         let listen = udp::parse_addr("vision.nodes.listen", &n.listen)?;
         let inp = udp::receiver(listen, Ipv4Addr::LOCALHOST, Duration::from_millis(1))
             .map_err(|e| format!("vision server socket {listen}: {e}"))?;
@@ -447,15 +466,19 @@ impl MergedVision {
     }
 
     fn receive(&mut self, frame: u64, deadline: Instant) {
+        // Whatever is waiting is read first, even with every node down: that is how a node
+        // that comes back is noticed.
+        let mut drained = false;
         loop {
             let waiting = self
                 .nodes
                 .iter()
                 .any(|n| n.up && n.latest.as_ref().is_none_or(|d| d.frame_number < frame));
-            if !waiting || Instant::now() >= deadline {
+            if drained && (!waiting || Instant::now() >= deadline) {
                 return;
             }
             let Ok(Some((len, _))) = udp::recv(&self.inp, &mut self.buf) else {
+                drained = true;
                 continue;
             };
             let Ok(p) = ssl::decode(&self.buf[..len]) else {
@@ -515,13 +538,16 @@ impl Vision for MergedVision {
                     n.misses = 0;
                     cams[i] = Some(d);
                 }
-                other => {
-                    // Late or missing: counts as a miss; a late frame is still better than none.
+                Some(late) => {
+                    // One frame late (unsynchronised cameras): used, and the node is alive.
+                    n.misses = 0;
+                    cams[i] = Some(late);
+                }
+                None => {
                     n.misses += 1;
-                    cams[i] = other;
                     if n.up && n.misses >= self.down_after {
                         n.up = false;
-                        let at = input.frame + 1 - n.misses as u64;
+                        let at = (input.frame + 1).saturating_sub(n.misses as u64);
                         eprintln!(
                             "vision node {i} lost at frame {at}: the other camera covers what it sees"
                         );
@@ -587,6 +613,10 @@ pub struct NodeOptions {
 pub fn run_node(cfg: &MatchConfig, o: &NodeOptions) -> Result<NodeSummary, String> {
     if o.camera > 1 {
         return Err("--camera must be 0 (left half) or 1 (right half)".into());
+    }
+    let ov = cfg.vision.nodes.overlap;
+    if !(ov.is_finite() && ov > 0.0 && ov < 0.9) {
+        return Err("vision.nodes.overlap must be within (0, 0.9)".into());
     }
     let field = cfg.field_geometry()?;
     let v = views(&field, cfg.vision.nodes.overlap, cfg.physics.robot.size)[o.camera as usize];
@@ -804,6 +834,12 @@ mod tests {
         let (_, req) = m.merge(4, [Some(&e), Some(&e)]);
         assert!(req.is_none());
         assert_eq!(m.scan_requests, 1);
+        // Another object lost inside the rate-limit window is asked for when it ends.
+        let b = frame(5, vec![robot(Some(1), -0.4, 0.0)], vec![]);
+        m.merge(5, [Some(&b), None]);
+        let (_, req) = m.merge(6, [Some(&e), Some(&e)]);
+        assert_eq!(req, Some(ScanRequest { frames: 3 }), "frame 6 = 3 + 3");
+        assert_eq!(m.scan_requests, 2);
     }
 
     /// A false ball candidate in one camera (an orange patch far away) does not pull the

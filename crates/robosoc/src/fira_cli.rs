@@ -137,9 +137,55 @@ pub struct PlayArgs {
     /// Match configuration TOML (tracking, motion and strategy parameters).
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// Write our side of the match as a robosoc log (MCAP): detections, tracked world, every
+    /// robot's command with its state path, the score; our team is the log's home team.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The log metadata of our side of an outside match.
+fn play_metadata(
+    cfg: &MatchConfig,
+    runner: &TeamRunner,
+    colour: Colour,
+    robots: usize,
+    vision: &str,
+) -> proto::Metadata {
+    let rp = &cfg.physics.robot;
+    proto::Metadata {
+        format_version: robosoc_log::FORMAT_VERSION,
+        robosoc_version: env!("CARGO_PKG_VERSION").to_string(),
+        seed: cfg.seed,
+        frame_rate: robosoc_geom::FRAME_RATE,
+        field: Some(record::field(runner.field())),
+        home_team: runner.strategy_name().to_string(),
+        away_team: "opponent".into(),
+        robots: [Side::Home, Side::Away]
+            .iter()
+            .flat_map(|&s| (0..robots as u32).map(move |id| (s, id)))
+            .map(|(s, id)| proto::RobotInfo {
+                team: record::team(s),
+                id,
+                mass: rp.mass,
+                size: rp.size,
+                inertia: rp.inertia(),
+                wheel_base: rp.wheel_base,
+            })
+            .collect(),
+        camera: None,
+        vision: vision.into(),
+        tracking: runner.tracker_name().to_string(),
+        motion: cfg.controller.clone(),
+        config_toml: cfg.to_toml(),
+        start_time: crate::clock::now_rfc3339(),
+        home_colour: colour.name().into(),
+        away_colour: colour.other().name().into(),
+        ball_radius: cfg.physics.ball.radius,
+        ball_mass: cfg.physics.ball.mass,
+    }
 }
 
 /// What a `robosoc play` session did.
@@ -195,6 +241,11 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
     }
     if !(a.wheel_radius.is_finite() && a.wheel_radius > 0.0) {
         return Err(usage("--wheel-radius must be > 0"));
+    }
+    if !(a.radio_rate.is_finite() && (1.0..=1000.0).contains(&a.radio_rate)) {
+        return Err(usage(
+            "--radio-rate must be within 1..=1000 batches a second",
+        ));
     }
     let base = preset.geometry();
     let mut runner =
@@ -269,6 +320,8 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
     };
     let mut buf = vec![0u8; udp::MAX_DATAGRAM];
     let mut last_datagram: Vec<u8> = Vec::new();
+    let mut step_clock = false;
+    let mut writer: Option<LogWriter> = None;
     let mut last_vision: Option<Instant> = None;
     let mut silent = false;
     let mut halted = false;
@@ -296,10 +349,36 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
             Err(e) => eprintln!("robosoc play: sending commands: {e}"),
         }
     };
+    // Stops go out at once, outside the radio's rate limit (which they must not reset).
+    let stop_now = |sink: &mut Sink, runner: &TeamRunner, sum: &mut PlaySummary| {
+        let ids: Vec<u8> = runner.stop_all().iter().map(|c| c.number).collect();
+        let r = match sink {
+            Sink::Fira(s) => {
+                let wheels: Vec<(u32, WheelSpeeds)> =
+                    ids.iter().map(|&n| (n as u32, WheelSpeeds::STOP)).collect();
+                udp::send(
+                    s,
+                    &fira::commands_packet(colour, &wheels, a.wheel_radius).encode_to_vec(),
+                )
+            }
+            Sink::Radio(r) => r.stop(&ids),
+        };
+        match r {
+            Ok(()) => sum.commands_sent += 1,
+            Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => {}
+            Err(e) => eprintln!("robosoc play: sending the stop: {e}"),
+        }
+    };
     loop {
         // 1. Referee commands.
         if let Some((rs, ps)) = &referee {
+            let mut budget = 64;
             while let Some((n, _)) = udp::recv(rs, &mut buf).map_err(|e| io_fail("VSSRef", e))? {
+                // A flood must not starve the control loop: the rest waits for the next turn.
+                budget -= 1;
+                if budget == 0 {
+                    break;
+                }
                 let Ok(c) = vssref::decode_command(&buf[..n]) else {
                     sum.bad_packets += 1;
                     continue;
@@ -374,6 +453,10 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
             }
             _ => false,
         };
+        if repeat {
+            // The simulator is waiting for someone else, not gone.
+            last_vision = Some(Instant::now());
+        }
         let detection = match (got.filter(|_| !repeat), &source) {
             (Some((n, _)), Source::Fira(_)) => match fira::decode_environment(&buf[..n]) {
                 Ok(env) => {
@@ -395,7 +478,17 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
                     };
                     sum.goals_for = f;
                     sum.goals_against = ag;
-                    let t = env.step as f64 * robosoc_geom::FRAME_DT;
+                    // The simulator's step count is its clock (60 steps a second); a simulator
+                    // that leaves it unset gets frame times from our own clock instead, so
+                    // the tracker never sees two frames at one instant.
+                    if env.step > 0 {
+                        step_clock = true;
+                    }
+                    let t = if step_clock {
+                        env.step as f64 * robosoc_geom::FRAME_DT
+                    } else {
+                        started.elapsed().as_secs_f64()
+                    };
                     Some(fira::environment_to_detection(&env, colour, t))
                 }
                 Err(e) => {
@@ -436,7 +529,10 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
         };
         let now = started.elapsed().as_secs_f64();
         match detection {
-            Some(det) => {
+            Some(mut det) => {
+                // Our own frame count: outside counters (per camera, or a simulator's step)
+                // may jump or restart, which the tracker would take for frames missed.
+                det.frame_number = sum.frames;
                 last_vision = Some(Instant::now());
                 if silent {
                     silent = false;
@@ -450,6 +546,44 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
                     runner.step(&det)
                 };
                 send(&mut sink, &cmds, now, &mut sum);
+                if let Some(path) = &a.log {
+                    if writer.is_none() {
+                        let vision = match source {
+                            Source::Fira(_) => "firasim",
+                            Source::Ssl(_) => "ssl-vision",
+                        };
+                        let meta = play_metadata(&cfg, &runner, colour, robots, vision);
+                        writer =
+                            Some(LogWriter::create(path, &meta).map_err(|e| (1, e.to_string()))?);
+                    }
+                    if let (Some(w), Some(t)) = (writer.as_mut(), runner.last_tracked()) {
+                        let (tr, tb) = record::tracked(t);
+                        let f = proto::Frame {
+                            frame_number: sum.frames - 1,
+                            sim_time: det.t_capture,
+                            capture_time: det.t_capture,
+                            detection: Some(record::detection(&det)),
+                            tracked_robots: tr,
+                            tracked_ball: tb,
+                            commands: cmds
+                                .iter()
+                                .map(|c| proto::RobotCommand {
+                                    team: record::team(Side::Home),
+                                    id: c.number as u32,
+                                    state_path: c.state_path.clone(),
+                                    intent: String::new(),
+                                    wheel_left: c.wheels.left,
+                                    wheel_right: c.wheels.right,
+                                })
+                                .collect(),
+                            score_home: sum.goals_for,
+                            score_away: sum.goals_against,
+                            ..proto::Frame::default()
+                        };
+                        w.write_frame(&f)
+                            .map_err(|e| (1, format!("{e} (the frames before were saved)")))?;
+                    }
+                }
                 if let Some(s) = a.seconds {
                     if det.t_capture >= s && matches!(source, Source::Fira(_)) {
                         break;
@@ -469,8 +603,7 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
                             "robosoc play: no vision for {} ms: stopping every robot",
                             a.stop_after_ms
                         );
-                        let stop = runner.stop_all();
-                        send(&mut sink, &stop, now + 1.0, &mut sum);
+                        stop_now(&mut sink, &runner, &mut sum);
                     }
                     if let Some(q) = a.quit_after_silence {
                         if quiet.as_secs_f64() > q {
@@ -481,8 +614,10 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
             }
         }
     }
-    let stop = runner.stop_all();
-    send(&mut sink, &stop, f64::MAX / 4.0, &mut sum);
+    stop_now(&mut sink, &runner, &mut sum);
+    if let Some(w) = writer {
+        w.finish().map_err(|e| (1, e.to_string()))?;
+    }
     sum.resets = runner.resets;
     crate::report::print_report(a.json, &sum, |s| {
         format!(
@@ -747,6 +882,9 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
     let mut buf = vec![0u8; udp::MAX_DATAGRAM];
     let mut wheels: BTreeMap<RobotId, WheelSpeeds> = BTreeMap::new();
     let mut stopped_for: u32 = 0;
+    let mut gone: Vec<Colour> = Vec::new();
+    let mut heard_before: Vec<Colour> = Vec::new();
+    let mut silent_steps: BTreeMap<&'static str, u32> = BTreeMap::new();
     let started = Instant::now();
     let publish_env = |sim: &Simulator, referee: &Referee, g: &mut dyn FnMut(f64) -> f64| {
         let s = referee.score();
@@ -820,6 +958,9 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
             started + Duration::from_secs_f64((sim.frame() + 1) as f64 * robosoc_geom::FRAME_DT);
         let mut heard: Vec<Colour> = Vec::new();
         let wait_from = Instant::now();
+        for c in &heard_before {
+            silent_steps.remove(c.name());
+        }
         loop {
             let got = udp::recv(&cmd, &mut buf).map_err(|e| io_fail("command port", e))?;
             if let Some((n, _)) = got {
@@ -838,11 +979,19 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
                             }
                         }
                         let w = fira::packet_wheels(&p, a.wheel_radius);
-                        if let Some((id, _)) = w.first() {
-                            let c = Colour::of(id.side);
+                        let mut colours: Vec<Colour> =
+                            w.iter().map(|(id, _)| Colour::of(id.side)).collect();
+                        colours.dedup();
+                        colours.sort_by_key(|c| c.name());
+                        colours.dedup();
+                        for c in colours {
                             *sum.packets.entry(c.name().into()).or_default() += 1;
                             if !heard.contains(&c) {
                                 heard.push(c);
+                            }
+                            if let Some(i) = gone.iter().position(|g| *g == c) {
+                                gone.remove(i);
+                                eprintln!("robosoc sim serve: the {} team is back", c.name());
                             }
                         }
                         for (id, ws) in w {
@@ -859,7 +1008,10 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
                     break;
                 }
             } else if a.sync {
-                if external.iter().all(|c| heard.contains(c)) {
+                if external
+                    .iter()
+                    .all(|c| heard.contains(c) || gone.contains(c))
+                {
                     break;
                 }
                 // A client that joins late, or lost the datagram, gets this step again.
@@ -869,12 +1021,28 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
                 }
                 if wait_from.elapsed() > Duration::from_millis(a.sync_timeout_ms) {
                     sum.sync_timeouts.push(sim.frame());
+                    // Three time-outs in a row: that team has left; step without it until it
+                    // sends again (instead of hours of time-outs).
+                    for c in &external {
+                        if !heard.contains(c) && !gone.contains(c) {
+                            let n = silent_steps.entry(c.name()).or_insert(0);
+                            *n += 1;
+                            if *n >= 3 {
+                                gone.push(*c);
+                                eprintln!(
+                                    "robosoc sim serve: the {} team is silent: stepping without it",
+                                    c.name()
+                                );
+                            }
+                        }
+                    }
                     break;
                 }
             } else if Instant::now() >= tick {
                 break;
             }
         }
+        heard_before = heard.clone();
         if let Some((_, ps)) = &vssref_socks {
             while let Some((n, _)) =
                 udp::recv(ps, &mut buf).map_err(|e| io_fail("placements", e))?

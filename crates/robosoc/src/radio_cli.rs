@@ -127,7 +127,13 @@ fn bridge(a: BridgeArgs) -> Result<(), (u8, String)> {
         if let Some(secs) = a.seconds {
             let quit = &quit;
             s.spawn(move || {
-                let end = Instant::now() + Duration::from_secs_f64(secs);
+                // Validated finite and positive; a huge value means "practically forever".
+                let end = Duration::try_from_secs_f64(secs)
+                    .ok()
+                    .and_then(|d| Instant::now().checked_add(d));
+                let Some(end) = end else {
+                    return;
+                };
                 while !quit.load(Ordering::Relaxed) {
                     let now = Instant::now();
                     if now >= end {

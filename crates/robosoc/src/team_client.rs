@@ -33,6 +33,7 @@ pub struct TeamRunner {
     robot_size: f64,
     ball_radius: f64,
     last_ball: Option<Vec2>,
+    last_tracked: Option<TrackedWorld>,
     /// Frames decided.
     pub frames: u64,
     /// Times the world jumped (a teleport by a referee or simulator) and the team was reset.
@@ -65,6 +66,7 @@ impl TeamRunner {
             robot_size: cfg.physics.robot.size,
             ball_radius: cfg.physics.ball.radius,
             last_ball: None,
+            last_tracked: None,
             frames: 0,
             resets: 0,
         })
@@ -116,7 +118,24 @@ impl TeamRunner {
             }
         }
         self.last_ball = det.balls.first().map(|b| Vec2::new(b.x, b.y));
-        self.tracker.update(det)
+        let t = self.tracker.update(det);
+        self.last_tracked = Some(t.clone());
+        t
+    }
+
+    /// The tracked world of the last frame (world coordinates).
+    pub fn last_tracked(&self) -> Option<&TrackedWorld> {
+        self.last_tracked.as_ref()
+    }
+
+    /// The strategy's name.
+    pub fn strategy_name(&self) -> &str {
+        self.strategy.name()
+    }
+
+    /// The tracker's name.
+    pub fn tracker_name(&self) -> &str {
+        self.tracker.name()
     }
 
     /// Decides every robot's wheel speeds for one frame of detections.

@@ -110,7 +110,7 @@ fn errors_are_one_clear_line_with_the_right_exit_code() {
         (
             vec!["match".into(), "--vision".into(), "sonar".into()],
             2,
-            "invalid value",
+            "is not ideal, camera, nodes or ssl-vision:ADDR",
         ),
         (
             vec!["log".into(), "info".into(), "/nonexistent/x.mcap".into()],
