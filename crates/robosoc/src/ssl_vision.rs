@@ -75,7 +75,13 @@ impl SslVisionSource {
     }
 
     fn drain(&mut self, until: Option<Instant>) {
+        // A flood must not hold the frame up: at most this many datagrams per frame.
+        let mut budget = 256;
         loop {
+            budget -= 1;
+            if budget == 0 {
+                return;
+            }
             let got = udp::recv(&self.sock, &mut self.buf).ok().flatten();
             match got {
                 Some((n, _)) => match ssl::decode(&self.buf[..n]) {
