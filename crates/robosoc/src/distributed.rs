@@ -395,6 +395,76 @@ impl Merger {
     }
 }
 
+/// Several cameras' SSL-Vision frames arriving on their own (real nodes, or SSL-Vision's own
+/// cameras), not in step with the strategy server's frames: the latest of each is used while
+/// it is younger than 100 ms, and cameras 0 and 1 are merged by the [`Merger`] once both have
+/// been seen; any further cameras' objects are added as they are.
+#[derive(Debug, Clone)]
+pub struct CameraMerge {
+    merger: Merger,
+    latest: Vec<(Instant, DetectionFrame)>,
+    seen: u64,
+    max_age: Duration,
+}
+
+impl CameraMerge {
+    /// A merge with the hand-over hysteresis `hysteresis` (m).
+    pub fn new(hysteresis: f64) -> Self {
+        CameraMerge {
+            merger: Merger::new(hysteresis, 3),
+            latest: Vec::new(),
+            seen: 0,
+            max_age: Duration::from_millis(100),
+        }
+    }
+
+    /// Keeps a camera's newest frame.
+    pub fn add(&mut self, d: DetectionFrame) {
+        if d.camera_id < 64 {
+            self.seen |= 1 << d.camera_id;
+        }
+        self.latest.retain(|(_, f)| f.camera_id != d.camera_id);
+        self.latest.push((Instant::now(), d));
+    }
+
+    /// The lowest camera id seen: its frames set the pace.
+    pub fn clock_camera(&self) -> u32 {
+        self.seen.trailing_zeros().min(63)
+    }
+
+    /// The merged frame of each camera's latest frame that is still fresh.
+    pub fn take(&mut self, frame: u64) -> DetectionFrame {
+        let max_age = self.max_age;
+        self.latest.retain(|(t, _)| t.elapsed() <= max_age);
+        let mut latest: Vec<DetectionFrame> = self.latest.iter().map(|(_, f)| f.clone()).collect();
+        latest.sort_by_key(|f| f.camera_id);
+        if self.seen & 0b11 == 0b11 {
+            let c0 = latest.iter().find(|f| f.camera_id == 0);
+            let c1 = latest.iter().find(|f| f.camera_id == 1);
+            let (mut out, _) = self.merger.merge(frame, [c0, c1]);
+            for f in latest.iter().filter(|f| f.camera_id > 1) {
+                out.balls.extend(f.balls.iter().copied());
+                out.robots_home.extend(f.robots_home.iter().copied());
+                out.robots_away.extend(f.robots_away.iter().copied());
+            }
+            out
+        } else {
+            let mut out = DetectionFrame {
+                frame_number: frame,
+                ..DetectionFrame::default()
+            };
+            for f in latest {
+                out.t_capture = out.t_capture.max(f.t_capture);
+                out.camera_id |= 1u32.checked_shl(f.camera_id).unwrap_or(0);
+                out.balls.extend(f.balls);
+                out.robots_home.extend(f.robots_home);
+                out.robots_away.extend(f.robots_away);
+            }
+            out
+        }
+    }
+}
+
 struct NodeLink {
     addr: SocketAddrV4,
     up: bool,
@@ -710,6 +780,120 @@ pub fn run_node(cfg: &MatchConfig, o: &NodeOptions) -> Result<NodeSummary, Strin
         let _ = out.send_to(&bytes, o.server);
         sum.frames += 1;
         previous = Some(world);
+    }
+    sum.mean_pixels = pixels as f64 / sum.frames.max(1) as f64;
+    Ok(sum)
+}
+
+/// A real node's camera: a video, image, image directory or V4L2 device, with the thresholds
+/// and landmark calibration of `robosoc vision calibrate` (as `vision detect` uses them).
+#[derive(Debug, Clone)]
+pub struct RealSource {
+    /// What `capture::open` reads.
+    pub path: std::path::PathBuf,
+    /// The colour thresholds file.
+    pub thresholds: std::path::PathBuf,
+    /// Landmarks (pixel ↔ field); without them, the default overhead calibration.
+    pub landmarks: Option<std::path::PathBuf>,
+    /// Field preset of the default calibration and of the views.
+    pub field: String,
+    /// Deliver frames at the source's rate (a live camera), not as fast as they decode.
+    pub realtime: bool,
+}
+
+/// Runs a vision node on a real camera source: each frame is tracked incrementally with the
+/// overlap band scanned fully, and what lies in this camera's region goes to the server as
+/// an SSL-Vision detection frame with the node's camera id and frame count (so a strategy
+/// server on `--vision ssl-vision:ADDR` merges the nodes as it merges SSL-Vision's cameras).
+pub fn run_real_node(
+    cfg: &MatchConfig,
+    o: &NodeOptions,
+    src: &RealSource,
+) -> Result<NodeSummary, String> {
+    if o.camera > 1 {
+        return Err("--camera must be 0 (left half) or 1 (right half)".into());
+    }
+    let ov = cfg.vision.nodes.overlap;
+    if !(ov.is_finite() && ov > 0.0 && ov < 0.9) {
+        return Err("vision.nodes.overlap must be within (0, 0.9)".into());
+    }
+    let th = crate::vision_cli::ThresholdsFile::load(&src.thresholds)?;
+    let mut source = crate::capture::open(&src.path)?;
+    let (w, h) = source.size();
+    let fps = source.fps().unwrap_or(60.0);
+    let cal = match &src.landmarks {
+        Some(p) => crate::vision_cli::load_calibration(p, w, h)?,
+        None => crate::vision_cli::default_calibration(w, h, &src.field)?,
+    };
+    let field = robosoc_geom::FieldPreset::from_name(&src.field)
+        .map_err(|e| e.to_string())?
+        .geometry();
+    let v = views(&field, ov, cfg.physics.robot.size)[o.camera as usize];
+    let mut vision = th.vision(true)?;
+    {
+        use robosoc_vision::Projection;
+        let hgt = cfg.camera.robot_height;
+        let a = cal.project(Vec2::new(-v.band, 0.0), hgt)[0];
+        let b = cal.project(Vec2::new(v.band, 0.0), hgt)[0];
+        let (lo, hi) = (
+            a.min(b).floor().max(0.0) as u32,
+            a.max(b).ceil().max(0.0) as u32 + 1,
+        );
+        vision.set_full_scan_band(Some((lo.min(w), hi.min(w))));
+    }
+    let sock = udp::receiver(o.listen, Ipv4Addr::LOCALHOST, Duration::from_millis(1))
+        .map_err(|e| format!("node socket {}: {e}", o.listen))?;
+    sock.set_nonblocking(true)
+        .map_err(|e| format!("node socket: {e}"))?;
+    let out = udp::sender(o.server, Ipv4Addr::LOCALHOST)
+        .map_err(|e| format!("node output {}: {e}", o.server))?;
+    let mut buf = vec![0u8; udp::MAX_DATAGRAM];
+    let mut sum = NodeSummary {
+        camera: o.camera,
+        ..NodeSummary::default()
+    };
+    let started = Instant::now();
+    let mut pixels = 0u64;
+    while o.frames == 0 || sum.frames < o.frames {
+        // The server's requests, between frames.
+        while let Ok(Some((n, _))) = udp::recv(&sock, &mut buf) {
+            match node::decode(&buf[..n]) {
+                Ok(Msg::Control(c)) if c.camera_id == o.camera => {
+                    vision.request_full_scans(c.full_scan_frames.min(600));
+                    sum.scan_requests += 1;
+                }
+                Ok(_) => {}
+                Err(_) => sum.bad_packets += 1,
+            }
+        }
+        let Some(img) = source.next_frame()? else {
+            break;
+        };
+        if src.realtime {
+            let due = started + Duration::from_secs_f64(sum.frames as f64 / fps);
+            let now = Instant::now();
+            if due > now {
+                std::thread::sleep(due - now);
+            }
+        }
+        let t = sum.frames as f64 / fps;
+        let mut det = DetectionFrame {
+            frame_number: sum.frames,
+            t_capture: t,
+            t_sent: t,
+            camera_id: o.camera,
+            ..DetectionFrame::default()
+        };
+        let before = vision.full_scans;
+        vision.detect(img.as_raw(), w, h, &cal, &[], &mut det);
+        sum.full_scans += vision.full_scans - before;
+        pixels += vision.pixels_processed;
+        let inside = |x: f64| x >= v.x_min && x <= v.x_max;
+        det.balls.retain(|b| inside(b.x));
+        det.robots_home.retain(|r| inside(r.x));
+        det.robots_away.retain(|r| inside(r.x));
+        let _ = udp::send(&out, &ssl::encode(Some(ssl::detection_to_ssl(&det)), None));
+        sum.frames += 1;
     }
     sum.mean_pixels = pixels as f64 / sum.frames.max(1) as f64;
     Ok(sum)

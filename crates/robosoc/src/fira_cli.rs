@@ -321,6 +321,7 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
     let mut buf = vec![0u8; udp::MAX_DATAGRAM];
     let mut last_datagram: Vec<u8> = Vec::new();
     let mut step_clock = false;
+    let mut cams = crate::distributed::CameraMerge::new(cfg.vision.nodes.hysteresis);
     let mut writer: Option<LogWriter> = None;
     let mut last_vision: Option<Instant> = None;
     let mut silent = false;
@@ -514,7 +515,18 @@ pub fn run_play(a: PlayArgs) -> Result<(), Fail> {
                         Colour::Blue => ssl::HomeColour::Blue,
                         Colour::Yellow => ssl::HomeColour::Yellow,
                     };
-                    p.detection.as_ref().map(|d| ssl::ssl_to_detection(d, home))
+                    // Several cameras (SSL-Vision's, or vision nodes): the latest of each,
+                    // merged [§3.8] whenever the lowest-numbered camera delivers.
+                    match p.detection.as_ref() {
+                        Some(d) => {
+                            let d = ssl::ssl_to_detection(d, home);
+                            let cam = d.camera_id;
+                            cams.add(d);
+                            last_vision = Some(Instant::now());
+                            (cam == cams.clock_camera()).then(|| cams.take(sum.frames))
+                        }
+                        None => None,
+                    }
                 }
                 Err(e) => {
                     sum.bad_packets += 1;

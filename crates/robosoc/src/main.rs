@@ -295,6 +295,21 @@ enum VisionCommand {
         /// Exit when nothing arrives for this many seconds.
         #[arg(long)]
         quit_after_silence: Option<f64>,
+        /// A real camera instead of the simulator's feed: a video, an image, a directory of
+        /// images or a V4L2 device; detections go to --server (use the SSL-Vision group
+        /// 224.5.23.2:10006 and `--vision ssl-vision:ADDR` on the strategy server).
+        #[arg(long, value_name = "PATH", requires = "thresholds")]
+        source: Option<PathBuf>,
+        /// With --source: the colour thresholds (robosoc vision calibrate).
+        #[arg(long, value_name = "FILE")]
+        thresholds: Option<PathBuf>,
+        /// With --source: landmarks for the field calibration (default: an overhead camera).
+        #[arg(long, value_name = "FILE")]
+        landmarks: Option<PathBuf>,
+        /// With --source: frames at the source's rate (a live camera) instead of as fast as
+        /// they decode.
+        #[arg(long)]
+        realtime: bool,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
@@ -1257,6 +1272,10 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             config,
             frames,
             quit_after_silence,
+            source,
+            thresholds,
+            landmarks,
+            realtime,
             json,
         } => {
             let mut cfg = build_config(&SetupArgs {
@@ -1266,6 +1285,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 seed: None,
                 config,
             })?;
+            let preset = cfg.field_preset.clone();
             if let Some((w, h)) = resolution {
                 cfg.camera.width = w;
                 cfg.camera.height = h;
@@ -1284,7 +1304,21 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 quit_after_silence,
             };
             eprintln!("vision node {camera}: listening on {listen}, reporting to {server}");
-            let s = robosoc::distributed::run_node(&cfg, &o).map_err(usage)?;
+            let s = match source {
+                Some(path) => robosoc::distributed::run_real_node(
+                    &cfg,
+                    &o,
+                    &robosoc::distributed::RealSource {
+                        path,
+                        thresholds: thresholds.expect("clap requires --thresholds"),
+                        landmarks,
+                        field: preset,
+                        realtime,
+                    },
+                )
+                .map_err(runtime)?,
+                None => robosoc::distributed::run_node(&cfg, &o).map_err(usage)?,
+            };
             if json {
                 println!(
                     "{}",

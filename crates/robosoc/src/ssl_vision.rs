@@ -22,6 +22,8 @@ pub struct SslVisionConfig {
     pub wait_ms: u64,
     /// Our home team wears yellow (SSL-Vision reports both colours).
     pub home_is_yellow: bool,
+    /// Hand-over hysteresis (m) between cameras 0 and 1 [§3.8].
+    pub hysteresis: f64,
 }
 
 impl Default for SslVisionConfig {
@@ -31,6 +33,7 @@ impl Default for SslVisionConfig {
             iface: "127.0.0.1".into(),
             wait_ms: 20,
             home_is_yellow: false,
+            hysteresis: 0.03,
         }
     }
 }
@@ -41,8 +44,9 @@ pub struct SslVisionSource {
     wait: Duration,
     home: ssl::HomeColour,
     buf: Vec<u8>,
-    /// Latest detection per camera id, since the last frame.
-    latest: Vec<DetectionFrame>,
+    /// Latest detection per camera id since the last frame, merged per §3.8.
+    latest: crate::distributed::CameraMerge,
+    fresh: bool,
     /// Datagrams that did not decode.
     pub bad_packets: u64,
     /// Detection packets used.
@@ -68,7 +72,8 @@ impl SslVisionSource {
                 ssl::HomeColour::Blue
             },
             buf: vec![0; udp::MAX_DATAGRAM],
-            latest: Vec::new(),
+            latest: crate::distributed::CameraMerge::new(cfg.hysteresis),
+            fresh: false,
             bad_packets: 0,
             packets: 0,
         })
@@ -88,15 +93,14 @@ impl SslVisionSource {
                     Ok(p) => {
                         if let Some(d) = p.detection.as_ref() {
                             self.packets += 1;
-                            let d = ssl::ssl_to_detection(d, self.home);
-                            self.latest.retain(|f| f.camera_id != d.camera_id);
-                            self.latest.push(d);
+                            self.latest.add(ssl::ssl_to_detection(d, self.home));
+                            self.fresh = true;
                         }
                     }
                     Err(_) => self.bad_packets += 1,
                 },
                 None => {
-                    if self.latest.is_empty() && until.is_some_and(|t| Instant::now() < t) {
+                    if !self.fresh && until.is_some_and(|t| Instant::now() < t) {
                         continue;
                     }
                     return;
@@ -115,19 +119,10 @@ impl Vision for SslVisionSource {
     }
     fn process(&mut self, input: &VisionInput<'_>) -> DetectionFrame {
         self.drain(Some(Instant::now() + self.wait));
-        let mut out = DetectionFrame {
-            frame_number: input.frame,
-            t_capture: input.time,
-            t_sent: input.time,
-            ..DetectionFrame::default()
-        };
-        // Cameras' frames side by side; the tracker keeps one track per object.
-        self.latest.sort_by_key(|f| f.camera_id);
-        for f in self.latest.drain(..) {
-            out.balls.extend(f.balls);
-            out.robots_home.extend(f.robots_home);
-            out.robots_away.extend(f.robots_away);
-        }
+        self.fresh = false;
+        let mut out = self.latest.take(input.frame);
+        out.t_capture = input.time;
+        out.t_sent = input.time;
         out
     }
 }

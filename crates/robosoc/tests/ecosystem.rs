@@ -1108,3 +1108,88 @@ fn vision_node_answers_feeds_and_full_scan_requests() {
         assert!((d.balls[0].x - 300.0).abs() < 5.0, "{:?}", d.balls);
     }
 }
+
+/// Real video through two vision nodes: both nodes read the real VSS recording (as two
+/// cameras would see their halves), each reports its region as SSL-Vision frames with its
+/// camera id, and the match on `--vision ssl-vision:ADDR` merges them into every robot and the
+/// ball. Skipped without ../shared or ffmpeg.
+#[test]
+fn real_video_nodes_merge_into_one_view() {
+    let video = common::shared().join("data/video/vss-static-640x480.mp4");
+    if !video.exists() || Command::new("ffprobe").arg("-version").output().is_err() {
+        eprintln!("SKIPPED: the real VSS video (ROBOSOC_SHARED) or ffmpeg is missing");
+        return;
+    }
+    let data =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/vss-static");
+    let (th, lm) = (data.join("thresholds.toml"), data.join("landmarks.toml"));
+    let to = port();
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("real.mcap");
+    let log_arg = log.to_str().unwrap().to_string();
+    let m = spawn(&[
+        "match",
+        "--vision",
+        &format!("ssl-vision:127.0.0.1:{to}"),
+        "--home",
+        "idle",
+        "--away",
+        "idle",
+        "--duration",
+        "4",
+        "--realtime",
+        "--log",
+        &log_arg,
+        "--json",
+    ]);
+    thread::sleep(Duration::from_millis(300));
+    let node = |cam: &str| {
+        spawn(&[
+            "vision",
+            "node",
+            "--camera",
+            cam,
+            "--listen",
+            &addr(port()),
+            "--server",
+            &addr(to),
+            "--source",
+            video.to_str().unwrap(),
+            "--thresholds",
+            th.to_str().unwrap(),
+            "--landmarks",
+            lm.to_str().unwrap(),
+            "--realtime",
+            "--frames",
+            "75",
+            "--json",
+        ])
+    };
+    let (n0, n1) = (node("0"), node("1"));
+    let (a, _) = finish(n0);
+    let (b, _) = finish(n1);
+    let (s, _) = finish(m);
+    assert_eq!(
+        (a["frames"].as_u64(), b["frames"].as_u64()),
+        (Some(75), Some(75))
+    );
+    assert_eq!(s["vision"], "ssl-vision");
+    let log = robosoc_log::read_log(&log).unwrap();
+    // Frames where both cameras contributed hold all seven objects, once each.
+    let both: Vec<_> = log
+        .frames
+        .iter()
+        .filter_map(|f| f.detection.as_ref())
+        .filter(|d| d.camera_id == 3)
+        .collect();
+    assert!(both.len() > 30, "{} merged frames", both.len());
+    let full = both
+        .iter()
+        .filter(|d| d.balls.len() == 1 && d.robots_blue.len() == 3 && d.robots_yellow.len() == 3)
+        .count();
+    assert!(
+        full * 10 >= both.len() * 9,
+        "{full} of {} merged frames complete",
+        both.len()
+    );
+}
