@@ -1176,7 +1176,7 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
             for (colour, r) in &mut builtin {
                 r.reset();
                 for e in &events {
-                    if let Some(g) = game_event(&e.kind, colour.side()) {
+                    if let Some(g) = crate::match_loop::game_event(&e.kind, colour.side()) {
                         r.on_event(g);
                     }
                 }
@@ -1201,19 +1201,5 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
             "robosoc sim serve: {} steps ({:.1} s simulated, {:.1} s wall), blue {} – {} yellow, {} replacements, {} bad packets\n",
             s.steps, s.duration_s, s.wall_s, s.goals_blue, s.goals_yellow, s.replacements, s.bad_packets
         )
-    })
-}
-
-fn game_event(kind: &RefereeEventKind, side: Side) -> Option<GameEvent> {
-    Some(match *kind {
-        RefereeEventKind::KickOff { side: s } => GameEvent::KickOff { ours: s == side },
-        RefereeEventKind::FreeBall { .. } => GameEvent::FreeBall,
-        RefereeEventKind::Penalty { kicker } => GameEvent::Penalty {
-            ours: kicker == side,
-        },
-        RefereeEventKind::Goal { scorer } => GameEvent::Goal {
-            ours: scorer == side,
-        },
-        _ => return None,
     })
 }

@@ -628,7 +628,7 @@ impl Match {
 }
 
 /// The referee's decision in a team's terms.
-fn game_event(kind: &RefereeEventKind, side: Side) -> Option<GameEvent> {
+pub(crate) fn game_event(kind: &RefereeEventKind, side: Side) -> Option<GameEvent> {
     Some(match *kind {
         RefereeEventKind::KickOff { side: s } => GameEvent::KickOff { ours: s == side },
         RefereeEventKind::FreeBall { .. } => GameEvent::FreeBall,
