@@ -677,3 +677,84 @@ fn bridge_stops_only_robots_heard_of_and_counts_each_loss() {
         assert_eq!(report.stops, (stops + n) as u64);
     });
 }
+
+// ---------------------------------------------------------------------------------------------
+// Regressions found in review
+
+/// A stop goes out at once and leaves the send period alone: the next batch is due a period
+/// after the last batch, not a second later.
+#[test]
+fn a_stop_does_not_hold_back_the_next_batch() {
+    let link = MemLink::default();
+    let mut r = Radio::new(Box::new(link.clone()), RadioFormat::default(), 60.0);
+    let cmd = [(0u8, ws(0.5, 0.5))];
+    assert!(r.send(0.0, &cmd).unwrap());
+    r.stop(&[0]).unwrap();
+    assert!(r.send(1.0 / 60.0, &cmd).unwrap());
+    assert_eq!(link.0.lock().unwrap().len(), 3);
+}
+
+/// Garbage arriving all the time is not a live link: the bridge still stops the robots.
+#[test]
+fn bridge_notices_link_loss_while_garbage_arrives() {
+    let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = sock.local_addr().unwrap();
+    let quit = AtomicBool::new(false);
+    let f = RadioFormat::default();
+    let link = MemLink::default();
+    let report = std::thread::scope(|s| {
+        let mut l = link.clone();
+        let (sock, quit) = (&sock, &quit);
+        let h = s.spawn(move || {
+            run_bridge(
+                sock,
+                &mut l,
+                f,
+                Duration::from_millis(100),
+                20.0,
+                quit,
+                |_| {},
+            )
+            .unwrap()
+        });
+        let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+        for _ in 0..3 {
+            tx.send_to(&encode(&f, 4, ws(0.3, 0.3)), to).unwrap();
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_millis(500) {
+            tx.send_to(&[0x13, 0x37, 0x00], to).unwrap();
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        quit.store(true, Ordering::Relaxed);
+        h.join().unwrap()
+    });
+    assert_eq!(report.forwarded, 3);
+    assert_eq!(report.link_losses, 1);
+    assert!(report.stops >= 2, "{report:?}");
+    let stop = encode(&f, 4, WheelSpeeds::STOP);
+    assert_eq!(link.0.lock().unwrap().last().unwrap(), &stop);
+}
+
+/// A unicast port has one listener (a second is refused, it would take half the datagrams);
+/// a multicast group may have several.
+#[test]
+fn unicast_receivers_do_not_share_a_port() {
+    use robosoc_net::udp;
+    let free = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let port = free.local_addr().unwrap().port();
+    drop(free);
+    let addr: std::net::SocketAddrV4 = format!("127.0.0.1:{port}").parse().unwrap();
+    let lo = std::net::Ipv4Addr::LOCALHOST;
+    let _first = udp::receiver(addr, lo, Duration::from_millis(5)).unwrap();
+    let second = udp::receiver(addr, lo, Duration::from_millis(5));
+    assert_eq!(second.unwrap_err().kind(), io::ErrorKind::AddrInUse);
+    let free = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let port = free.local_addr().unwrap().port();
+    drop(free);
+    let group: std::net::SocketAddrV4 = format!("224.0.0.1:{port}").parse().unwrap();
+    let a = udp::receiver(group, lo, Duration::from_millis(5));
+    let b = udp::receiver(group, lo, Duration::from_millis(5));
+    assert!(a.is_ok() && b.is_ok());
+}
