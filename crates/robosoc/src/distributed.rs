@@ -19,7 +19,6 @@
 //! in the log); when it answers again hand-over resumes. In simulation the server also sends
 //! each node the world to render (`CameraFeed`); a real node would grab its own camera.
 
-use prost::Message;
 use robosoc_geom::{FieldGeometry, Side, Vec2};
 use robosoc_net::node::{self, Msg, NodeControl};
 use robosoc_net::{ssl, udp};
@@ -906,14 +905,6 @@ pub fn control_bytes(camera: u32, frames: u32, frame: u64) -> Vec<u8> {
         full_scan_frames: frames,
         frame,
     }))
-}
-
-/// Decodes the camera id a detection packet carries (tools and tests).
-pub fn packet_camera(bytes: &[u8]) -> Option<u32> {
-    robosoc_net::ecosystem::SslWrapperPacket::decode(bytes)
-        .ok()?
-        .detection
-        .map(|d| d.camera_id)
 }
 
 #[cfg(test)]

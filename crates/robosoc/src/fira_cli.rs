@@ -993,7 +993,6 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
                         let w = fira::packet_wheels(&p, a.wheel_radius);
                         let mut colours: Vec<Colour> =
                             w.iter().map(|(id, _)| Colour::of(id.side)).collect();
-                        colours.dedup();
                         colours.sort_by_key(|c| c.name());
                         colours.dedup();
                         for c in colours {
@@ -1080,14 +1079,17 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
         // 2. Built-in teams decide on the exact state.
         let state = sim.state();
         let score = referee.score();
-        let env = fira::environment(sim.frame() as u32, &state, &field, score.home, score.away);
+        let env = (!builtin.is_empty())
+            .then(|| fira::environment(sim.frame() as u32, &state, &field, score.home, score.away));
         for (colour, r) in &mut builtin {
+            let Some(env) = &env else { break };
             r.set_attack(referee.attack_direction(colour.side()));
-            let det = fira::environment_to_detection(&env, *colour, state.time);
+            let det = fira::environment_to_detection(env, *colour, state.time);
             for c in r.step(&det) {
                 wheels.insert(RobotId::new(colour.side(), c.number), c.wheels);
             }
         }
+        let mut commands: Vec<proto::RobotCommand> = Vec::new();
         for id in &robots {
             let w = if stopped_for > 0 {
                 WheelSpeeds::STOP
@@ -1095,6 +1097,20 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
                 wheels.get(id).copied().unwrap_or(WheelSpeeds::STOP)
             };
             sim.set_command(*id, w);
+            if writer.is_some() {
+                commands.push(proto::RobotCommand {
+                    team: record::team(id.side),
+                    id: id.number as u32,
+                    state_path: if external.contains(&Colour::of(id.side)) {
+                        "External".into()
+                    } else {
+                        "Builtin".into()
+                    },
+                    intent: "wheels".into(),
+                    wheel_left: w.left,
+                    wheel_right: w.right,
+                });
+            }
         }
         if stopped_for > 0 {
             stopped_for -= 1;
@@ -1115,39 +1131,15 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Fail> {
         }
 
         // 3. Physics and referee.
-        let before = sim.state();
-        let commands: Vec<proto::RobotCommand> = robots
-            .iter()
-            .map(|id| {
-                let w = sim.rim_speeds(*id).unwrap_or(WheelSpeeds::STOP);
-                let w = if stopped_for > 0 {
-                    WheelSpeeds::STOP
-                } else {
-                    wheels.get(id).copied().unwrap_or(w)
-                };
-                proto::RobotCommand {
-                    team: record::team(id.side),
-                    id: id.number as u32,
-                    state_path: if external.contains(&Colour::of(id.side)) {
-                        "External".into()
-                    } else {
-                        "Builtin".into()
-                    },
-                    intent: "wheels".into(),
-                    wheel_left: w.left,
-                    wheel_right: w.right,
-                }
-            })
-            .collect();
         sim.step();
         events = referee.update(&mut sim);
         if let Some(w) = writer.as_mut() {
-            let (truth_robots, truth_ball) = record::truth(&before);
+            let (truth_robots, truth_ball) = record::truth(&state);
             let score = referee.score();
             let f = proto::Frame {
-                frame_number: before.frame,
-                sim_time: before.time,
-                capture_time: before.time,
+                frame_number: state.frame,
+                sim_time: state.time,
+                capture_time: state.time,
                 tracked_robots: truth_robots.clone(),
                 tracked_ball: Some(truth_ball),
                 truth_robots,

@@ -55,6 +55,42 @@ pub fn detection(d: &DetectionFrame) -> proto::DetectionFrame {
     }
 }
 
+/// A log frame's detections as a vision detection frame (the inverse of [`detection`]).
+pub fn detection_frame(d: &proto::DetectionFrame) -> DetectionFrame {
+    let robot = |r: &proto::DetectionRobot| DetectionRobot {
+        confidence: r.confidence,
+        robot_id: r.robot_id,
+        x: r.x,
+        y: r.y,
+        orientation: r.orientation,
+        pixel_x: r.pixel_x,
+        pixel_y: r.pixel_y,
+        height: r.height,
+    };
+    DetectionFrame {
+        frame_number: d.frame_number,
+        t_capture: d.t_capture,
+        t_sent: d.t_sent,
+        camera_id: d.camera_id,
+        balls: d
+            .balls
+            .iter()
+            .map(|b| robosoc_vision::DetectionBall {
+                confidence: b.confidence,
+                area: b.area,
+                x: b.x,
+                y: b.y,
+                z: b.z,
+                pixel_x: b.pixel_x,
+                pixel_y: b.pixel_y,
+            })
+            .collect(),
+        robots_home: d.robots_blue.iter().map(robot).collect(),
+        robots_away: d.robots_yellow.iter().map(robot).collect(),
+        pixels_processed: d.pixels_processed,
+    }
+}
+
 /// Tracked robots and ball as protobuf.
 pub fn tracked(t: &TrackedWorld) -> (Vec<proto::RobotState>, Option<proto::BallState>) {
     let robots = t

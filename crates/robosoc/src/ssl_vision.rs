@@ -5,7 +5,7 @@
 
 use robosoc_log::proto;
 use robosoc_net::{ssl, udp};
-use robosoc_vision::{DetectionBall, DetectionFrame, DetectionRobot, Vision, VisionInput};
+use robosoc_vision::{DetectionFrame, Vision, VisionInput};
 use serde::{Deserialize, Serialize};
 use std::net::{Ipv4Addr, UdpSocket};
 use std::time::{Duration, Instant};
@@ -127,42 +127,6 @@ impl Vision for SslVisionSource {
     }
 }
 
-/// A log frame's detections as a vision detection frame.
-pub fn detection_of(d: &proto::DetectionFrame) -> DetectionFrame {
-    let robot = |r: &proto::DetectionRobot| DetectionRobot {
-        confidence: r.confidence,
-        robot_id: r.robot_id,
-        x: r.x,
-        y: r.y,
-        orientation: r.orientation,
-        pixel_x: r.pixel_x,
-        pixel_y: r.pixel_y,
-        height: r.height,
-    };
-    DetectionFrame {
-        frame_number: d.frame_number,
-        t_capture: d.t_capture,
-        t_sent: d.t_sent,
-        camera_id: d.camera_id,
-        balls: d
-            .balls
-            .iter()
-            .map(|b| DetectionBall {
-                confidence: b.confidence,
-                area: b.area,
-                x: b.x,
-                y: b.y,
-                z: b.z,
-                pixel_x: b.pixel_x,
-                pixel_y: b.pixel_y,
-            })
-            .collect(),
-        robots_home: d.robots_blue.iter().map(robot).collect(),
-        robots_away: d.robots_yellow.iter().map(robot).collect(),
-        pixels_processed: d.pixels_processed,
-    }
-}
-
 /// Publishes a match's detections as SSL-Vision does.
 pub struct SslPublisher {
     sock: UdpSocket,
@@ -205,7 +169,7 @@ impl SslPublisher {
         let Some(d) = f.detection.as_ref() else {
             return;
         };
-        let det = ssl::detection_to_ssl(&detection_of(d));
+        let det = ssl::detection_to_ssl(&crate::record::detection_frame(d));
         let geometry = f
             .frame_number
             .is_multiple_of(60)
