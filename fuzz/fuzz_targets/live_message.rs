@@ -4,5 +4,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = robosoc_net::live::parse_client(data);
+    let _ = robosoc_web::live::parse_client(data);
 });

@@ -3,7 +3,7 @@
 
 Compiles our .proto files (proto/ssl, proto/fira, proto/vssref) with grpcio-tools' bundled
 protoc, builds one message of each kind we encode with fixed values, and writes the serialised
-bytes to crates/net/tests/golden/NAME.bin. The Rust tests (crates/net/tests/golden.rs) build
+bytes to crates/league/tests/golden/NAME.bin. The Rust tests (crates/league/tests/golden.rs) build
 the same messages with robosoc's encoders and compare byte for byte, and decode these files.
 
     pip install grpcio-tools protobuf
@@ -22,7 +22,7 @@ import sys
 import tempfile
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-GOLDEN = os.path.join(ROOT, "crates", "net", "tests", "golden")
+GOLDEN = os.path.join(ROOT, "crates", "league", "tests", "golden")
 
 
 def compile_protos():

@@ -6,7 +6,9 @@
 
 #![warn(missing_docs)]
 
+pub mod chart_spec;
 pub mod charts;
+pub mod recording;
 pub mod stats;
 
 use plotters::prelude::*;

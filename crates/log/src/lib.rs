@@ -11,8 +11,10 @@
 #![warn(missing_docs)]
 
 mod csv;
+pub mod import;
 pub mod positions;
 mod reader;
+pub mod record;
 mod writer;
 
 pub use csv::export_csv;

@@ -4,7 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use robosoc_geom::{Pose, RobotId, Side, Vec2};
 use robosoc_motion::{make_controller, Intent, ProportionalParams, ThesisParams, CONTROLLER_NAMES};
-use robosoc_track::TrackedRobot;
+use robosoc_types::TrackedRobot;
 use std::hint::black_box;
 
 fn robots(frame: u32) -> Vec<TrackedRobot> {

@@ -7,7 +7,7 @@ use crate::profile::{profiled_go_to, ProfileParams, ProfileState};
 use crate::tiered::TieredGain;
 use crate::{Intent, MotionController};
 use robosoc_geom::{angle_diff, normalize_angle, RobotId, Vec2, WheelSpeeds};
-use robosoc_track::TrackedRobot;
+use robosoc_types::TrackedRobot;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 

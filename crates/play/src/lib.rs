@@ -28,7 +28,7 @@ pub mod goalie;
 pub mod params;
 pub mod placement;
 pub mod roles;
-pub mod setpiece;
+pub use robosoc_types::setpiece;
 pub mod stbc;
 mod team;
 pub mod zones;
@@ -38,8 +38,9 @@ pub use params::StbcParams;
 pub use team::StbcTeam;
 
 use robosoc_geom::{FieldGeometry, RobotId, Side};
-use robosoc_motion::Intent;
 use robosoc_track::TrackedWorld;
+pub use robosoc_types::Decision;
+use robosoc_types::Intent;
 use std::fmt;
 
 /// What a strategy is given each frame.
@@ -57,17 +58,6 @@ pub struct TeamContext<'a> {
     pub robot_size: f64,
     /// Ball radius (m).
     pub ball_radius: f64,
-}
-
-/// One robot's decision for this frame.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Decision {
-    /// The robot.
-    pub id: RobotId,
-    /// What it should do, in the team frame.
-    pub intent: Intent,
-    /// Behaviour state path, e.g. `Chaser/Keeper/Track`, logged every frame.
-    pub state_path: String,
 }
 
 /// A team strategy.

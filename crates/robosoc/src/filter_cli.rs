@@ -1,16 +1,17 @@
 //! The `robosoc filter …` commands: run a filter on numbers from stdin, the thesis's filter
 //! sweep (Tables 5.1–5.4, 5.9), and the penalty and trajectory experiments (§5.5).
 
+use crate::Failure;
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use robosoc_track::FilterParams;
 use std::io::Read;
 use std::path::PathBuf;
 
-use crate::filter_experiments;
-use crate::filter_run::{self, FilterKind, RunSpec};
-use crate::filter_sweep::{self, Scan, Source, Target};
-use crate::vision_cli::ThresholdsFile;
+use robosoc_lab::filter_experiments;
+use robosoc_lab::filter_run::{self, FilterKind, RunSpec};
+use robosoc_lab::filter_sweep::{self, Scan, Source, Target};
+use robosoc_vision::files::ThresholdsFile;
 
 /// `robosoc filter …`
 #[derive(Subcommand)]
@@ -59,13 +60,13 @@ pub struct CompareArgs {
     json: bool,
 }
 
-fn gains(s: &Option<String>, default: FilterParams) -> Result<FilterParams, String> {
+fn gains(s: &Option<String>, default: FilterParams) -> Result<FilterParams, robosoc_lab::Error> {
     let Some(s) = s else { return Ok(default) };
     let v = filter_run::parse_numbers(s)?;
     match v.as_slice() {
         [g, h] => Ok(FilterParams::gh(*g, *h)),
         [g, h, k] => Ok(FilterParams::ghk(*g, *h, *k)),
-        _ => Err(format!("gains '{s}' must be G,H or G,H,K")),
+        _ => Err(format!("gains '{s}' must be G,H or G,H,K").into()),
     }
 }
 
@@ -73,7 +74,7 @@ fn gains(s: &Option<String>, default: FilterParams) -> Result<FilterParams, Stri
 #[derive(Args)]
 pub struct RunArgs {
     /// Filter: gh, ghk or angle.
-    #[arg(long, value_enum, default_value = "gh")]
+    #[arg(long, default_value = "gh", value_parser = names(&FilterKind::NAMES, FilterKind::from_name))]
     kind: FilterKind,
     /// Position gain g.
     #[arg(long)]
@@ -124,7 +125,7 @@ pub enum SourceArg {
 #[derive(Args)]
 pub struct SweepArgs {
     /// What to measure.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = names(&Target::NAMES, Target::from_name))]
     target: Target,
     /// Source of the recordings: sim, or video FILE.
     #[arg(long, value_enum, default_value = "sim")]
@@ -146,7 +147,7 @@ pub struct SweepArgs {
     #[arg(long)]
     object: Option<String>,
     /// Separate odd/even fields or full frames.
-    #[arg(long, value_enum, default_value = "fields")]
+    #[arg(long, default_value = "fields", value_parser = names(&Scan::NAMES, Scan::from_name))]
     scan: Scan,
     /// Samples per recording (the thesis: 500).
     #[arg(long, default_value_t = 500)]
@@ -196,7 +197,7 @@ pub struct TrajectoryArgs {
     json: bool,
 }
 
-fn list(s: &Option<String>, dim: usize) -> Result<Vec<f64>, String> {
+fn list(s: &Option<String>, dim: usize) -> Result<Vec<f64>, robosoc_lab::Error> {
     match s {
         Some(t) => filter_run::parse_numbers(t),
         None => Ok(vec![0.0; dim]),
@@ -213,9 +214,13 @@ fn bar(len: u64) -> ProgressBar {
 }
 
 /// Runs a `filter` command; errors carry the exit code (2 = usage, 1 = runtime).
-pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
-    let usage = |e: String| (2u8, e);
-    let runtime = |e: String| (1u8, e);
+pub fn run(cmd: FilterCommand) -> Result<(), Failure> {
+    fn usage(e: impl std::fmt::Display) -> Failure {
+        Failure::usage(e.to_string())
+    }
+    fn runtime(e: impl std::fmt::Display) -> Failure {
+        Failure::runtime(e.to_string())
+    }
     match cmd {
         FilterCommand::Run(a) => {
             let initial = if a.x0.is_some() || a.v0.is_some() || a.a0.is_some() {
@@ -256,8 +261,7 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
                 SourceArg::Sim => {
                     if a.video.is_some() {
                         return Err(usage(
-                            "a video file was given but --source is sim (add --source video)"
-                                .into(),
+                            "a video file was given but --source is sim (add --source video)",
                         ));
                     }
                     Source::Sim {
@@ -268,10 +272,10 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
                 SourceArg::Video => {
                     let path = a
                         .video
-                        .ok_or_else(|| usage("--source video needs the video FILE".into()))?;
+                        .ok_or_else(|| usage("--source video needs the video FILE"))?;
                     let t = a
                         .thresholds
-                        .ok_or_else(|| usage("--source video needs --thresholds FILE".into()))?;
+                        .ok_or_else(|| usage("--source video needs --thresholds FILE"))?;
                     Source::Video {
                         path,
                         thresholds: ThresholdsFile::load(&t).map_err(usage)?,
@@ -340,7 +344,7 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
         }
         FilterCommand::Trajectory(a) => {
             if a.runs == 0 {
-                return Err(usage("--runs must be at least 1".into()));
+                return Err(usage("--runs must be at least 1"));
             }
             let b = bar((a.runs * 4 * 3) as u64);
             let r = filter_experiments::trajectories(a.runs, a.seed, a.plots.as_deref(), |k| {
@@ -352,4 +356,14 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
         }
     }
     Ok(())
+}
+
+/// A clap parser for one of a library's named values: the names are the library's own list.
+fn names<T: Clone + Send + Sync + 'static>(
+    names: &'static [&'static str],
+    from_name: fn(&str) -> Option<T>,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names)
+        .map(move |s| from_name(&s).expect("clap checked the name against the list"))
 }

@@ -1,12 +1,25 @@
 //! The `robosoc` command line: play matches, take camera snapshots, inspect and export logs,
 //! and measure speed. Thin glue over the library crates.
 
+mod bench_cli;
+mod failure;
+mod filter_cli;
+mod league_cli;
+mod motion_cli;
+mod play_cli;
+mod plot_cli;
+mod radio_cli;
+mod report;
+mod stats_cli;
+mod watch_cli;
+
 use clap::{Args, Parser, Subcommand};
+use failure::Failure;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use robosoc::bench;
-use robosoc::config::{MatchConfig, VisionKind};
-use robosoc::match_loop::{Match, MatchSummary};
+use robosoc_lab::sim_bench as bench;
 use robosoc_log::{export_csv, read_log, LogWriter, TrajectoryHasher};
+use robosoc_runtime::config::{MatchConfig, VisionKind};
+use robosoc_runtime::match_loop::{Match, MatchSummary};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -43,26 +56,26 @@ enum Command {
     Vision(VisionCommand),
     /// The tracking filters: run one on numbers, the thesis's sweep and experiments (ch. 5).
     #[command(subcommand)]
-    Filter(robosoc::filter_cli::FilterCommand),
+    Filter(crate::filter_cli::FilterCommand),
     /// Motion control: trials between postures and the chapter 6 experiments.
     #[command(subcommand)]
-    Motion(robosoc::motion_cli::MotionCommand),
+    Motion(crate::motion_cli::MotionCommand),
     /// Formation behaviours on the simulator: moving contingent, about-turn, auto placement,
     /// obstacle avoidance (thesis §4.6–4.8).
     #[command(after_help = "Example:\n  robosoc scenario about-turn --robots 5 --json")]
-    Scenario(robosoc::play_cli::ScenarioArgs),
+    Scenario(crate::play_cli::ScenarioArgs),
     /// Match statistics per robot (thesis App. C): activity, time on ball, work, distance,
     /// speeds, sprints, for the whole match or a window.
     #[command(
         after_help = "Example:\n  robosoc stats demo.mcap --from 1:00 --to 2:00 --smoothing centred:5 --json"
     )]
-    Stats(robosoc::stats_cli::StatsArgs),
+    Stats(crate::stats_cli::StatsArgs),
     /// Match-analysis charts (SVG): work per interval, work share, distance, any series, heat
     /// map, trajectories.
     #[command(
         after_help = "Example:\n  robosoc plot demo.mcap --chart work-intervals --intervals 6 --out work.svg"
     )]
-    Plot(robosoc::plot_cli::PlotArgs),
+    Plot(crate::plot_cli::PlotArgs),
     /// The match-analysis web app: replay, raw-data viewer, statistics and charts of a log, or
     /// of a match played live.
     #[command(
@@ -74,13 +87,13 @@ enum Command {
     #[command(
         after_help = "Examples:\n  robosoc watch ws://127.0.0.1:8080 --record remote.mcap\n  robosoc watch ws://127.0.0.1:8080 --token T --set home:roles.attack_line_pct=75 --seconds 5"
     )]
-    Watch(robosoc::watch_cli::WatchArgs),
+    Watch(crate::watch_cli::WatchArgs),
     /// Real tracking data (FIFA EPTS, plain CSV) into a match log for stats and replay.
     #[command(subcommand)]
-    Import(robosoc::stats_cli::ImportCommand),
+    Import(crate::stats_cli::ImportCommand),
     /// The strategy evaluations: keeper save rate, team strength, strategy time.
     #[command(subcommand)]
-    Experiment(robosoc::play_cli::ExperimentCommand),
+    Experiment(crate::play_cli::ExperimentCommand),
     /// Catadioptric stereo for local vision (thesis §3.9).
     #[command(subcommand)]
     Stereo(StereoCommand),
@@ -89,13 +102,13 @@ enum Command {
     #[command(
         after_help = "Examples:\n  robosoc play --fira --team yellow --vision-addr 224.0.0.1:10002 --command-addr 127.0.0.1:20011\n  robosoc play --vision ssl-vision:224.5.23.2:10006 --radio serial:/dev/ttyUSB0@115200 --team blue"
     )]
-    Play(robosoc::fira_cli::PlayArgs),
+    Play(crate::league_cli::PlayArgs),
     /// The simulator as a server: our physics and referee behind FIRASim's protocol.
     #[command(subcommand)]
     Sim(SimCommand),
     /// The radio link to real robots: a UDP-to-serial bridge and a test sender.
     #[command(subcommand)]
-    Radio(robosoc::radio_cli::RadioCommand),
+    Radio(crate::radio_cli::RadioCommand),
     /// Measure simulation and rendering speed on this machine (Markdown table).
     #[command(after_help = "Example:\n  robosoc bench --quick")]
     Bench(BenchArgs),
@@ -108,7 +121,7 @@ enum SimCommand {
     #[command(
         after_help = "Examples:\n  robosoc sim serve --fira --yellow chaser --seed 3\n  robosoc sim serve --fira --sync --duration 60 --json"
     )]
-    Serve(robosoc::fira_cli::SimServeArgs),
+    Serve(crate::league_cli::SimServeArgs),
 }
 
 #[derive(Args, Clone)]
@@ -144,7 +157,7 @@ struct MatchArgs {
     vision: Option<String>,
     /// Publish every frame's detections as SSL-Vision packets (224.5.23.2:10006 without a
     /// value), so SSL-Vision clients show our vision.
-    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = robosoc_net::ssl::DEFAULT_ADDR)]
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = robosoc_league::ssl::DEFAULT_ADDR)]
     ssl_out: Option<String>,
     /// Interface address for the multicast output.
     #[arg(long, default_value = "127.0.0.1")]
@@ -350,7 +363,7 @@ enum VisionCommand {
         #[arg(long)]
         class: String,
         /// Rectangle X,Y,W,H in pixels.
-        #[arg(long, value_parser = robosoc::vision_cli::parse_rect)]
+        #[arg(long, value_parser = robosoc_vision::files::parse_rect)]
         rect: Vec<[u32; 4]>,
         /// Colour space of the thresholds.
         #[arg(long, value_enum, default_value = "yuv-prime")]
@@ -533,79 +546,48 @@ struct BenchArgs {
 enum BenchCommand {
     /// Spectators on loopback: delivery latency, bytes, server CPU, loop punctuality.
     #[command(after_help = "Example:\n  robosoc bench live --spectators 100 --seconds 60")]
-    Live(robosoc::bench_live::LiveBenchArgs),
+    Live(crate::bench_cli::LiveBenchArgs),
     /// A spectator and the controller through a delayed, lossy link that is also cut once.
     #[command(after_help = "Example:\n  robosoc bench wan --delay-ms 100 --loss 2 --seconds 20")]
-    Wan(robosoc::bench_live::WanBenchArgs),
+    Wan(crate::bench_cli::WanBenchArgs),
 }
 
-/// An error for the user: one line, and the exit code it deserves.
-struct Failure {
-    code: u8,
-    message: String,
+fn usage(message: impl std::fmt::Display) -> Failure {
+    Failure::usage(message.to_string())
 }
 
-fn usage(message: impl Into<String>) -> Failure {
-    Failure {
-        code: 2,
-        message: message.into(),
-    }
-}
-
-fn runtime(message: impl Into<String>) -> Failure {
-    Failure {
-        code: 1,
-        message: message.into(),
-    }
+fn runtime(message: impl std::fmt::Display) -> Failure {
+    Failure::runtime(message.to_string())
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result =
-        match cli.command {
-            Command::Match(a) => cmd_match(a),
-            Command::Camera(CameraCommand::Snapshot(a)) => cmd_snapshot(a),
-            Command::Log(LogCommand::Info { log, json }) => cmd_log_info(&log, json),
-            Command::Export(a) => cmd_export(a),
-            Command::Bench(a) => cmd_bench(a),
-            Command::Vision(v) => cmd_vision(v),
-            Command::Stereo(s) => cmd_stereo(s),
-            Command::Filter(f) => {
-                robosoc::filter_cli::run(f).map_err(|(code, message)| Failure { code, message })
-            }
-            Command::Stats(a) => {
-                robosoc::stats_cli::run(a).map_err(|(code, message)| Failure { code, message })
-            }
-            Command::Plot(a) => {
-                robosoc::plot_cli::run(a).map_err(|(code, message)| Failure { code, message })
-            }
-            Command::Serve(a) => cmd_serve(a),
-            Command::Play(a) => {
-                robosoc::fira_cli::run_play(a).map_err(|(code, message)| Failure { code, message })
-            }
-            Command::Sim(SimCommand::Serve(a)) => robosoc::fira_cli::run_sim_serve(a)
-                .map_err(|(code, message)| Failure { code, message }),
-            Command::Radio(c) => {
-                robosoc::radio_cli::run(c).map_err(|(code, message)| Failure { code, message })
-            }
-            Command::Watch(a) => {
-                robosoc::watch_cli::run(a).map_err(|(code, message)| Failure { code, message })
-            }
-            Command::Import(c) => robosoc::stats_cli::run_import(c)
-                .map_err(|(code, message)| Failure { code, message }),
-            Command::Experiment(c) => robosoc::play_cli::run_experiment(c)
-                .map_err(|(code, message)| Failure { code, message }),
-            Command::Scenario(a) => robosoc::play_cli::run_scenario(a)
-                .map_err(|(code, message)| Failure { code, message }),
-            Command::Motion(m) => {
-                robosoc::motion_cli::run(m).map_err(|(code, message)| Failure { code, message })
-            }
-        };
+    let result = match cli.command {
+        Command::Match(a) => cmd_match(a),
+        Command::Camera(CameraCommand::Snapshot(a)) => cmd_snapshot(a),
+        Command::Log(LogCommand::Info { log, json }) => cmd_log_info(&log, json),
+        Command::Export(a) => cmd_export(a),
+        Command::Bench(a) => cmd_bench(a),
+        Command::Vision(v) => cmd_vision(v),
+        Command::Stereo(s) => cmd_stereo(s),
+        Command::Filter(f) => crate::filter_cli::run(f),
+        Command::Stats(a) => crate::stats_cli::run(a),
+        Command::Plot(a) => crate::plot_cli::run(a),
+        Command::Serve(a) => cmd_serve(a),
+        Command::Play(a) => crate::league_cli::run_play(a),
+        Command::Sim(SimCommand::Serve(a)) => crate::league_cli::run_sim_serve(a),
+        Command::Radio(c) => crate::radio_cli::run(c),
+        Command::Watch(a) => crate::watch_cli::run(a),
+        Command::Import(c) => crate::stats_cli::run_import(c),
+        Command::Experiment(c) => crate::play_cli::run_experiment(c),
+        Command::Scenario(a) => crate::play_cli::run_scenario(a),
+        Command::Motion(m) => crate::motion_cli::run(m),
+    };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {}", f.message);
-            ExitCode::from(f.code)
+            eprintln!("error: {}", f.message());
+            ExitCode::from(f.code())
         }
     }
 }
@@ -621,10 +603,10 @@ fn build_config(s: &SetupArgs) -> Result<MatchConfig, Failure> {
         None => MatchConfig::default(),
     };
     if let Some(v) = &s.home {
-        cfg.home = v.clone();
+        cfg.team_mut(robosoc_geom::Side::Home).strategy = v.clone();
     }
     if let Some(v) = &s.away {
-        cfg.away = v.clone();
+        cfg.team_mut(robosoc_geom::Side::Away).strategy = v.clone();
     }
     if let Some(v) = &s.field {
         cfg.field_preset = v.clone();
@@ -665,19 +647,16 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     if let Some(c) = &a.controller {
         cfg.controller = c.clone();
     }
-    for (path, slot) in [
-        (&a.params, &mut cfg.home_params),
-        (&a.away_params, &mut cfg.away_params),
-    ] {
+    for (path, team) in [&a.params, &a.away_params].into_iter().zip(&mut cfg.teams) {
         if let Some(path) = path {
-            *slot = Some(robosoc::config::read_params(path).map_err(usage)?);
+            team.params = Some(robosoc_runtime::config::read_params(path).map_err(usage)?);
         }
     }
     cfg.realtime |= a.realtime || a.serve.is_some();
     let mut m = Match::new(cfg).map_err(usage)?;
     let mut ssl_out = match &a.ssl_out {
         Some(addr) => Some(
-            robosoc::ssl_vision::SslPublisher::new(addr, &a.ssl_iface, &m.metadata())
+            robosoc_league::ssl_vision::SslPublisher::new(addr, &a.ssl_iface, &m.metadata())
                 .map_err(usage)?,
         ),
         None => None,
@@ -690,8 +669,9 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     // and the networked mode's live stream with its one controller (spec §2.8).
     let mut live = match &a.serve {
         Some(addr) => {
-            let token = robosoc::serve_cli::controller_token(a.token.as_deref()).map_err(usage)?;
-            let data = std::sync::Arc::new(std::sync::RwLock::new(robosoc_net::ReplayData {
+            let token =
+                robosoc_runtime::live::controller_token(a.token.as_deref()).map_err(usage)?;
+            let data = std::sync::Arc::new(std::sync::RwLock::new(robosoc_web::ReplayData {
                 meta: m.metadata(),
                 label: a
                     .log
@@ -700,17 +680,16 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
                 live: true,
                 ..Default::default()
             }));
-            let (hub, port) = robosoc_net::live::hub(
+            let (hub, port) = robosoc_web::live::hub(
                 m.metadata(),
-                robosoc_net::live::LiveOptions {
+                robosoc_web::live::LiveOptions {
                     token: Some(token.clone()),
                     max_clients: a.max_clients as usize,
                     ..Default::default()
                 },
             );
-            let feed = robosoc_net::live_feed(&data, Some(hub.clone()));
-            let srv = robosoc::serve_cli::start(addr, data, Some(hub))
-                .map_err(|(code, message)| Failure { code, message })?;
+            let feed = robosoc_web::live_feed(&data, Some(hub.clone()));
+            let srv = robosoc_runtime::live::start(addr, data, Some(hub))?;
             eprintln!(
                 "spectators: http://{0}/   controller: http://{0}/?token={token}",
                 srv.addr()
@@ -724,7 +703,7 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames {msg} [{elapsed}<{eta}]")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut sink = |f: &robosoc_log::proto::Frame, feed: Option<&robosoc_net::LiveFeed>| {
+    let mut sink = |f: &robosoc_log::proto::Frame, feed: Option<&robosoc_web::LiveFeed>| {
         if f.frame_number.is_multiple_of(60) {
             bar.set_position(f.frame_number);
             bar.set_message(format!("{}-{}", f.score_home, f.score_away));
@@ -743,7 +722,7 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     let result = match live.as_mut() {
         Some((feed, _, port)) => {
             let feed = feed.clone();
-            robosoc::serve_cli::run_live(&mut m, port, |f| sink(f, Some(&feed)))
+            robosoc_runtime::live::run_live(&mut m, port, |f| sink(f, Some(&feed)))
         }
         None => m.run(|f| sink(f, None)),
     };
@@ -792,8 +771,7 @@ fn cmd_serve(a: ServeArgs) -> Result<(), Failure> {
             ));
         }
         let log = a.log.expect("clap requires LOG without --live");
-        return robosoc::serve_cli::serve_log(&log, &a.addr)
-            .map_err(|(code, message)| Failure { code, message });
+        return Ok(robosoc_runtime::live::serve_log(&log, &a.addr)?);
     }
     cmd_match(MatchArgs {
         setup: a.setup,
@@ -1014,12 +992,10 @@ fn cmd_export(a: ExportArgs) -> Result<(), Failure> {
 fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
     match a.what {
         Some(BenchCommand::Live(l)) => {
-            return robosoc::bench_live::run_live(l)
-                .map_err(|(code, message)| Failure { code, message })
+            return crate::bench_cli::run_live(l);
         }
         Some(BenchCommand::Wan(w)) => {
-            return robosoc::bench_live::run_wan(w)
-                .map_err(|(code, message)| Failure { code, message })
+            return crate::bench_cli::run_wan(w);
         }
         None => {}
     }
@@ -1054,9 +1030,8 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 return Err(usage("--frames must be at least 1"));
             }
             if vs_opencv {
-                let c =
-                    robosoc::vision_tools::vs_opencv(frames, (640, 480), &python, &opencv_script)
-                        .map_err(runtime)?;
+                let c = robosoc_lab::vision::vs_opencv(frames, (640, 480), &python, &opencv_script)
+                    .map_err(runtime)?;
                 if json {
                     println!(
                         "{}",
@@ -1072,7 +1047,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             } else {
                 resolution
             };
-            let b = robosoc::vision_tools::bench(frames, &res).map_err(runtime)?;
+            let b = robosoc_lab::vision::bench(frames, &res).map_err(runtime)?;
             if json {
                 println!(
                     "{}",
@@ -1092,7 +1067,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             add,
             thresholds,
         } => {
-            use robosoc::vision_cli::{calibrate_class, ThresholdsFile};
+            use robosoc_vision::files::{calibrate_class, ThresholdsFile};
             use robosoc_vision::lut::System;
             if rect.is_empty() {
                 return Err(usage("give at least one --rect X,Y,W,H"));
@@ -1104,7 +1079,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 SpaceArg::Yuv => System::YuvShift,
                 SpaceArg::YuvPrime => System::YuvPrime,
             };
-            let mut src = robosoc::capture::open(&image).map_err(runtime)?;
+            let mut src = robosoc_capture::open(&image).map_err(runtime)?;
             let img = src
                 .next_frame()
                 .map_err(runtime)?
@@ -1175,7 +1150,8 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             realtime,
             json,
         } => {
-            use robosoc::vision_cli::{detect, ThresholdsFile};
+            use robosoc_runtime::detect::detect;
+            use robosoc_vision::files::ThresholdsFile;
             let th = ThresholdsFile::load(&thresholds).map_err(runtime)?;
             let report = detect(
                 &input,
@@ -1253,14 +1229,14 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 ));
             }
             let rows =
-                robosoc::vision_tools::adaptive_eval(frames, ramp, intervals).map_err(runtime)?;
+                robosoc_lab::vision::adaptive_eval(frames, ramp, intervals).map_err(runtime)?;
             if json {
                 println!(
                     "{}",
                     serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?
                 );
             } else {
-                print!("{}", robosoc::vision_tools::adaptive_markdown(&rows));
+                print!("{}", robosoc_lab::vision::adaptive_markdown(&rows));
             }
         }
         VisionCommand::Node {
@@ -1296,19 +1272,19 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                     usage("--listen is needed (no vision.nodes entry for this camera)")
                 })?;
             let server = server.unwrap_or_else(|| cfg.vision.nodes.listen.clone());
-            let o = robosoc::distributed::NodeOptions {
+            let o = robosoc_runtime::node::NodeOptions {
                 camera,
-                listen: robosoc_net::udp::parse_addr("--listen", &listen).map_err(usage)?,
-                server: robosoc_net::udp::parse_addr("--server", &server).map_err(usage)?,
+                listen: robosoc_league::udp::parse_addr("--listen", &listen).map_err(usage)?,
+                server: robosoc_league::udp::parse_addr("--server", &server).map_err(usage)?,
                 frames,
                 quit_after_silence,
             };
             eprintln!("vision node {camera}: listening on {listen}, reporting to {server}");
             let s = match source {
-                Some(path) => robosoc::distributed::run_real_node(
+                Some(path) => robosoc_runtime::node::run_real_node(
                     &cfg,
                     &o,
-                    &robosoc::distributed::RealSource {
+                    &robosoc_runtime::node::RealSource {
                         path,
                         thresholds: thresholds.expect("clap requires --thresholds"),
                         landmarks,
@@ -1317,7 +1293,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                     },
                 )
                 .map_err(runtime)?,
-                None => robosoc::distributed::run_node(&cfg, &o).map_err(usage)?,
+                None => robosoc_runtime::node::run_node(&cfg, &o).map_err(usage)?,
             };
             if json {
                 println!(
@@ -1353,14 +1329,14 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             } else {
                 noise
             };
-            let rows = robosoc::vision_tools::accuracy(frames, &res, &noise).map_err(runtime)?;
+            let rows = robosoc_lab::vision::accuracy(frames, &res, &noise).map_err(runtime)?;
             if json {
                 println!(
                     "{}",
                     serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?
                 );
             } else {
-                print!("{}", robosoc::vision_tools::accuracy_markdown(&rows));
+                print!("{}", robosoc_lab::vision::accuracy_markdown(&rows));
             }
         }
     }

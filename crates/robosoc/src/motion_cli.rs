@@ -1,10 +1,11 @@
 //! The `robosoc motion …` commands: one trial, the chapter 6 reproduction, and tuning.
 
+use crate::Failure;
 use clap::{Args, Subcommand};
 use robosoc_motion::ThesisParams;
 use std::path::PathBuf;
 
-use crate::motion_trial::{self, Posture, Task, TrialSpec};
+use robosoc_lab::motion_trial::{self, Posture, Task, TrialSpec};
 
 /// `robosoc motion …`
 #[derive(Subcommand)]
@@ -87,52 +88,47 @@ pub struct ReproduceArgs {
     json: bool,
 }
 
-fn load_params(p: &Option<PathBuf>) -> Result<ThesisParams, (u8, String)> {
+fn load_params(p: &Option<PathBuf>) -> Result<ThesisParams, Failure> {
     let Some(p) = p else {
         return Ok(ThesisParams::default());
     };
     let text = std::fs::read_to_string(p)
-        .map_err(|e| (1, format!("cannot read parameters {}: {e}", p.display())))?;
+        .map_err(|e| Failure::runtime(format!("cannot read parameters {}: {e}", p.display())))?;
     let params: ThesisParams = toml::from_str(&text).map_err(|e| {
-        (
-            2,
-            format!(
-                "parameters {}: {}",
-                p.display(),
-                e.to_string().trim().replace('\n', " ")
-            ),
-        )
+        Failure::usage(format!(
+            "parameters {}: {}",
+            p.display(),
+            e.to_string().trim().replace('\n', " ")
+        ))
     })?;
-    params.profile.validate().map_err(|e| (2, e))?;
+    params.profile.validate().map_err(|e| Failure::usage(e))?;
     Ok(params)
 }
 
 /// Runs a `motion` command; errors carry the exit code (2 = usage, 1 = runtime).
-pub fn run(cmd: MotionCommand) -> Result<(), (u8, String)> {
+pub fn run(cmd: MotionCommand) -> Result<(), Failure> {
     match cmd {
         MotionCommand::Trial(a) => {
             if a.runs == 0 {
-                return Err((2, "--runs must be at least 1".into()));
+                return Err(Failure::usage("--runs must be at least 1"));
             }
             if !robosoc_motion::CONTROLLER_NAMES.contains(&a.controller.as_str()) {
-                return Err((
-                    2,
-                    format!(
-                        "unknown controller '{}' (expected one of: {})",
-                        a.controller,
-                        robosoc_motion::CONTROLLER_NAMES.join(", ")
-                    ),
-                ));
+                return Err(Failure::usage(format!(
+                    "unknown controller '{}' (expected one of: {})",
+                    a.controller,
+                    robosoc_motion::CONTROLLER_NAMES.join(", ")
+                )));
             }
             let spec = TrialSpec {
-                from: Posture::parse(&a.from).map_err(|e| (2, e))?,
-                to: Posture::parse(&a.to).map_err(|e| (2, e))?,
+                from: Posture::parse(&a.from).map_err(|e| Failure::usage(e))?,
+                to: Posture::parse(&a.to).map_err(|e| Failure::usage(e))?,
                 controller: a.controller.clone(),
                 params: load_params(&a.params)?,
                 task: if a.face { Task::Face } else { Task::GoToPose },
                 max_frames: 900,
             };
-            let s = motion_trial::summarise(&spec, a.runs, a.noise_seed).map_err(|e| (1, e))?;
+            let s = motion_trial::summarise(&spec, a.runs, a.noise_seed)
+                .map_err(|e| Failure::runtime(e))?;
             if let Some(p) = &a.plot {
                 let r = &s.runs[0];
                 let mut series = vec![robosoc_analysis::Series {
@@ -154,12 +150,13 @@ pub fn run(cmd: MotionCommand) -> Result<(), (u8, String)> {
                         series,
                     }],
                 )
-                .map_err(|e| (1, e))?;
+                .map_err(|e| Failure::runtime(e))?;
             }
             if a.json {
                 println!(
                     "{}",
-                    serde_json::to_string_pretty(&s).map_err(|e| (1, e.to_string()))?
+                    serde_json::to_string_pretty(&s)
+                        .map_err(|e| Failure::runtime(e.to_string()))?
                 );
             } else {
                 println!("| run | distance (cm) | position error (cm) | heading error (°) | approach error (°) | frames | arrived |\n|---|---|---|---|---|---|---|");
@@ -186,27 +183,28 @@ pub fn run(cmd: MotionCommand) -> Result<(), (u8, String)> {
             }
         }
         MotionCommand::Tune(a) => {
-            let r = motion_trial::tune(a.seed, |l| eprint!("\r{l:<50}")).map_err(|e| (1, e))?;
+            let r = motion_trial::tune(a.seed, |l| eprint!("\r{l:<50}"))
+                .map_err(|e| Failure::runtime(e))?;
             eprint!("\r{:<50}\r", "");
             if let Some(p) = &a.out {
                 let params = ThesisParams {
                     profile: r.params.clone(),
                     ..ThesisParams::default()
                 };
-                let text = toml::to_string(&params).map_err(|e| (1, e.to_string()))?;
+                let text = toml::to_string(&params).map_err(|e| Failure::runtime(e.to_string()))?;
                 std::fs::write(p, text)
-                    .map_err(|e| (1, format!("cannot write {}: {e}", p.display())))?;
+                    .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", p.display())))?;
             }
             crate::report::print_report(a.json, &r, |r| r.markdown())?;
         }
         MotionCommand::Reproduce(a) => {
             if a.runs == 0 {
-                return Err((2, "--runs must be at least 1".into()));
+                return Err(Failure::usage("--runs must be at least 1"));
             }
             let r = motion_trial::reproduce(a.runs, a.seed, a.plots.as_deref(), |l| {
                 eprint!("\r{l:<40}")
             })
-            .map_err(|e| (1, e))?;
+            .map_err(|e| Failure::runtime(e))?;
             eprint!("\r{:<40}\r", "");
             crate::report::print_report(a.json, &r, |r| r.markdown())?;
         }

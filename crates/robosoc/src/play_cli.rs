@@ -1,9 +1,10 @@
 //! The strategy stage's commands: `robosoc scenario …` (formation behaviours on the simulator)
 //! and `robosoc experiment …` (keeper save rate, team strength, strategy cost).
 
+use crate::Failure;
 use clap::{Args, Subcommand};
 
-use crate::scenario::{self, ScenarioKind};
+use robosoc_lab::scenario::{self, ScenarioKind};
 
 /// `robosoc scenario`
 #[derive(Args)]
@@ -27,14 +28,14 @@ pub struct ScenarioArgs {
 }
 
 /// Runs `robosoc scenario`.
-pub fn run_scenario(a: ScenarioArgs) -> Result<(), (u8, String)> {
+pub fn run_scenario(a: ScenarioArgs) -> Result<(), Failure> {
     let kind = match a.kind.as_str() {
         "formation" => ScenarioKind::Formation,
         "about-turn" => ScenarioKind::AboutTurn,
         "placement" => ScenarioKind::Placement,
         _ => ScenarioKind::Obstacles,
     };
-    let r = scenario::run(kind, a.robots, a.seed, &a.controller).map_err(|e| (2u8, e))?;
+    let r = scenario::run(kind, a.robots, a.seed, &a.controller).map_err(|e| Failure::usage(e))?;
     crate::report::print_report(a.json, &r, scenario::text)
 }
 
@@ -130,8 +131,8 @@ pub struct TimingArgs {
 }
 
 /// Runs `robosoc experiment …`.
-pub fn run_experiment(c: ExperimentCommand) -> Result<(), (u8, String)> {
-    use crate::experiment as ex;
+pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
+    use robosoc_lab::experiment as ex;
     match c {
         ExperimentCommand::Saves(a) => {
             let speeds = a
@@ -140,16 +141,18 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), (u8, String)> {
                 .map(|s| {
                     s.trim()
                         .parse::<f64>()
-                        .map_err(|_| (2u8, format!("--speeds: '{s}' is not a number")))
+                        .map_err(|_| Failure::usage(format!("--speeds: '{s}' is not a number")))
                 })
                 .collect::<Result<Vec<f64>, _>>()?;
             let vision = if a.vision == "ideal" {
-                crate::config::VisionKind::Ideal
+                robosoc_runtime::config::VisionKind::Ideal
             } else {
-                crate::config::VisionKind::Camera
+                robosoc_runtime::config::VisionKind::Camera
             };
             let mut params = match &a.params {
-                Some(p) => Some(crate::config::read_params(p).map_err(|e| (2u8, e))?),
+                Some(p) => {
+                    Some(robosoc_runtime::config::read_params(p).map_err(|e| Failure::usage(e))?)
+                }
                 None => None,
             };
             if a.prediction == "off" {
@@ -157,33 +160,34 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), (u8, String)> {
                 p.goalie.prediction = false;
             }
             let r = ex::saves(&speeds, a.shots, a.seed, &a.tracking, vision, params)
-                .map_err(|e| (2, e))?;
+                .map_err(|e| Failure::usage(e))?;
             crate::report::print_report(a.json, &r, ex::saves_text)
         }
         ExperimentCommand::Strength(a) => {
             let mut cfg = match &a.config {
                 Some(p) => {
                     let text = std::fs::read_to_string(p)
-                        .map_err(|e| (2u8, format!("cannot read {}: {e}", p.display())))?;
-                    crate::config::MatchConfig::from_toml(&text)
-                        .map_err(|e| (2u8, format!("{}: {e}", p.display())))?
+                        .map_err(|e| Failure::usage(format!("cannot read {}: {e}", p.display())))?;
+                    robosoc_runtime::config::MatchConfig::from_toml(&text)
+                        .map_err(|e| Failure::usage(format!("{}: {e}", p.display())))?
                 }
-                None => crate::config::MatchConfig::default(),
+                None => robosoc_runtime::config::MatchConfig::default(),
             };
-            cfg.home = a.home;
-            cfg.away = a.away;
+            cfg.team_mut(robosoc_geom::Side::Home).strategy = a.home;
+            cfg.team_mut(robosoc_geom::Side::Away).strategy = a.away;
             cfg.field_preset = a.field;
             cfg.field = None;
             cfg.duration = Some(a.duration);
-            cfg.validate().map_err(|e| (2u8, e))?;
-            let r = ex::strength(&cfg, a.seeds, a.first_seed).map_err(|e| (2, e))?;
+            cfg.validate().map_err(|e| Failure::usage(e))?;
+            let r = ex::strength(&cfg, a.seeds, a.first_seed).map_err(|e| Failure::usage(e))?;
             crate::report::print_report(a.json, &r, ex::strength_text)
         }
         ExperimentCommand::Timing(a) => {
             if !(a.secs.is_finite() && a.secs > 0.0) {
-                return Err((2, "--secs must be positive".into()));
+                return Err(Failure::usage("--secs must be positive"));
             }
-            let r = ex::timing(&["vsss-3v3", "vsss-5v5"], a.secs, a.seed).map_err(|e| (2, e))?;
+            let r = ex::timing(&["vsss-3v3", "vsss-5v5"], a.secs, a.seed)
+                .map_err(|e| Failure::usage(e))?;
             crate::report::print_report(a.json, &r, ex::timing_text)
         }
     }

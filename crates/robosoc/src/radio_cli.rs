@@ -2,9 +2,10 @@
 //! §1.2) — a UDP→serial radio bridge that stops every robot when commands fall silent, and a
 //! bench tool that sends one wheel command to one robot over a serial port or a UDP bridge.
 
+use crate::Failure;
 use clap::{Args, Subcommand};
 use robosoc_geom::WheelSpeeds;
-use robosoc_net::radio::{self, Radio, RadioFormat, SerialLink};
+use robosoc_radio::{self as radio, Radio, RadioFormat, SerialLink};
 use std::net::UdpSocket;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -83,22 +84,22 @@ pub struct SendArgs {
 
 /// Runs a `robosoc radio` command; on failure the exit code (2: bad arguments, 1: the link
 /// failed while running) and one message.
-pub fn run(c: RadioCommand) -> Result<(), (u8, String)> {
+pub fn run(c: RadioCommand) -> Result<(), Failure> {
     match c {
         RadioCommand::Bridge(a) => bridge(a),
         RadioCommand::Send(a) => send(a),
     }
 }
 
-fn usage(msg: String) -> (u8, String) {
-    (2, msg)
+fn usage(msg: impl std::fmt::Display) -> Failure {
+    Failure::usage(msg.to_string())
 }
 
-fn bridge(a: BridgeArgs) -> Result<(), (u8, String)> {
-    let addr = robosoc_net::udp::parse_addr("--listen", &a.listen).map_err(usage)?;
+fn bridge(a: BridgeArgs) -> Result<(), Failure> {
+    let addr = robosoc_league::udp::parse_addr("--listen", &a.listen).map_err(usage)?;
     let format = RadioFormat::parse(a.format.as_deref().unwrap_or("")).map_err(usage)?;
     if a.timeout_ms == 0 {
-        return Err(usage("--timeout-ms must be at least 1".into()));
+        return Err(usage("--timeout-ms must be at least 1"));
     }
     if !(a.stop_rate.is_finite() && a.stop_rate > 0.0) {
         return Err(usage(format!(
@@ -151,7 +152,7 @@ fn bridge(a: BridgeArgs) -> Result<(), (u8, String)> {
         quit.store(true, Ordering::Relaxed);
         r
     })
-    .map_err(|e| (1, format!("radio bridge: serial {}: {e}", a.serial)))?;
+    .map_err(|e| Failure::runtime(format!("radio bridge: serial {}: {e}", a.serial)))?;
     println!(
         "radio bridge: forwarded {} datagrams, {} link losses, {} stop batches",
         report.forwarded, report.link_losses, report.stops
@@ -171,7 +172,7 @@ fn describe_format(f: &RadioFormat) -> String {
     )
 }
 
-fn send(a: SendArgs) -> Result<(), (u8, String)> {
+fn send(a: SendArgs) -> Result<(), Failure> {
     let format = RadioFormat::parse(a.format.as_deref().unwrap_or("")).map_err(usage)?;
     for (name, v) in [("--left", a.left), ("--right", a.right)] {
         if !v.is_finite() {
@@ -196,7 +197,7 @@ fn send(a: SendArgs) -> Result<(), (u8, String)> {
     }
     let mut radio = Radio::new(link, format, a.rate);
     let what = radio.describe();
-    let fail = |e: std::io::Error| (1, format!("radio send: {what}: {e}"));
+    let fail = |e: std::io::Error| Failure::runtime(format!("radio send: {what}: {e}"));
     let cmd = [(a.robot, WheelSpeeds::new(a.left, a.right))];
     let period = 1.0 / a.rate;
     let t0 = Instant::now();

@@ -1,5 +1,6 @@
 //! Printing a command's result: pretty JSON with `--json`, its text table otherwise.
 
+use crate::Failure;
 use serde::Serialize;
 
 /// Prints `value` as pretty JSON when `json`, else the text `text` makes; the error carries
@@ -8,9 +9,9 @@ pub fn print_report<T: Serialize>(
     json: bool,
     value: &T,
     text: impl FnOnce(&T) -> String,
-) -> Result<(), (u8, String)> {
+) -> Result<(), Failure> {
     if json {
-        let s = serde_json::to_string_pretty(value).map_err(|e| (1u8, e.to_string()))?;
+        let s = serde_json::to_string_pretty(value).map_err(|e| Failure::runtime(e.to_string()))?;
         println!("{s}");
     } else {
         print!("{}", text(value));

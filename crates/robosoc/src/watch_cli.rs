@@ -3,12 +3,13 @@
 //! of the stream as a match log (`--record`), reconnects after a broken link, and, with the
 //! controller token, sends parameter changes (`--set`) exactly once.
 
+use crate::Failure;
 use clap::Args;
 use futures_util::{SinkExt, StreamExt};
 use prost::Message as _;
 use robosoc_log::{proto, LogWriter};
-use robosoc_net::live::log_frame;
-use robosoc_net::live::proto::{
+use robosoc_web::live::log_frame;
+use robosoc_web::live::proto::{
     client_message::Command, server_message::Body, ClientMessage, ServerMessage, SetParam,
 };
 use std::path::PathBuf;
@@ -90,19 +91,22 @@ fn request_base() -> u64 {
 }
 
 /// Runs `robosoc watch`.
-pub fn run(a: WatchArgs) -> Result<(), (u8, String)> {
+pub fn run(a: WatchArgs) -> Result<(), Failure> {
     let sets = a
         .set
         .iter()
         .map(|s| parse_set(s))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| (2u8, e))?;
+        .map_err(|e| Failure::usage(e))?;
     if !sets.is_empty() && a.token.is_none() {
-        return Err((2, "--set needs the controller's --token".into()));
+        return Err(Failure::usage("--set needs the controller's --token"));
     }
     let base = a.url.trim_end_matches('/');
     if !(base.starts_with("ws://") || base.starts_with("wss://")) {
-        return Err((2, format!("'{}' is not a ws:// address", a.url)));
+        return Err(Failure::usage(format!(
+            "'{}' is not a ws:// address",
+            a.url
+        )));
     }
     let mut q = Vec::new();
     if let Some(t) = &a.token {
@@ -120,12 +124,12 @@ pub fn run(a: WatchArgs) -> Result<(), (u8, String)> {
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
-        .map_err(|e| (1u8, e.to_string()))?;
+        .map_err(|e| Failure::runtime(e.to_string()))?;
     let summary = rt.block_on(watch(&a, &url, sets))?;
     if a.json {
         println!(
             "{}",
-            serde_json::to_string(&summary).map_err(|e| (1u8, e.to_string()))?
+            serde_json::to_string(&summary).map_err(|e| Failure::runtime(e.to_string()))?
         );
     } else {
         println!(
@@ -142,11 +146,7 @@ pub fn run(a: WatchArgs) -> Result<(), (u8, String)> {
     Ok(())
 }
 
-async fn watch(
-    a: &WatchArgs,
-    url: &str,
-    sets: Vec<SetParam>,
-) -> Result<WatchSummary, (u8, String)> {
+async fn watch(a: &WatchArgs, url: &str, sets: Vec<SetParam>) -> Result<WatchSummary, Failure> {
     let deadline = a
         .seconds
         .map(|s| Instant::now() + Duration::from_secs_f64(s));
@@ -180,7 +180,7 @@ async fn watch(
             Ok((ws, _)) => ws,
             Err(e) => {
                 if s.connections == 0 {
-                    return Err((1, format!("cannot connect to {url}: {e}")));
+                    return Err(Failure::runtime(format!("cannot connect to {url}: {e}")));
                 }
                 // A broken link: try again, a little later each time.
                 tokio::time::sleep(backoff).await;
@@ -224,12 +224,14 @@ async fn watch(
                         );
                     }
                     if !pending.is_empty() && h.role != "controller" {
-                        return Err((1, "the server did not accept the token: connected as a spectator, so --set cannot be sent".into()));
+                        return Err(Failure::runtime("the server did not accept the token: connected as a spectator, so --set cannot be sent"));
                     }
                     if let (Some(path), None) = (&a.record, &writer) {
                         let meta = h.metadata.clone().unwrap_or_default();
-                        writer =
-                            Some(LogWriter::create(path, &meta).map_err(|e| (1u8, e.to_string()))?);
+                        writer = Some(
+                            LogWriter::create(path, &meta)
+                                .map_err(|e| Failure::runtime(e.to_string()))?,
+                        );
                     }
                     for (id, p) in &pending {
                         let c = ClientMessage {
@@ -272,7 +274,7 @@ async fn watch(
                     }
                     if let Some(w) = writer.as_mut() {
                         w.write_frame(&log_frame(&f))
-                            .map_err(|e| (1u8, e.to_string()))?;
+                            .map_err(|e| Failure::runtime(e.to_string()))?;
                     }
                     if !a.quiet && last_print.elapsed() >= Duration::from_secs(1) {
                         last_print = Instant::now();
@@ -333,7 +335,7 @@ async fn watch(
         }
     }
     if let Some(w) = writer {
-        w.finish().map_err(|e| (1u8, e.to_string()))?;
+        w.finish().map_err(|e| Failure::runtime(e.to_string()))?;
     }
     Ok(s)
 }

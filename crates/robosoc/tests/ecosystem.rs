@@ -7,8 +7,8 @@
 mod common;
 
 use prost::Message;
-use robosoc_net::ecosystem::fira_message::sim_to_ref::{Environment, Packet};
-use robosoc_net::ecosystem::fira_message::{Ball, Field, Frame, Robot};
+use robosoc_league::ecosystem::fira_message::sim_to_ref::{Environment, Packet};
+use robosoc_league::ecosystem::fira_message::{Ball, Field, Frame, Robot};
 use serde_json::Value;
 use std::net::UdpSocket;
 use std::process::{Child, Command, Stdio};
@@ -445,7 +445,7 @@ fn match_publishes_ssl_vision_packets() {
     let mut frames = Vec::new();
     let mut geometry = 0;
     while let Ok((n, _)) = rx.recv_from(&mut buf) {
-        let p = robosoc_net::ecosystem::SslWrapperPacket::decode(&buf[..n]).unwrap();
+        let p = robosoc_league::ecosystem::SslWrapperPacket::decode(&buf[..n]).unwrap();
         if let Some(g) = &p.geometry {
             assert_eq!((g.field.field_length, g.field.field_width), (1500, 1300));
             geometry += 1;
@@ -518,7 +518,7 @@ fn match_runs_off_ssl_vision_packets() {
                 d.robots_away.push(r(0.5));
             }
             let bytes =
-                robosoc_net::ssl::encode(Some(robosoc_net::ssl::detection_to_ssl(&d)), None);
+                robosoc_league::ssl::encode(Some(robosoc_league::ssl::detection_to_ssl(&d)), None);
             let _ = tx.send_to(&bytes, ("127.0.0.1", p));
             // Plus some garbage the source must drop.
             if n.is_multiple_of(20) {
@@ -754,7 +754,7 @@ fn play_on_ssl_vision_drives_robots_by_radio() {
     ]);
     let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
     let format =
-        robosoc_net::radio::RadioFormat::parse("start=0x7E,bytes=2,scale=2,checksum=sum").unwrap();
+        robosoc_radio::RadioFormat::parse("start=0x7E,bytes=2,scale=2,checksum=sum").unwrap();
     let mut batches = Vec::new();
     let mut buf = [0u8; 1024];
     let frame = |n: u64| {
@@ -783,7 +783,7 @@ fn play_on_ssl_vision_drives_robots_by_radio() {
                 height: 0.075,
             });
         }
-        robosoc_net::ssl::encode(Some(robosoc_net::ssl::detection_to_ssl(&d)), None)
+        robosoc_league::ssl::encode(Some(robosoc_league::ssl::detection_to_ssl(&d)), None)
     };
     // Frames until the client answers (it may still be starting): one frame counted.
     let mut first = 1000;
@@ -1054,15 +1054,15 @@ fn vision_node_answers_feeds_and_full_scan_requests() {
     server
         .set_read_timeout(Some(Duration::from_secs(1)))
         .unwrap();
-    let feed0 = robosoc_net::node::encode(robosoc_net::node::Msg::Feed(robosoc_net::node::feed(
-        &world,
-    )));
+    let feed0 = robosoc_league::node::encode(robosoc_league::node::Msg::Feed(
+        robosoc_league::node::feed(&world),
+    ));
     for attempt in 0.. {
         assert!(attempt < 30, "the node never answered");
         server.send_to(&feed0, ("127.0.0.1", listen)).unwrap();
         if let Ok((n, _)) = server.recv_from(&mut buf) {
             got.push(
-                robosoc_net::ssl::decode(&buf[..n])
+                robosoc_league::ssl::decode(&buf[..n])
                     .unwrap()
                     .detection
                     .unwrap(),
@@ -1077,18 +1077,18 @@ fn vision_node_answers_feeds_and_full_scan_requests() {
         world.frame = f;
         world.time = f as f64 / 60.0;
         if f == 6 {
-            let c = robosoc::distributed::control_bytes(1, 3, f);
+            let c = robosoc_runtime::node::control_bytes(1, 3, f);
             server.send_to(&c, ("127.0.0.1", listen)).unwrap();
             thread::sleep(Duration::from_millis(50));
         }
-        let feed = robosoc_net::node::encode(robosoc_net::node::Msg::Feed(
-            robosoc_net::node::feed(&world),
+        let feed = robosoc_league::node::encode(robosoc_league::node::Msg::Feed(
+            robosoc_league::node::feed(&world),
         ));
         server.send_to(&feed, ("127.0.0.1", listen)).unwrap();
         let (n, _) = server
             .recv_from(&mut buf)
             .expect("a detection frame per feed");
-        let p = robosoc_net::ssl::decode(&buf[..n]).unwrap();
+        let p = robosoc_league::ssl::decode(&buf[..n]).unwrap();
         got.push(p.detection.unwrap());
     }
     let (s, _) = finish(node);

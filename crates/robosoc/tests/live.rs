@@ -8,7 +8,7 @@ use common::start;
 use futures_util::{SinkExt, StreamExt};
 use prost::Message as _;
 use robosoc_log::proto as log;
-use robosoc_net::live::proto::{
+use robosoc_web::live::proto::{
     client_message::Command, server_message::Body, ClientMessage, Pause, PlaceBall, Resume,
     ServerMessage, SetParam, SetStrategy,
 };

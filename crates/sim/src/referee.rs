@@ -1,4 +1,5 @@
 use robosoc_geom::{Direction, Pose, RobotId, Side, TeamFrame, Vec2};
+use robosoc_types::setpiece;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -541,46 +542,38 @@ impl Referee {
     }
 }
 
-/// Kick-off positions (world frame) for every robot, `side` taking the kick-off.
-///
-/// In each team's own frame: robot 0 keeps goal, the kicker (robot 1 of the kicking team) stands
-/// just behind the ball, everyone else waits outside the centre circle in its own half.
+/// Kick-off positions (world frame) for every robot, `side` taking the kick-off: each team's
+/// poses from the one set-piece table the teams also answer an outside referee with
+/// ([`robosoc_types::setpiece`]): robot 0 keeps goal, the kicker stands just behind the ball,
+/// everyone else waits outside the centre circle in its own half.
 pub fn kickoff_placement(
     sim: &Simulator,
     robots: &[RobotId],
     side: Side,
     referee: &Referee,
 ) -> Vec<(RobotId, Pose)> {
-    let field = sim.field();
-    let hl = field.half_length();
-    let robot_half = sim.params().robot.size / 2.0;
-    let gap = robot_half + sim.params().ball.radius + 0.01;
-    let r_circle = field.centre_circle_radius.max(0.1) + robot_half + 0.02;
-    let waiting = [
-        (-r_circle, 0.0),
-        (-r_circle, 0.25),
-        (-r_circle, -0.25),
-        (-r_circle - 0.2, 0.15),
-        (-r_circle - 0.2, -0.15),
-        (-r_circle - 0.2, 0.40),
-        (-r_circle - 0.2, -0.40),
-    ];
+    let sizes = setpiece::Sizes {
+        robot: sim.params().robot.size,
+        ball: sim.params().ball.radius,
+        free_ball_distance: referee.cfg.free_ball_distance,
+    };
     let mut out = Vec::with_capacity(robots.len());
     for t in [Side::Home, Side::Away] {
         let frame = referee.team_frame(t);
-        let mut slot = 0;
-        for &id in robots.iter().filter(|r| r.side == t) {
-            let pose = if id.number == 0 {
-                Pose::new(-hl + robot_half + 0.02, 0.0, std::f64::consts::FRAC_PI_2)
-            } else if t == side && slot == 0 {
-                slot = 1; // the kicker takes the first slot
-                Pose::new(-gap, 0.0, 0.0)
-            } else {
-                let (x, y) = waiting[slot.min(waiting.len() - 1)];
-                slot += 1;
-                Pose::new(x.max(-hl + 0.15), y, 0.0)
-            };
-            out.push((id, frame.pose_to_world(pose)));
+        let numbers: Vec<u8> = robots
+            .iter()
+            .filter(|r| r.side == t)
+            .map(|r| r.number)
+            .collect();
+        let poses = setpiece::poses(
+            setpiece::SetPiece::KickOff,
+            t == side,
+            &numbers,
+            sim.field(),
+            sizes,
+        );
+        for (n, pose) in poses {
+            out.push((RobotId::new(t, n), frame.pose_to_world(pose)));
         }
     }
     out

@@ -6,7 +6,7 @@ use robosoc_geom::FRAME_DT;
 use robosoc_track::{
     FilterParams, GhFilter, GhTracker, GhkFilter, RawTracker, TrackConfig, Tracker,
 };
-use robosoc_vision::{DetectionBall, DetectionFrame, DetectionRobot};
+use robosoc_types::{DetectionBall, DetectionFrame, DetectionRobot};
 use std::hint::black_box;
 
 fn frame(n: u64) -> DetectionFrame {

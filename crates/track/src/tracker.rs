@@ -6,7 +6,7 @@
 use crate::filter::{AngleFilter, FilterParams, GhkFilter};
 use crate::{TrackHealth, TrackedBall, TrackedRobot, TrackedWorld, Tracker};
 use robosoc_geom::{Pose, RobotId, Side, Vec2, FRAME_DT};
-use robosoc_vision::DetectionFrame;
+use robosoc_types::DetectionFrame;
 use serde::{Deserialize, Serialize};
 
 /// Settings of the g-h tracker.
@@ -474,7 +474,7 @@ impl Tracker for GhTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use robosoc_vision::{DetectionBall, DetectionRobot};
+    use robosoc_types::{DetectionBall, DetectionRobot};
 
     fn robot(id: Option<u32>, x: f64, y: f64, theta: Option<f64>) -> DetectionRobot {
         DetectionRobot {

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::label::{self, filter_area, merge, Blob, LabelScratch, Labeller, Window};
 use crate::lut::{thresholds_from_samples, ClassThresholds, ColourTable, Space, System};
-use crate::{DetectionBall, DetectionFrame, DetectionRobot, Vision, VisionInput};
+use crate::{DetectionBall, DetectionFrame, DetectionRobot, Prediction, Vision, VisionInput};
 
 /// How an interlaced frame is read [§3.1.1].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -196,17 +196,6 @@ impl JacketColours {
             })
             .collect()
     }
-}
-
-/// A predicted object position for incremental tracking (from the tracker, in field metres).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Prediction {
-    /// `None` for the ball, else the robot's team and number.
-    pub robot: Option<(Side, u32)>,
-    /// Predicted position at the capture time (m).
-    pub pos: Vec2,
-    /// Speed (m/s), to size the window.
-    pub speed: f64,
 }
 
 /// Image ↔ field mapping used by the pipeline: the exact camera model (simulation) or a

@@ -1,0 +1,85 @@
+//! `robosoc bench live` and `robosoc bench wan`: the options of `robosoc_lab::live_bench` and its
+//! reports printed.
+
+use clap::Args;
+use robosoc_lab::live_bench::{self, LiveBenchOptions, WanBenchOptions};
+
+use crate::report::print_report;
+use crate::Failure;
+
+/// `robosoc bench live`
+#[derive(Args)]
+pub struct LiveBenchArgs {
+    /// Spectators connected at once (at most 1000).
+    #[arg(long, default_value_t = 100)]
+    pub spectators: usize,
+    /// Seconds to measure (at most 600).
+    #[arg(long, default_value_t = 60.0)]
+    pub seconds: f64,
+    /// Frames per second each spectator asks for (default: all 60).
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `robosoc bench wan`
+#[derive(Args)]
+pub struct WanBenchArgs {
+    /// One-way delay of the link (ms).
+    #[arg(long, default_value_t = 100.0)]
+    pub delay_ms: f64,
+    /// Share of packets lost (%), each costing a 200 ms retransmission.
+    #[arg(long, default_value_t = 2.0)]
+    pub loss: f64,
+    /// Seconds to run (at most 600).
+    #[arg(long, default_value_t = 20.0)]
+    pub seconds: f64,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `robosoc bench live`.
+pub fn run_live(a: LiveBenchArgs) -> Result<(), Failure> {
+    let json = a.json;
+    let r = live_bench::run_live(LiveBenchOptions {
+        spectators: a.spectators,
+        seconds: a.seconds,
+        rate: a.rate,
+    })?;
+    let rate = a.rate.map_or(60.0, |r| 60.0 / (60.0 / r).round().max(1.0));
+    print_report(json, &r, |r| {
+        format!(
+            "{} of {} spectators for {} s at {} frames/s: {:.0} frames each (min {}, expected {}), latency p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms; {:.0} B/s per spectator; server CPU {:.0} % of a core; loop: {} frames over budget, {} started late (max {:.2} ms)\n",
+            r.connected, r.spectators, r.seconds, rate, r.frames_mean, r.frames_min, r.frames_expected,
+            r.latency_p50_ms, r.latency_p99_ms, r.latency_max_ms, r.bytes_per_s_per_spectator,
+            r.server_cpu_pct, r.loop_over_budget, r.loop_late_frames, r.loop_max_late_ms
+        )
+    })
+}
+
+/// Runs `robosoc bench wan`.
+pub fn run_wan(a: WanBenchArgs) -> Result<(), Failure> {
+    let json = a.json;
+    let r = live_bench::run_wan(WanBenchOptions {
+        delay_ms: a.delay_ms,
+        loss: a.loss,
+        seconds: a.seconds,
+    })?;
+    let once = r.changes_in_log.iter().all(|&n| n == 1);
+    print_report(json, &r, |r| {
+        format!(
+            "link {} ms one way, {} % loss ({} of {} chunks retransmitted): spectator got {} of ~{} frames, latency p50 {:.0} ms, p99 {:.0} ms, {} reconnection(s) after the cut; controller sent {} messages for 3 changes, {} acknowledged, each in the log {:?} time(s){}\n",
+            r.delay_ms, r.loss_pct, r.chunks_lost, r.chunks, r.spectator_frames, r.frames_expected,
+            r.latency_p50_ms, r.latency_p99_ms, r.reconnections, r.changes_sent, r.changes_acked,
+            r.changes_in_log, if once { " — exactly once" } else { " — NOT exactly once" }
+        )
+    })?;
+    if once {
+        Ok(())
+    } else {
+        Err(Failure::runtime("a change was not applied exactly once"))
+    }
+}

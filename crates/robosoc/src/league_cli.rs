@@ -1,0 +1,255 @@
+//! `robosoc play` and `robosoc sim serve`: the league loops of `robosoc_runtime::league` behind
+//! their command-line options.
+
+use clap::Args;
+use robosoc_league::{fira, vssref};
+use robosoc_runtime::league::{self, PlayOptions, ServeOptions};
+use std::path::PathBuf;
+
+use crate::report::print_report;
+use crate::Failure;
+
+/// `robosoc play`
+#[derive(Args)]
+pub struct PlayArgs {
+    /// Play in FIRASim (or `robosoc sim serve --fira`): its Environment is our vision, our
+    /// wheel commands go to its command port.
+    #[arg(long)]
+    pub fira: bool,
+    /// Our team's colour.
+    #[arg(long, default_value = "blue", value_parser = ["blue", "yellow"])]
+    pub team: String,
+    /// FIRASim's vision address (multicast group or unicast).
+    #[arg(long, default_value = fira::DEFAULT_VISION_ADDR)]
+    pub vision_addr: String,
+    /// FIRASim's command address.
+    #[arg(long, default_value = fira::DEFAULT_COMMAND_ADDR)]
+    pub command_addr: String,
+    /// Vision from a real SSL-Vision instead: `ssl-vision:ADDR` (e.g. ssl-vision:224.5.23.2:10006).
+    #[arg(long)]
+    pub vision: Option<String>,
+    /// Wheel commands to real robots instead: `serial:PATH[@BAUD]` or `udp:HOST:PORT`.
+    #[arg(long)]
+    pub radio: Option<String>,
+    /// Radio packet layout (start byte, speed bytes, full-scale m/s, checksum).
+    #[arg(long, default_value = "start=0xAA,bytes=1,scale=1.5,checksum=xor")]
+    pub radio_format: String,
+    /// Radio batches per second.
+    #[arg(long, default_value_t = 60.0)]
+    pub radio_rate: f64,
+    /// Interface address for multicast.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub iface: String,
+    /// Our strategy.
+    #[arg(long, default_value = "stbc", value_parser = robosoc_play::STRATEGY_NAMES)]
+    pub strategy: String,
+    /// Motion controller (default: the configuration's).
+    #[arg(long, value_parser = robosoc_motion::CONTROLLER_NAMES)]
+    pub controller: Option<String>,
+    /// Direction our team attacks: auto (blue +x, yellow -x, as FIRASim scores), +x or -x.
+    #[arg(long, default_value = "auto")]
+    pub attack: String,
+    /// Robots in our team (default: the field preset's).
+    #[arg(long)]
+    pub robots: Option<usize>,
+    /// Field preset until the simulator or SSL-Vision announces its geometry.
+    #[arg(long, default_value = "vsss-3v3")]
+    pub field: String,
+    /// Wheel radius (m) converting our rim speeds to FIRASim's wheel rad/s.
+    #[arg(long, default_value_t = fira::WHEEL_RADIUS)]
+    pub wheel_radius: f64,
+    /// Follow a VSSReferee whose commands arrive here (224.5.23.2:10003 without a value).
+    #[arg(long, num_args = 0..=1, default_missing_value = vssref::DEFAULT_COMMAND_ADDR)]
+    pub vssref: Option<String>,
+    /// Where our VSSRef_Placement answers go.
+    #[arg(long, default_value = vssref::DEFAULT_PLACEMENT_ADDR)]
+    pub placement_addr: String,
+    /// Stop after this many seconds of the simulator's clock (FIRASim steps at 60 Hz).
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// Exit when no vision arrives for this many seconds (after the first frame).
+    #[arg(long)]
+    pub quit_after_silence: Option<f64>,
+    /// Link loss: stop every robot when no vision arrives for this long (ms).
+    #[arg(long, default_value_t = 250)]
+    pub stop_after_ms: u64,
+    /// Match configuration TOML (tracking, motion and strategy parameters).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Write our side of the match as a robosoc log (MCAP): detections, tracked world, every
+    /// robot's command with its state path, the score; our team is the log's home team.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl PlayArgs {
+    fn options(self) -> PlayOptions {
+        PlayOptions {
+            fira: self.fira,
+            team: self.team,
+            vision_addr: self.vision_addr,
+            command_addr: self.command_addr,
+            vision: self.vision,
+            radio: self.radio,
+            radio_format: self.radio_format,
+            radio_rate: self.radio_rate,
+            iface: self.iface,
+            strategy: self.strategy,
+            controller: self.controller,
+            attack: self.attack,
+            robots: self.robots,
+            field: self.field,
+            wheel_radius: self.wheel_radius,
+            vssref: self.vssref,
+            placement_addr: self.placement_addr,
+            seconds: self.seconds,
+            quit_after_silence: self.quit_after_silence,
+            stop_after_ms: self.stop_after_ms,
+            config: self.config,
+            log: self.log,
+        }
+    }
+}
+
+/// Runs `robosoc play`.
+pub fn run_play(a: PlayArgs) -> Result<(), Failure> {
+    let json = a.json;
+    let sum = league::run_play(a.options())?;
+    print_report(json, &sum, |s| {
+        format!(
+            "robosoc play ({}): {} frames, {} command batches, score {}-{}, {} resets, {} link losses, {} bad packets, {} placements\n",
+            s.team,
+            s.frames,
+            s.commands_sent,
+            s.goals_for,
+            s.goals_against,
+            s.resets,
+            s.link_losses,
+            s.bad_packets,
+            s.placements_sent
+        )
+    })
+}
+
+/// `robosoc sim serve`
+#[derive(Args)]
+pub struct SimServeArgs {
+    /// Speak FIRASim's protocol (publish Environment, accept Packet).
+    #[arg(long)]
+    pub fira: bool,
+    /// Field preset.
+    #[arg(long, default_value = "vsss-3v3")]
+    pub field: String,
+    /// Seed of the measurement noise (--noise-mm, --noise-deg) and the kick-off ball offset
+    /// (--kickoff-jitter-mm): the same seed gives the same match, bit for bit.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Gaussian noise on every published position (standard deviation, mm), like a real
+    /// camera's; 0 publishes the exact state as FIRASim does.
+    #[arg(long, default_value_t = 0.0)]
+    pub noise_mm: f64,
+    /// Gaussian noise on every published orientation (standard deviation, degrees).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise_deg: f64,
+    /// The ball is put down at a random offset up to this far from the centre spot at each
+    /// kick-off (mm), so seeds give different matches.
+    #[arg(long, default_value_t = 0.0)]
+    pub kickoff_jitter_mm: f64,
+    /// Match length (s of simulated time).
+    #[arg(long, default_value_t = 300.0)]
+    pub duration: f64,
+    /// Synchronous mode: advance one step once every outside team has sent a command packet
+    /// (one step per packet with a single client), as reinforcement-learning users ask
+    /// FIRASim for; without it the server steps at 60 Hz of the wall clock.
+    #[arg(long)]
+    pub sync: bool,
+    /// Synchronous mode: step anyway when a team has sent nothing for this long (ms).
+    #[arg(long, default_value_t = 2000)]
+    pub sync_timeout_ms: u64,
+    /// Unpaced: step as fast as possible without waiting for commands (needs no client).
+    #[arg(long, conflicts_with = "sync")]
+    pub fast: bool,
+    /// Who plays blue (robosoc's home): external (a client over the protocol) or a built-in
+    /// strategy (chaser, stbc, idle) playing on the exact state.
+    #[arg(long, default_value = "external")]
+    pub blue: String,
+    /// Who plays yellow (robosoc's away).
+    #[arg(long, default_value = "external")]
+    pub yellow: String,
+    /// Address the Environment is published to.
+    #[arg(long, default_value = fira::DEFAULT_VISION_ADDR)]
+    pub vision_addr: String,
+    /// Address commands are received on.
+    #[arg(long, default_value = fira::DEFAULT_COMMAND_ADDR)]
+    pub command_addr: String,
+    /// Interface address for multicast.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub iface: String,
+    /// Wheel radius (m) converting FIRASim's wheel rad/s to our rim speeds.
+    #[arg(long, default_value_t = fira::WHEEL_RADIUS)]
+    pub wheel_radius: f64,
+    /// Publish VSSRef commands for outside teams (224.5.23.2:10003 without a value) and take
+    /// their placements.
+    #[arg(long, num_args = 0..=1, default_missing_value = vssref::DEFAULT_COMMAND_ADDR)]
+    pub vssref: Option<String>,
+    /// Where teams' VSSRef_Placement arrive.
+    #[arg(long, default_value = vssref::DEFAULT_PLACEMENT_ADDR)]
+    pub placement_addr: String,
+    /// Steps the game stays stopped after a VSSRef foul while placements arrive.
+    #[arg(long, default_value_t = 30)]
+    pub placement_steps: u32,
+    /// Match configuration TOML (physics, referee, robots per team).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Write the match log (MCAP) here: the exact state (as truth and as the tracked state
+    /// the teams were sent), every robot's wheel command, the referee's events and the score,
+    /// for `robosoc stats`, `plot` and `serve`.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl SimServeArgs {
+    fn options(self) -> ServeOptions {
+        ServeOptions {
+            fira: self.fira,
+            field: self.field,
+            seed: self.seed,
+            noise_mm: self.noise_mm,
+            noise_deg: self.noise_deg,
+            kickoff_jitter_mm: self.kickoff_jitter_mm,
+            duration: self.duration,
+            sync: self.sync,
+            sync_timeout_ms: self.sync_timeout_ms,
+            fast: self.fast,
+            blue: self.blue,
+            yellow: self.yellow,
+            vision_addr: self.vision_addr,
+            command_addr: self.command_addr,
+            iface: self.iface,
+            wheel_radius: self.wheel_radius,
+            vssref: self.vssref,
+            placement_addr: self.placement_addr,
+            placement_steps: self.placement_steps,
+            config: self.config,
+            log: self.log,
+        }
+    }
+}
+
+/// Runs `robosoc sim serve`.
+pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Failure> {
+    let json = a.json;
+    let sum = league::run_sim_serve(a.options())?;
+    print_report(json, &sum, |s| {
+        format!(
+            "robosoc sim serve: {} steps ({:.1} s simulated, {:.1} s wall), blue {} – {} yellow, {} replacements, {} bad packets\n",
+            s.steps, s.duration_s, s.wall_s, s.goals_blue, s.goals_yellow, s.replacements, s.bad_packets
+        )
+    })
+}

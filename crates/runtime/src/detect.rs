@@ -1,0 +1,230 @@
+//! `robosoc vision detect`: the vision stage on an image, a directory of images or a video,
+//! with annotation and per-object detection rates and jitter for recordings.
+
+use image::RgbImage;
+use robosoc_capture as capture;
+use robosoc_vision::annotate::annotate;
+use robosoc_vision::files::{load_calibration, ThresholdsFile};
+
+use crate::camera::default_calibration;
+use robosoc_vision::{DetectionFrame, Projection};
+use serde::Serialize;
+use std::path::Path;
+
+use crate::Result;
+
+/// Per-object statistics over a recording.
+#[derive(Debug, Clone, Serialize)]
+pub struct ObjectStats {
+    /// `ball`, `home0`, `away2`, …
+    pub object: String,
+    /// Fraction of frames it was found in.
+    pub found: f64,
+    /// Mean field position (m).
+    pub mean: [f64; 2],
+    /// Standard deviation of the position over time (mm): the jitter.
+    pub jitter_mm: [f64; 2],
+    /// Standard deviation of the heading (degrees), robots only.
+    pub heading_jitter_deg: Option<f64>,
+}
+
+/// Runs detection over every frame of `input`.
+pub struct DetectReport {
+    /// Frames processed.
+    pub frames: usize,
+    /// Per-frame detections.
+    pub detections: Vec<DetectionFrame>,
+    /// Per-object statistics.
+    pub stats: Vec<ObjectStats>,
+    /// Capture-ring counters, when the input was paced in real time.
+    pub ring: Option<robosoc_capture::ring::RingStats>,
+}
+
+/// Detects on an image, directory or video; writes annotated output when asked.
+#[allow(clippy::too_many_arguments)]
+pub fn detect(
+    input: &Path,
+    thresholds: &ThresholdsFile,
+    landmarks: Option<&Path>,
+    preset: &str,
+    annotate_out: Option<&Path>,
+    max_frames: Option<usize>,
+    realtime: bool,
+) -> crate::Result<DetectReport> {
+    let src = capture::open(input)?;
+    let (w, h) = src.size();
+    let fps = src.fps().unwrap_or(25.0);
+    // Real time: a capture thread delivers frames at the source's rate through the four-buffer
+    // ring and processing takes the newest; otherwise every frame is read in turn.
+    let mut ring = realtime.then(|| robosoc_capture::ring::Ring::start(src, Some(fps)));
+    let mut src = if ring.is_some() {
+        None
+    } else {
+        Some(capture::open(input)?)
+    };
+    let cal = match landmarks {
+        Some(p) => load_calibration(p, w, h)?,
+        None => default_calibration(w, h, preset)?,
+    };
+    let video_out = annotate_out.filter(|p| {
+        matches!(
+            p.extension().and_then(|e| e.to_str()),
+            Some("mp4" | "avi" | "mkv" | "webm")
+        )
+    });
+    let mut encoder = match video_out {
+        Some(p) => Some(
+            std::process::Command::new("ffmpeg")
+                .args([
+                    "-v",
+                    "error",
+                    "-y",
+                    "-f",
+                    "rawvideo",
+                    "-pix_fmt",
+                    "rgb24",
+                    "-s",
+                    &format!("{w}x{h}"),
+                    "-r",
+                    "25",
+                    "-i",
+                    "-",
+                    "-pix_fmt",
+                    "yuv420p",
+                ])
+                .arg(p)
+                .stdin(std::process::Stdio::piped())
+                .spawn()
+                .map_err(|e| format!("cannot run ffmpeg to write {}: {e}", p.display()))?,
+        ),
+        None => None,
+    };
+    let mut vision = thresholds.vision(true)?;
+    let mut detections = Vec::new();
+    let mut n = 0usize;
+    loop {
+        let (img, seq, lent) = match (&mut ring, &mut src) {
+            (Some(r), _) => match r.take_newest()? {
+                Some(c) => (c.image.clone(), c.seq, Some(c)),
+                None => break,
+            },
+            (None, Some(s)) => match s.next_frame()? {
+                Some(img) => (img, n as u64, None),
+                None => break,
+            },
+            (None, None) => break,
+        };
+        if let (Some(r), Some(c)) = (ring.as_mut(), lent) {
+            r.release(c);
+        }
+        let mut det = DetectionFrame {
+            frame_number: seq,
+            ..Default::default()
+        };
+        vision.detect(img.as_raw(), w, h, &cal, &[], &mut det);
+        det.pixels_processed = vision.pixels_processed;
+        if let Some(out) = annotate_out {
+            let mut pic = img.clone();
+            annotate(&mut pic, &vision, &det, &cal);
+            match encoder.as_mut() {
+                Some(child) => {
+                    use std::io::Write;
+                    child
+                        .stdin
+                        .as_mut()
+                        .ok_or("ffmpeg has no input")?
+                        .write_all(pic.as_raw())
+                        .map_err(|e| format!("writing {}: {e}", out.display()))?;
+                }
+                None if n == 0 => pic
+                    .save(out)
+                    .map_err(|e| format!("cannot write {}: {e}", out.display()))?,
+                None => {}
+            }
+        }
+        detections.push(det);
+        n += 1;
+        if max_frames.is_some_and(|m| n >= m) {
+            break;
+        }
+    }
+    if let Some(mut child) = encoder {
+        drop(child.stdin.take());
+        let _ = child.wait();
+    }
+    if n == 0 {
+        return Err(format!("no frames in {}", input.display()).into());
+    }
+    let ring = ring.map(|r| r.stats());
+    Ok(DetectReport {
+        frames: n,
+        stats: statistics(&detections),
+        detections,
+        ring,
+    })
+}
+
+fn statistics(dets: &[DetectionFrame]) -> Vec<ObjectStats> {
+    let mut keys: Vec<String> = vec!["ball".into()];
+    for d in dets {
+        for (tag, list) in [("home", &d.robots_home), ("away", &d.robots_away)] {
+            for r in list {
+                let k = format!("{tag}{}", r.robot_id.unwrap_or(0));
+                if !keys.contains(&k) {
+                    keys.push(k);
+                }
+            }
+        }
+    }
+    keys[1..].sort();
+    keys.iter()
+        .map(|k| {
+            let mut pts: Vec<(f64, f64, Option<f64>)> = Vec::new();
+            for d in dets {
+                if k == "ball" {
+                    if let Some(b) = d.balls.first() {
+                        pts.push((b.x, b.y, None));
+                    }
+                } else {
+                    let (list, id) = if let Some(n) = k.strip_prefix("home") {
+                        (&d.robots_home, n)
+                    } else {
+                        (&d.robots_away, &k[4..])
+                    };
+                    let id: u32 = id.parse().unwrap_or(0);
+                    if let Some(r) = list.iter().find(|r| r.robot_id == Some(id)) {
+                        pts.push((r.x, r.y, r.orientation));
+                    }
+                }
+            }
+            let n = pts.len().max(1) as f64;
+            let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+            let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+            let sx = (pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>() / n).sqrt();
+            let sy = (pts.iter().map(|p| (p.1 - my).powi(2)).sum::<f64>() / n).sqrt();
+            let heading = if k == "ball" {
+                None
+            } else {
+                let angles: Vec<f64> = pts.iter().filter_map(|p| p.2).collect();
+                // Circular spread about the mean direction.
+                let (c, s) = angles
+                    .iter()
+                    .fold((0.0, 0.0), |a, t| (a.0 + t.cos(), a.1 + t.sin()));
+                let mean = s.atan2(c);
+                let var = angles
+                    .iter()
+                    .map(|t| robosoc_geom::angle_diff(*t, mean).powi(2))
+                    .sum::<f64>()
+                    / angles.len().max(1) as f64;
+                Some(var.sqrt().to_degrees())
+            };
+            ObjectStats {
+                object: k.clone(),
+                found: pts.len() as f64 / dets.len() as f64,
+                mean: [mx, my],
+                jitter_mm: [sx * 1e3, sy * 1e3],
+                heading_jitter_deg: heading,
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,57 @@
+//! The runtime's error: what can stop a match, a league loop or a vision node.
+
+use std::io;
+
+/// Why a pipeline could not be built or could not go on.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A setting or an argument is invalid; the message names it (a usage error).
+    #[error("{0}")]
+    Invalid(String),
+    /// A file or socket operation failed.
+    #[error("{what}: {source}")]
+    Io {
+        /// What was being done.
+        what: String,
+        /// The system's reason.
+        source: io::Error,
+    },
+    /// A frame source failed.
+    #[error(transparent)]
+    Capture(#[from] robosoc_capture::Error),
+    /// The match log could not be written; the frames before were saved.
+    #[error("{0} (the frames before were saved)")]
+    Log(String),
+}
+
+impl Error {
+    /// An I/O failure while doing `what`.
+    pub fn io(what: impl Into<String>, source: io::Error) -> Self {
+        Error::Io {
+            what: what.into(),
+            source,
+        }
+    }
+
+    /// True for errors in what the user asked for (exit code 2), false for failures while
+    /// running (exit code 1).
+    pub fn is_usage(&self) -> bool {
+        matches!(self, Error::Invalid(_))
+    }
+}
+
+// The stages report invalid settings as messages that name the setting.
+impl From<String> for Error {
+    fn from(message: String) -> Self {
+        Error::Invalid(message)
+    }
+}
+
+impl From<&str> for Error {
+    fn from(message: &str) -> Self {
+        Error::Invalid(message.into())
+    }
+}
+
+/// The result of a runtime operation.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

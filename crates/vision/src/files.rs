@@ -1,0 +1,238 @@
+//! The files a real camera's vision is set up with: colour thresholds sampled from an image
+//! rectangle ([`ThresholdsFile`], spec `vision.md` §8.2, steps 1–6) and the landmark
+//! calibration ([`LandmarksFile`]).
+
+use crate::calibrate::{landmarks, Calibration, Correspondence};
+use crate::lut::{thresholds_from_samples, ClassThresholds, System};
+use crate::{CameraVision, CameraVisionConfig, DetectionFrame, JacketColours, Projection};
+use image::{Rgb, RgbImage};
+use robosoc_geom::{FieldPreset, Vec2};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A thresholds file: the classifier, its classes and the jacket geometry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThresholdsFile {
+    /// Classifier the thresholds are written for.
+    pub system: System,
+    /// Smallest blob kept (px).
+    #[serde(default = "default_min_area")]
+    pub min_area: u32,
+    /// Angle added to the team→id patch direction to get the heading (degrees).
+    #[serde(default)]
+    pub heading_offset_deg: f64,
+    /// Distance between team and id patch centres (m).
+    #[serde(default = "default_sep")]
+    pub patch_separation: f64,
+    /// Largest team–id patch distance accepted (m).
+    #[serde(default = "default_max_sep")]
+    pub max_patch_separation: f64,
+    /// Classes: `ball`, `home`, `away`, `id0`, `id1`, …
+    #[serde(default)]
+    pub classes: Vec<ClassThresholds>,
+}
+
+fn default_min_area() -> u32 {
+    8
+}
+fn default_sep() -> f64 {
+    0.035
+}
+fn default_max_sep() -> f64 {
+    0.06
+}
+
+impl ThresholdsFile {
+    /// Reads a thresholds file.
+    pub fn load(p: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(p)
+            .map_err(|e| format!("cannot read thresholds {}: {e}", p.display()))?;
+        toml::from_str(&text).map_err(|e| {
+            format!(
+                "thresholds {}: {}",
+                p.display(),
+                e.to_string().trim().replace('\n', " ")
+            )
+        })
+    }
+
+    /// Writes it (whole file, replaced atomically).
+    pub fn save(&self, p: &Path) -> Result<(), String> {
+        let text = format!(
+            "# robosoc vision thresholds (written by `robosoc vision calibrate`)\n{}",
+            toml::to_string(self).map_err(|e| e.to_string())?
+        );
+        let tmp = p.with_extension("toml.tmp");
+        std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+        std::fs::rename(&tmp, p).map_err(|e| format!("cannot write {}: {e}", p.display()))
+    }
+
+    /// The classes in pipeline order (ball, home, away, id0…); absent ones never match.
+    pub fn ordered(&self) -> Vec<ClassThresholds> {
+        let ids = self
+            .classes
+            .iter()
+            .filter_map(|c| {
+                c.name
+                    .strip_prefix("id")
+                    .and_then(|n| n.parse::<usize>().ok())
+            })
+            .max()
+            .map_or(0, |m| m + 1);
+        let mut names = vec!["ball".to_string(), "home".into(), "away".into()];
+        names.extend((0..ids).map(|k| format!("id{k}")));
+        names
+            .into_iter()
+            .map(|n| {
+                self.classes
+                    .iter()
+                    .find(|c| c.name == n)
+                    .cloned()
+                    .unwrap_or(ClassThresholds {
+                        name: n,
+                        min: [1, 1, 1],
+                        max: [0, 0, 0],
+                    })
+            })
+            .collect()
+    }
+
+    /// A vision pipeline using these thresholds.
+    pub fn vision(&self, incremental: bool) -> Result<CameraVision, String> {
+        let ordered = self.ordered();
+        let ids = ordered.len().saturating_sub(3).max(1);
+        let cfg = CameraVisionConfig {
+            system: self.system,
+            min_area: self.min_area,
+            incremental,
+            max_patch_separation: self.max_patch_separation,
+            thresholds: Some(ordered),
+            ..Default::default()
+        };
+        CameraVision::new(
+            cfg,
+            JacketColours {
+                home_team: [0; 3],
+                away_team: [0; 3],
+                ids: vec![[0; 3]; ids],
+                ball: [0; 3],
+                patch_area: 0.03 * 0.065,
+                heading_offset: self.heading_offset_deg.to_radians(),
+                patch_separation: self.patch_separation,
+            },
+        )
+    }
+}
+
+/// Parses `X,Y,W,H`.
+pub fn parse_rect(s: &str) -> Result<[u32; 4], String> {
+    let v: Vec<u32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<u32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("expected X,Y,W,H in pixels, got '{s}'"))?;
+    match v[..] {
+        [x, y, w, h] if w > 0 && h > 0 => Ok([x, y, w, h]),
+        _ => Err(format!("expected X,Y,W,H with W, H > 0, got '{s}'")),
+    }
+}
+
+/// Samples the rectangle and returns the class thresholds (min/max of the converted pixels,
+/// widened by `margin` of each span and by `luma` of the full luminance range).
+pub fn calibrate_class(
+    img: &RgbImage,
+    rect: [u32; 4],
+    name: &str,
+    system: System,
+    margin: f64,
+    luma: f64,
+) -> Result<ClassThresholds, String> {
+    let [x, y, w, h] = rect;
+    if x + w > img.width() || y + h > img.height() {
+        return Err(format!(
+            "rectangle {x},{y},{w},{h} is outside the {}x{} image",
+            img.width(),
+            img.height()
+        ));
+    }
+    let samples = (y..y + h)
+        .flat_map(|j| (x..x + w).map(move |i| (i, j)))
+        .map(|(i, j)| img.get_pixel(i, j).0);
+    thresholds_from_samples(name, system, samples, margin, luma)
+        .ok_or_else(|| "empty rectangle".to_string())
+}
+
+/// Landmarks file: pixel positions of named field landmarks.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LandmarksFile {
+    /// Field preset the names refer to.
+    pub field: String,
+    /// Camera height (m), for markers above the floor.
+    #[serde(default = "default_height")]
+    pub camera_height: f64,
+    /// Fit a radial distortion term.
+    #[serde(default)]
+    pub fit_distortion: bool,
+    /// The points.
+    pub points: Vec<LandmarkPoint>,
+}
+
+fn default_height() -> f64 {
+    2.0
+}
+
+/// One landmark seen in the image.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LandmarkPoint {
+    /// Landmark name (see `robosoc_vision::calibrate::landmarks`).
+    pub name: String,
+    /// Pixel position.
+    pub pixel: [f64; 2],
+}
+
+/// Fits a calibration from a landmarks file.
+pub fn load_calibration(p: &Path, width: u32, height: u32) -> Result<Calibration, String> {
+    let text = std::fs::read_to_string(p)
+        .map_err(|e| format!("cannot read landmarks {}: {e}", p.display()))?;
+    let file: LandmarksFile = toml::from_str(&text).map_err(|e| {
+        format!(
+            "landmarks {}: {}",
+            p.display(),
+            e.to_string().trim().replace('\n', " ")
+        )
+    })?;
+    let field = FieldPreset::from_name(&file.field)
+        .map_err(|e| e.to_string())?
+        .geometry();
+    let known = landmarks(&field);
+    let mut pairs = Vec::new();
+    for pt in &file.points {
+        let (_, pos) = known.iter().find(|(n, _)| *n == pt.name).ok_or_else(|| {
+            format!(
+                "landmarks {}: unknown landmark '{}' (known: {})",
+                p.display(),
+                pt.name,
+                known
+                    .iter()
+                    .map(|k| k.0.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })?;
+        pairs.push(Correspondence {
+            pixel: pt.pixel,
+            field: *pos,
+        });
+    }
+    Calibration::fit(
+        &pairs,
+        width,
+        height,
+        file.camera_height,
+        file.fit_distortion,
+    )
+    .map_err(|e| format!("landmarks {}: {e}", p.display()))
+}
