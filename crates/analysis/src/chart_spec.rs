@@ -4,8 +4,8 @@
 
 use crate::charts;
 use crate::Series;
-use robosoc_log::{proto, read_log};
-use std::path::{Path, PathBuf};
+use robosoc_log::proto;
+use std::path::Path;
 
 use crate::recording::{
     parse_frame, report, stats_query, Recording, StatsError, StatsReport, StatsResult,

@@ -336,7 +336,7 @@ pub fn report(
     from: Option<u64>,
     to: Option<u64>,
 ) -> Result<StatsReport, StatsError> {
-    let smoothing = Smoothing::parse(&a.smoothing).map_err(|e| StatsError::Invalid(e))?;
+    let smoothing = Smoothing::parse(&a.smoothing).map_err(StatsError::Invalid)?;
     if a.v_min.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
         return Err(StatsError::Invalid(
             "--v-min must be a non-negative number".into(),

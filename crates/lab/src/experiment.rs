@@ -355,8 +355,7 @@ mod tests {
     #[test]
     fn strength_adds_up() {
         let base = MatchConfig {
-            home: "stbc".into(),
-            away: "idle".into(),
+            teams: [TeamConfig::new("stbc"), TeamConfig::new("idle")],
             duration: Some(20.0),
             ..MatchConfig::default()
         };

@@ -299,14 +299,21 @@ mod tests {
         assert!((o.x[2][0] + 178.4).abs() < 1e-9 && (o.v[4][0] - 4.16).abs() < 1e-9);
         assert!(parse_numbers("1 2 x3")
             .unwrap_err()
+            .to_string()
             .contains("value 3 ('x3')"));
         assert!(parse_numbers("1 nan").is_err());
         let two = RunSpec { dim: 2, ..spec };
-        assert!(run(&two, &[1.0, 2.0]).unwrap_err().contains("scalar"));
+        assert!(run(&two, &[1.0, 2.0])
+            .unwrap_err()
+            .to_string()
+            .contains("scalar"));
         let odd = RunSpec {
             kind: FilterKind::Gh,
             ..two
         };
-        assert!(run(&odd, &[1.0, 2.0, 3.0]).unwrap_err().contains("whole"));
+        assert!(run(&odd, &[1.0, 2.0, 3.0])
+            .unwrap_err()
+            .to_string()
+            .contains("whole"));
     }
 }

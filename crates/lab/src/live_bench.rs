@@ -245,7 +245,7 @@ pub fn run_live(a: LiveBenchOptions) -> Result<LiveReport> {
     if !(a.seconds > 0.0 && a.seconds <= 600.0) {
         return Err(Error::Invalid("--seconds must be in (0, 600]".into()));
     }
-    let mut served = spawn_match(a.seconds + 4.0, &[]).map_err(|e| Error::Failed(e))?;
+    let mut served = spawn_match(a.seconds + 4.0, &[]).map_err(Error::Failed)?;
     // The spectators stand in for remote machines: on this one they must not take the
     // server's processor, so they run below its priority (the server's threads are at +10).
     #[cfg(target_os = "linux")]
@@ -361,7 +361,7 @@ pub fn run_wan(a: WanBenchOptions) -> Result<WanReport> {
             log_path.to_str().unwrap_or("server.mcap"),
         ],
     )
-    .map_err(|e| Error::Failed(e))?;
+    .map_err(Error::Failed)?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -493,7 +493,7 @@ pub fn run_wan(a: WanBenchOptions) -> Result<WanReport> {
         let stats = proxy.stats.clone();
         Ok::<_, String>((frames, lat, conns, sent, acked.len() as u32, changes, stats))
     });
-    let (frames, lat, conns, sent, acked, changes, stats) = r.map_err(|e| Error::Failed(e))?;
+    let (frames, lat, conns, sent, acked, changes, stats) = r.map_err(Error::Failed)?;
     // Let the match finish and read its log.
     let _ = loop_figures(&mut served);
     let t0 = Instant::now();

@@ -706,7 +706,10 @@ mod tests {
             Posture::parse("20, 25,90").unwrap(),
             Posture::new(20.0, 25.0, 90.0)
         );
-        assert!(Posture::parse("20,25").unwrap_err().contains("X,Y,DEG"));
+        assert!(Posture::parse("20,25")
+            .unwrap_err()
+            .to_string()
+            .contains("X,Y,DEG"));
         assert!(Posture::parse("a,b,c").is_err());
     }
 

@@ -2,10 +2,10 @@
 //! pipeline measured on frames rendered by the synthetic camera during a chaser match.
 
 use robosoc_geom::{Side, WorldState, FRAME_DT};
-use robosoc_sim::{Camera, CameraConfig};
+use robosoc_sim::CameraConfig;
 use robosoc_vision::label::Labeller;
 use robosoc_vision::lut::{ColourTable, System};
-use robosoc_vision::{CameraVision, CameraVisionConfig, DetectionFrame, JacketColours, Prediction};
+use robosoc_vision::{CameraVision, CameraVisionConfig, DetectionFrame, Prediction};
 use serde::Serialize;
 use std::time::Instant;
 

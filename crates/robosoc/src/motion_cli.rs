@@ -101,7 +101,7 @@ fn load_params(p: &Option<PathBuf>) -> Result<ThesisParams, Failure> {
             e.to_string().trim().replace('\n', " ")
         ))
     })?;
-    params.profile.validate().map_err(|e| Failure::usage(e))?;
+    params.profile.validate().map_err(Failure::usage)?;
     Ok(params)
 }
 
@@ -120,15 +120,15 @@ pub fn run(cmd: MotionCommand) -> Result<(), Failure> {
                 )));
             }
             let spec = TrialSpec {
-                from: Posture::parse(&a.from).map_err(|e| Failure::usage(e))?,
-                to: Posture::parse(&a.to).map_err(|e| Failure::usage(e))?,
+                from: Posture::parse(&a.from).map_err(Failure::usage)?,
+                to: Posture::parse(&a.to).map_err(Failure::usage)?,
                 controller: a.controller.clone(),
                 params: load_params(&a.params)?,
                 task: if a.face { Task::Face } else { Task::GoToPose },
                 max_frames: 900,
             };
-            let s = motion_trial::summarise(&spec, a.runs, a.noise_seed)
-                .map_err(|e| Failure::runtime(e))?;
+            let s =
+                motion_trial::summarise(&spec, a.runs, a.noise_seed).map_err(Failure::runtime)?;
             if let Some(p) = &a.plot {
                 let r = &s.runs[0];
                 let mut series = vec![robosoc_analysis::Series {
@@ -150,7 +150,7 @@ pub fn run(cmd: MotionCommand) -> Result<(), Failure> {
                         series,
                     }],
                 )
-                .map_err(|e| Failure::runtime(e))?;
+                .map_err(Failure::runtime)?;
             }
             if a.json {
                 println!(
@@ -183,8 +183,8 @@ pub fn run(cmd: MotionCommand) -> Result<(), Failure> {
             }
         }
         MotionCommand::Tune(a) => {
-            let r = motion_trial::tune(a.seed, |l| eprint!("\r{l:<50}"))
-                .map_err(|e| Failure::runtime(e))?;
+            let r =
+                motion_trial::tune(a.seed, |l| eprint!("\r{l:<50}")).map_err(Failure::runtime)?;
             eprint!("\r{:<50}\r", "");
             if let Some(p) = &a.out {
                 let params = ThesisParams {
@@ -204,7 +204,7 @@ pub fn run(cmd: MotionCommand) -> Result<(), Failure> {
             let r = motion_trial::reproduce(a.runs, a.seed, a.plots.as_deref(), |l| {
                 eprint!("\r{l:<40}")
             })
-            .map_err(|e| Failure::runtime(e))?;
+            .map_err(Failure::runtime)?;
             eprint!("\r{:<40}\r", "");
             crate::report::print_report(a.json, &r, |r| r.markdown())?;
         }

@@ -35,7 +35,7 @@ pub fn run_scenario(a: ScenarioArgs) -> Result<(), Failure> {
         "placement" => ScenarioKind::Placement,
         _ => ScenarioKind::Obstacles,
     };
-    let r = scenario::run(kind, a.robots, a.seed, &a.controller).map_err(|e| Failure::usage(e))?;
+    let r = scenario::run(kind, a.robots, a.seed, &a.controller).map_err(Failure::usage)?;
     crate::report::print_report(a.json, &r, scenario::text)
 }
 
@@ -150,9 +150,7 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
                 robosoc_runtime::config::VisionKind::Camera
             };
             let mut params = match &a.params {
-                Some(p) => {
-                    Some(robosoc_runtime::config::read_params(p).map_err(|e| Failure::usage(e))?)
-                }
+                Some(p) => Some(robosoc_runtime::config::read_params(p).map_err(Failure::usage)?),
                 None => None,
             };
             if a.prediction == "off" {
@@ -160,7 +158,7 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
                 p.goalie.prediction = false;
             }
             let r = ex::saves(&speeds, a.shots, a.seed, &a.tracking, vision, params)
-                .map_err(|e| Failure::usage(e))?;
+                .map_err(Failure::usage)?;
             crate::report::print_report(a.json, &r, ex::saves_text)
         }
         ExperimentCommand::Strength(a) => {
@@ -178,16 +176,16 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
             cfg.field_preset = a.field;
             cfg.field = None;
             cfg.duration = Some(a.duration);
-            cfg.validate().map_err(|e| Failure::usage(e))?;
-            let r = ex::strength(&cfg, a.seeds, a.first_seed).map_err(|e| Failure::usage(e))?;
+            cfg.validate().map_err(Failure::usage)?;
+            let r = ex::strength(&cfg, a.seeds, a.first_seed).map_err(Failure::usage)?;
             crate::report::print_report(a.json, &r, ex::strength_text)
         }
         ExperimentCommand::Timing(a) => {
             if !(a.secs.is_finite() && a.secs > 0.0) {
                 return Err(Failure::usage("--secs must be positive"));
             }
-            let r = ex::timing(&["vsss-3v3", "vsss-5v5"], a.secs, a.seed)
-                .map_err(|e| Failure::usage(e))?;
+            let r =
+                ex::timing(&["vsss-3v3", "vsss-5v5"], a.secs, a.seed).map_err(Failure::usage)?;
             crate::report::print_report(a.json, &r, ex::timing_text)
         }
     }

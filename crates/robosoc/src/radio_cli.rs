@@ -354,7 +354,8 @@ mod tests {
             ],
             &["bridge", "--serial", "/dev/null", "--stop-rate", "0"],
         ] {
-            let (code, msg) = run(parse(args)).err().unwrap_or_else(|| panic!("{args:?}"));
+            let f = run(parse(args)).err().unwrap_or_else(|| panic!("{args:?}"));
+            let (code, msg) = (f.code(), f.message().to_string());
             assert_eq!(code, 2, "{args:?}: {msg}");
             assert!(!msg.is_empty() && !msg.contains('\n'), "{args:?}: {msg}");
         }

@@ -152,7 +152,7 @@ pub fn run_import(c: ImportCommand) -> Result<(), Failure> {
             check_mass(a.mass)?;
             (
                 robosoc_log::import::epts(&a.data, &a.meta, &a.out, a.mass)
-                    .map_err(|e| Failure::runtime(e))?,
+                    .map_err(Failure::runtime)?,
                 a.json,
             )
         }
@@ -168,7 +168,7 @@ pub fn run_import(c: ImportCommand) -> Result<(), Failure> {
                 )))?;
             (
                 robosoc_log::import::csv(&a.data, &a.out, a.rate, pitch, a.mass)
-                    .map_err(|e| Failure::runtime(e))?,
+                    .map_err(Failure::runtime)?,
                 a.json,
             )
         }

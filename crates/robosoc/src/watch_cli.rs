@@ -97,7 +97,7 @@ pub fn run(a: WatchArgs) -> Result<(), Failure> {
         .iter()
         .map(|s| parse_set(s))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| Failure::usage(e))?;
+        .map_err(Failure::usage)?;
     if !sets.is_empty() && a.token.is_none() {
         return Err(Failure::usage("--set needs the controller's --token"));
     }

@@ -410,10 +410,14 @@ mod tests {
         let back = MatchConfig::from_toml(&c.to_toml()).unwrap();
         assert_eq!(back, c);
         let e = MatchConfig::from_toml("sed = 3").unwrap_err();
-        assert!(e.contains("unknown field"), "{e}");
+        assert!(e.to_string().contains("unknown field"), "{e}");
         let c = MatchConfig::from_toml("home = \"zidane\"").unwrap();
-        assert!(c.validate().unwrap_err().contains("unknown team 'zidane'"));
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("unknown team 'zidane'"));
         let c = MatchConfig::from_toml("[physics]\nsubsteps = 0").unwrap();
-        assert!(c.validate().unwrap_err().contains("substeps"));
+        assert!(c.validate().unwrap_err().to_string().contains("substeps"));
     }
 }

@@ -1,17 +1,14 @@
 //! `robosoc vision detect`: the vision stage on an image, a directory of images or a video,
 //! with annotation and per-object detection rates and jitter for recordings.
 
-use image::RgbImage;
 use robosoc_capture as capture;
 use robosoc_vision::annotate::annotate;
 use robosoc_vision::files::{load_calibration, ThresholdsFile};
 
 use crate::camera::default_calibration;
-use robosoc_vision::{DetectionFrame, Projection};
+use robosoc_vision::DetectionFrame;
 use serde::Serialize;
 use std::path::Path;
-
-use crate::Result;
 
 /// Per-object statistics over a recording.
 #[derive(Debug, Clone, Serialize)]

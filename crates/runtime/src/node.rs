@@ -4,7 +4,7 @@
 //! sends SSL-Vision frames with its camera id to the strategy server over UDP — on frames the
 //! server feeds it (simulation, [`run_node`]) or on a real camera ([`run_real_node`]).
 
-use robosoc_geom::{Side, Vec2};
+use robosoc_geom::Vec2;
 use robosoc_league::node::{self, Msg, NodeControl};
 use robosoc_league::{ssl, udp};
 use robosoc_vision::merge::views;

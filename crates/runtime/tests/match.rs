@@ -127,10 +127,15 @@ fn invalid_configs_are_refused() {
     assert!(Match::new(cfg)
         .err()
         .unwrap()
+        .to_string()
         .contains("unknown field preset 'moon'"));
     let mut cfg = config(1, 1.0);
     cfg.duration = Some(-3.0);
-    assert!(Match::new(cfg).err().unwrap().contains("duration"));
+    assert!(Match::new(cfg)
+        .err()
+        .unwrap()
+        .to_string()
+        .contains("duration"));
 }
 
 #[test]
@@ -267,6 +272,7 @@ fn parameter_sets_load_from_toml_and_change_while_the_match_runs() {
     assert!(m
         .set_team_params(robosoc_geom::Side::Home, "[roles]\ndd_line_cm = 99\n")
         .unwrap_err()
+        .to_string()
         .contains("DD line"));
     assert!(m
         .team_params(robosoc_geom::Side::Home)
@@ -293,6 +299,7 @@ fn parameter_sets_load_from_toml_and_change_while_the_match_runs() {
     assert!(m
         .set_team_params(robosoc_geom::Side::Away, "name = \"x\"\n")
         .unwrap_err()
+        .to_string()
         .contains("no tunable parameters"));
 }
 

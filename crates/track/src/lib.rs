@@ -24,9 +24,8 @@ mod tracker;
 pub use filter::{AngleFilter, FilterParams, FilterValue, GhFilter, GhkFilter};
 pub use tracker::{GhTracker, TrackConfig};
 
-use robosoc_geom::{angle_diff, Pose, RobotId, Side, TeamFrame, Vec2, FRAME_DT};
+use robosoc_geom::{angle_diff, Pose, RobotId, Side, Vec2, FRAME_DT};
 pub use robosoc_types::{DetectionFrame, TrackHealth, TrackedBall, TrackedRobot, TrackedWorld};
-use serde::{Deserialize, Serialize};
 
 /// Tracking stages that can be chosen by name.
 pub const TRACKER_NAMES: [&str; 2] = ["gh", "raw"];
@@ -227,7 +226,9 @@ mod tests {
     fn team_frame_view() {
         let mut t = RawTracker::new();
         let w = t.update(&det(0, 0.2, 0.0, true));
-        let v = w.to_team_frame(TeamFrame::new(robosoc_geom::Direction::NegativeX));
+        let v = w.to_team_frame(robosoc_geom::TeamFrame::new(
+            robosoc_geom::Direction::NegativeX,
+        ));
         assert!((v.robots[0].pose.x + 0.2).abs() < 1e-12);
         assert!((v.ball.unwrap().pos.y + 0.5).abs() < 1e-12);
     }

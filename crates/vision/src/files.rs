@@ -4,9 +4,9 @@
 
 use crate::calibrate::{landmarks, Calibration, Correspondence};
 use crate::lut::{thresholds_from_samples, ClassThresholds, System};
-use crate::{CameraVision, CameraVisionConfig, DetectionFrame, JacketColours, Projection};
-use image::{Rgb, RgbImage};
-use robosoc_geom::{FieldPreset, Vec2};
+use crate::{CameraVision, CameraVisionConfig, JacketColours};
+use image::RgbImage;
+use robosoc_geom::FieldPreset;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -31,8 +31,7 @@ pub use pipeline::{
 pub use robosoc_types::{DetectionBall, DetectionFrame, DetectionRobot, Prediction};
 
 use image::RgbImage;
-use robosoc_geom::{PinholeCamera, Side, WorldState};
-use serde::{Deserialize, Serialize};
+use robosoc_geom::{PinholeCamera, WorldState};
 
 /// What the vision stage is given each frame.
 #[derive(Debug, Clone, Copy)]
