@@ -6,10 +6,13 @@
 use plotters::prelude::*;
 use std::path::Path;
 
-use crate::{panels_svg, Panel, Series};
+use crate::{panels_svg, Error, Panel, Series};
 
-fn err(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> String + '_ {
-    move |e| format!("cannot draw {}: {e}", path.display())
+fn err(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> Error + '_ {
+    move |e| Error::Draw {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// A palette that tells up to twelve robots apart.
@@ -38,7 +41,7 @@ pub fn line_svg(
     x_label: &str,
     y_label: &str,
     series: Vec<Series>,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     panels_svg(
         path,
         x_label,
@@ -51,7 +54,7 @@ pub fn line_svg(
 }
 
 /// A pie chart of non-negative shares; each slice is labelled with its percentage.
-pub fn pie_svg(path: &Path, title: &str, slices: &[(String, f64)]) -> Result<(), String> {
+pub fn pie_svg(path: &Path, title: &str, slices: &[(String, f64)]) -> Result<(), Error> {
     let e = err(path);
     let total: f64 = slices.iter().map(|s| s.1.max(0.0)).sum();
     let root = SVGBackend::new(path, (720, 520)).into_drawing_area();
@@ -100,7 +103,7 @@ pub fn stacked_bar_svg(
     title: &str,
     y_label: &str,
     groups: &[(String, Vec<(String, f64)>)],
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let e = err(path);
     let top = groups
         .iter()
@@ -171,7 +174,7 @@ pub fn field_svg(
     field: (f64, f64),
     heat: Option<(&[f64], (usize, usize))>,
     tracks: &[(String, Vec<(f64, f64)>)],
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let e = err(path);
     let (hl, hw) = (field.0 / 2.0, field.1 / 2.0);
     let w = 900u32;
@@ -251,8 +254,8 @@ pub fn field_svg(
 /// the system's fonts) when the path ends in `.png`.
 pub fn write_chart(
     path: &Path,
-    draw: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<(), String> {
+    draw: impl FnOnce(&Path) -> Result<(), Error>,
+) -> Result<(), Error> {
     let png = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
@@ -261,8 +264,10 @@ pub fn write_chart(
     }
     let svg_path = path.with_extension("svg.part");
     let result = draw(&svg_path).and_then(|_| {
-        let svg = std::fs::read_to_string(&svg_path)
-            .map_err(|e| format!("cannot read {}: {e}", svg_path.display()))?;
+        let svg = std::fs::read_to_string(&svg_path).map_err(|source| Error::Read {
+            path: svg_path.clone(),
+            source,
+        })?;
         svg_to_png(&svg, path)
     });
     std::fs::remove_file(&svg_path).ok();
@@ -270,7 +275,7 @@ pub fn write_chart(
 }
 
 /// Renders SVG text to a PNG file.
-pub fn svg_to_png(svg: &str, path: &Path) -> Result<(), String> {
+pub fn svg_to_png(svg: &str, path: &Path) -> Result<(), Error> {
     let mut opt = resvg::usvg::Options::default();
     let db = opt.fontdb_mut();
     db.load_system_fonts();
@@ -283,19 +288,20 @@ pub fn svg_to_png(svg: &str, path: &Path) -> Result<(), String> {
     if let Some(name) = sans {
         db.set_sans_serif_family(name);
     }
-    let tree = resvg::usvg::Tree::from_str(svg, &opt).map_err(|e| format!("chart SVG: {e}"))?;
+    let tree = resvg::usvg::Tree::from_str(svg, &opt).map_err(Error::Svg)?;
     let size = tree.size().to_int_size();
     let mut pixmap =
-        resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("chart has no area")?;
+        resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or(Error::EmptyChart)?;
     pixmap.fill(resvg::tiny_skia::Color::WHITE);
     resvg::render(
         &tree,
         resvg::tiny_skia::Transform::default(),
         &mut pixmap.as_mut(),
     );
-    pixmap
-        .save_png(path)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    pixmap.save_png(path).map_err(|e| Error::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 #[cfg(test)]

@@ -5,9 +5,13 @@
 //! Downstream of everything else: it takes plain numbers, never a stage's internals.
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod charts;
+mod error;
 pub mod stats;
+
+pub use error::Error;
 
 use plotters::prelude::*;
 use std::path::Path;
@@ -90,8 +94,11 @@ fn bounds(p: &Panel) -> (f64, f64, f64, f64) {
 }
 
 /// Writes `panels` stacked vertically into one SVG file.
-pub fn panels_svg(path: &Path, x_label: &str, panels: &[Panel]) -> Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| format!("cannot draw {}: {e}", path.display());
+pub fn panels_svg(path: &Path, x_label: &str, panels: &[Panel]) -> Result<(), Error> {
+    let err = |e: &dyn std::fmt::Display| Error::Draw {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let height = 260 * panels.len().max(1) as u32;
     let root = SVGBackend::new(path, (900, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;

@@ -4,6 +4,7 @@
 //! users expect (distance per speed zone, sprints, accelerations). Speeds come from smoothed
 //! positions; the smoothing is selectable and always reported with the figures.
 
+use crate::Error;
 use serde::Serialize;
 use std::ops::Range;
 
@@ -34,15 +35,17 @@ pub enum Smoothing {
 
 impl Smoothing {
     /// Parses `none`, `centred[:K]`, `gh[:G,H]`, `savgol[:K]`.
-    pub fn parse(s: &str) -> Result<Smoothing, String> {
+    pub fn parse(s: &str) -> Result<Smoothing, Error> {
         let (name, arg) = s.split_once(':').unwrap_or((s, ""));
-        let k = |d: usize| -> Result<usize, String> {
+        let k = |d: usize| -> Result<usize, Error> {
             if arg.is_empty() {
                 Ok(d)
             } else {
                 match arg.parse::<usize>() {
                     Ok(k) if (1..=120).contains(&k) => Ok(k),
-                    _ => Err(format!("smoothing half-width must be 1..=120, got '{arg}'")),
+                    _ => Err(Error::InvalidHalfWidth {
+                        arg: arg.to_string(),
+                    }),
                 }
             }
         };
@@ -58,17 +61,17 @@ impl Smoothing {
                     match v[..] {
                         [g, h] if g > 0.0 && g < 1.0 && h > 0.0 && h < 2.0 => (g, h),
                         _ => {
-                            return Err(format!(
-                                "g-h smoothing needs gh:G,H with 0<G<1, 0<H<2, got '{arg}'"
-                            ))
+                            return Err(Error::InvalidGhGains {
+                                arg: arg.to_string(),
+                            })
                         }
                     }
                 };
                 Ok(Smoothing::Gh { g, h })
             }
-            other => Err(format!(
-                "unknown smoothing '{other}' (expected none, centred[:K], gh[:G,H], savgol[:K])"
-            )),
+            other => Err(Error::UnknownSmoothing {
+                name: other.to_string(),
+            }),
         }
     }
 

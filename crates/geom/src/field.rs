@@ -1,7 +1,6 @@
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
-use crate::Vec2;
+use crate::{Error, Vec2};
 
 /// Field geometry in metres, origin at the centre of the field.
 ///
@@ -55,33 +54,21 @@ pub enum FieldPreset {
     Thesis,
 }
 
-/// Error for a preset name that does not exist.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct UnknownPreset(pub String);
-
-impl fmt::Display for UnknownPreset {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "unknown field preset '{}' (expected one of: {})",
-            self.0,
-            FieldPreset::NAMES.join(", ")
-        )
-    }
-}
-impl std::error::Error for UnknownPreset {}
-
 impl FieldPreset {
     /// Every preset name, as accepted by [`FieldPreset::from_name`].
     pub const NAMES: [&'static str; 3] = ["vsss-3v3", "vsss-5v5", "thesis"];
 
     /// Parses a preset name.
-    pub fn from_name(name: &str) -> Result<Self, UnknownPreset> {
+    pub fn from_name(name: &str) -> Result<Self, Error> {
         match name {
             "vsss-3v3" => Ok(FieldPreset::Vsss3v3),
             "vsss-5v5" => Ok(FieldPreset::Vsss5v5),
             "thesis" => Ok(FieldPreset::Thesis),
-            other => Err(UnknownPreset(other.to_string())),
+            other => Err(Error::UnknownName {
+                kind: "field preset",
+                name: other.to_string(),
+                expected: FieldPreset::NAMES.join(", "),
+            }),
         }
     }
 
@@ -181,7 +168,7 @@ impl FieldGeometry {
     }
 
     /// Checks the geometry is physically sensible; the error names the offending field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         let pos = [
             ("length", self.length),
             ("width", self.width),
@@ -191,14 +178,23 @@ impl FieldGeometry {
         ];
         for (name, v) in pos {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("field.{name} must be a positive number, got {v}"));
+                return Err(Error::InvalidParameter {
+                    name: format!("field.{name}"),
+                    reason: format!("must be a positive number, got {v}"),
+                });
             }
         }
         if self.goal_width + 2.0 * self.corner >= self.width {
-            return Err("field.goal_width plus the corners must be narrower than the field".into());
+            return Err(Error::InvalidParameter {
+                name: "field.goal_width".into(),
+                reason: "plus the corners must be narrower than the field".into(),
+            });
         }
         if self.corner < 0.0 || self.corner * 2.0 >= self.length {
-            return Err(format!("field.corner {} is out of range", self.corner));
+            return Err(Error::InvalidParameter {
+                name: "field.corner".into(),
+                reason: format!("{} is out of range", self.corner),
+            });
         }
         Ok(())
     }

@@ -10,16 +10,19 @@
 //! * a team's strategy sees the world through a [`TeamFrame`], in which its own goal is at -x.
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod angle;
 mod camera;
+mod error;
 mod field;
 mod vec2;
 mod world;
 
 pub use angle::{angle_diff, deg, normalize_angle, rad, unwrap_towards};
 pub use camera::PinholeCamera;
-pub use field::{FieldGeometry, FieldPreset, UnknownPreset};
+pub use error::Error;
+pub use field::{FieldGeometry, FieldPreset};
 pub use vec2::{Pose, Vec2};
 pub use world::{
     BallState, Direction, RobotId, RobotState, Side, TeamFrame, WheelSpeeds, WorldState, FRAME_DT,

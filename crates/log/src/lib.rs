@@ -9,13 +9,16 @@
 //! truncated or partly corrupt file.
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod csv;
+mod error;
 pub mod positions;
 mod reader;
 mod writer;
 
 pub use csv::export_csv;
+pub use error::{Error, LogError};
 pub use positions::{read_position_index, PositionIndex};
 pub use reader::{read_log, LogContents, LogReader, Recovery};
 pub use writer::LogWriter;
@@ -39,27 +42,6 @@ pub const TOPIC_METADATA: &str = "/robosoc/metadata";
 pub const TOPIC_FRAME: &str = "/robosoc/frame";
 
 use sha2::{Digest, Sha256};
-use std::fmt;
-
-/// Errors reading or writing a log.
-#[derive(Debug)]
-pub enum LogError {
-    /// The file could not be opened, read or written.
-    Io(String, std::io::Error),
-    /// The file is not a robosoc MCAP log, or nothing usable could be recovered from it.
-    Format(String),
-}
-
-impl fmt::Display for LogError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            LogError::Io(what, e) => write!(f, "{what}: {e}"),
-            LogError::Format(msg) => f.write_str(msg),
-        }
-    }
-}
-
-impl std::error::Error for LogError {}
 
 /// protobuf does not store a zero, so -0.0 reads back as +0.0: hash both the same.
 fn canonical_bits(v: f64) -> [u8; 8] {

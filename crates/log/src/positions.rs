@@ -117,8 +117,8 @@ impl PositionIndex {
     }
 
     /// Appends one attachment body.
-    pub fn decode_block(&mut self, b: &[u8]) -> Result<(), String> {
-        let bad = || "positions index: malformed block".to_string();
+    pub fn decode_block(&mut self, b: &[u8]) -> Result<(), LogError> {
+        let bad = || LogError::PositionIndex("malformed block");
         if b.len() < 16 || &b[..8] != MAGIC {
             return Err(bad());
         }
@@ -151,7 +151,7 @@ impl PositionIndex {
         for _ in 0..n {
             let f = u64::from_le_bytes(b[at..at + 8].try_into().unwrap());
             if self.frame_numbers.last().is_some_and(|&l| f <= l) {
-                return Err("positions index: frame numbers out of order".into());
+                return Err(LogError::PositionIndex("frame numbers out of order"));
             }
             self.frame_numbers.push(f);
             at += 8;
@@ -227,9 +227,9 @@ pub fn read_position_index(path: &Path) -> Result<Option<PositionIndex>, LogErro
         f.seek(SeekFrom::Start(ix.offset)).map_err(io)?;
         f.read_exact(&mut rec).map_err(io)?;
         match mcap::parse_record(rec[0], &rec[9..]) {
-            Ok(Record::Attachment { data, .. }) => {
-                index.decode_block(&data).map_err(|e| corrupt(&e))?
-            }
+            Ok(Record::Attachment { data, .. }) => index
+                .decode_block(&data)
+                .map_err(|e| corrupt(&e.to_string()))?,
             _ => return Err(corrupt("positions index attachment is damaged")),
         }
     }

@@ -5,7 +5,7 @@
 
 use crate::profile::{profiled_go_to, ProfileParams, ProfileState};
 use crate::tiered::TieredGain;
-use crate::{Intent, MotionController};
+use crate::{Error, Intent, MotionController};
 use robosoc_geom::{angle_diff, normalize_angle, RobotId, Vec2, WheelSpeeds};
 use robosoc_track::TrackedRobot;
 use serde::{Deserialize, Serialize};
@@ -214,16 +214,15 @@ impl ControllerKind {
     }
 
     /// Parses a name.
-    pub fn from_name(s: &str) -> Result<Self, String> {
+    pub fn from_name(s: &str) -> Result<Self, Error> {
         Self::ALL
             .iter()
             .find(|(n, _)| *n == s)
             .map(|(_, k)| *k)
-            .ok_or_else(|| {
-                format!(
-                    "unknown controller '{s}' (expected one of: {})",
-                    Self::ALL.map(|(n, _)| n).join(", ")
-                )
+            .ok_or_else(|| Error::UnknownName {
+                kind: "controller",
+                name: s.to_string(),
+                expected: Self::ALL.map(|(n, _)| n).join(", "),
             })
     }
 }
@@ -659,6 +658,7 @@ mod tests {
         assert_eq!(names, ["tta", "tta-long", "pd", "turn-move-turn", "polar"]);
         assert!(ControllerKind::from_name("fuzzy")
             .unwrap_err()
+            .to_string()
             .contains("tta-long"));
     }
 }

@@ -14,12 +14,15 @@
 //! - `proportional` — the simple go-to controller the `chaser` team has used from the start.
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod controllers;
+mod error;
 pub mod profile;
 pub mod tiered;
 
 pub use controllers::{ControllerKind, ThesisController, ThesisParams};
+pub use error::Error;
 pub use profile::{CrossEffect, ProfileParams};
 
 use robosoc_geom::{angle_diff, normalize_angle, Vec2, WheelSpeeds};
@@ -110,15 +113,14 @@ pub fn make_controller(
     name: &str,
     proportional: &ProportionalParams,
     thesis: &ThesisParams,
-) -> Result<Box<dyn MotionController>, String> {
+) -> Result<Box<dyn MotionController>, Error> {
     if name == "proportional" {
         return Ok(Box::new(ProportionalController::new(proportional.clone())));
     }
-    let kind = ControllerKind::from_name(name).map_err(|_| {
-        format!(
-            "unknown controller '{name}' (expected one of: {})",
-            CONTROLLER_NAMES.join(", ")
-        )
+    let kind = ControllerKind::from_name(name).map_err(|_| Error::UnknownName {
+        kind: "controller",
+        name: name.to_string(),
+        expected: CONTROLLER_NAMES.join(", "),
     })?;
     Ok(Box::new(ThesisController::new(kind, thesis.clone())))
 }

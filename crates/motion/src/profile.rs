@@ -10,6 +10,8 @@
 use robosoc_geom::{normalize_angle, Vec2, WheelSpeeds};
 use serde::{Deserialize, Serialize};
 
+use crate::Error;
+
 /// Which cross-effect curve V_F(|θ_e|) is used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -131,7 +133,7 @@ impl ProfileParams {
     }
 
     /// Checks every value.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         let pos = [
             ("rac", self.rac),
             ("ram", self.ram),
@@ -145,7 +147,10 @@ impl ProfileParams {
         ];
         for (n, v) in pos {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("motion profile: {n} must be positive, got {v}"));
+                return Err(Error::InvalidProfile {
+                    name: n,
+                    reason: format!("must be positive, got {v}"),
+                });
             }
         }
         let nonneg = [
@@ -159,14 +164,20 @@ impl ProfileParams {
         ];
         for (n, v) in nonneg {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("motion profile: {n} must be >= 0, got {v}"));
+                return Err(Error::InvalidProfile {
+                    name: n,
+                    reason: format!("must be >= 0, got {v}"),
+                });
             }
         }
         if !(self.theta_b > self.theta_a && self.theta_a >= 0.0) {
-            return Err("motion profile: need 0 <= theta_a < theta_b".into());
+            return Err(Error::ProfileThetaOrder);
         }
         if self.v_ak >= self.ram {
-            return Err("motion profile: v_ak must be below ram".into());
+            return Err(Error::InvalidProfile {
+                name: "v_ak",
+                reason: "must be below ram".into(),
+            });
         }
         Ok(())
     }

@@ -4,6 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::Error;
+
 /// A tiered gain: `gains[k]` applies on `[bounds[k], bounds[k + 1])`; `bounds[0]` must be 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -32,7 +34,7 @@ impl TieredGain {
     }
 
     /// Checks the tier set.
-    pub fn validate(&self, what: &str) -> Result<(), String> {
+    pub fn validate(&self, what: &str) -> Result<(), Error> {
         let ok = !self.bounds.is_empty()
             && self.bounds.len() == self.gains.len()
             && self.bounds[0] == 0.0
@@ -42,9 +44,9 @@ impl TieredGain {
         if ok {
             Ok(())
         } else {
-            Err(format!(
-                "{what}: tiers need bounds starting at 0 and increasing, one non-negative gain each"
-            ))
+            Err(Error::InvalidTiers {
+                what: what.to_string(),
+            })
         }
     }
 

@@ -19,10 +19,12 @@
 //! drives to (also the answer to an outside referee). [`StbcTeam`] (`stbc`) wires them into a team.
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod avoid;
 mod chaser;
 pub mod cshoot;
+mod error;
 pub mod formation;
 pub mod goalie;
 pub mod params;
@@ -34,13 +36,13 @@ mod team;
 pub mod zones;
 
 pub use chaser::{Chaser, ChaserParams};
+pub use error::Error;
 pub use params::StbcParams;
 pub use team::StbcTeam;
 
 use robosoc_geom::{FieldGeometry, RobotId, Side};
 use robosoc_motion::Intent;
 use robosoc_track::TrackedWorld;
-use std::fmt;
 
 /// What a strategy is given each frame.
 #[derive(Debug, Clone, Copy)]
@@ -82,8 +84,10 @@ pub trait Strategy: Send {
     fn on_event(&mut self, _event: GameEvent) {}
     /// Replaces the team's tunables from a TOML parameter set while it plays; teams without
     /// tunables refuse.
-    fn set_params_toml(&mut self, _toml: &str) -> Result<(), String> {
-        Err(format!("team '{}' has no tunable parameters", self.name()))
+    fn set_params_toml(&mut self, _toml: &str) -> Result<(), Error> {
+        Err(Error::NoTunableParameters {
+            team: self.name().to_string(),
+        })
     }
     /// A fresh auto placement (Table 4.7) for the referee's set pieces, with this team's
     /// thresholds.
@@ -121,32 +125,20 @@ pub enum GameEvent {
     PlayResumes,
 }
 
-/// Error for a team name that is not registered.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct UnknownStrategy(pub String);
-
-impl fmt::Display for UnknownStrategy {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "unknown team '{}' (expected one of: {})",
-            self.0,
-            STRATEGY_NAMES.join(", ")
-        )
-    }
-}
-impl std::error::Error for UnknownStrategy {}
-
 /// Every registered team name.
 pub const STRATEGY_NAMES: [&str; 3] = ["chaser", "idle", "stbc"];
 
 /// Builds a registered team by name.
-pub fn make_strategy(name: &str) -> Result<Box<dyn Strategy>, UnknownStrategy> {
+pub fn make_strategy(name: &str) -> Result<Box<dyn Strategy>, Error> {
     match name {
         "chaser" => Ok(Box::new(Chaser::new(ChaserParams::default()))),
         "idle" => Ok(Box::new(Idle)),
         "stbc" => Ok(Box::new(StbcTeam::new(StbcParams::default()))),
-        other => Err(UnknownStrategy(other.to_string())),
+        other => Err(Error::UnknownName {
+            kind: "team",
+            name: other.to_string(),
+            expected: STRATEGY_NAMES.join(", "),
+        }),
     }
 }
 

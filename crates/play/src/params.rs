@@ -9,6 +9,7 @@ use crate::formation::FormationParams;
 use crate::goalie::GoalieParams;
 use crate::roles::RoleParams;
 use crate::zones::ZoneParams;
+use crate::Error;
 use serde::{Deserialize, Serialize};
 
 /// CRoleSelection.
@@ -170,8 +171,8 @@ pub struct Resolved {
 
 impl StbcParams {
     /// Parses and validates a TOML parameter set.
-    pub fn from_toml(text: &str) -> Result<Self, String> {
-        let p: StbcParams = toml::from_str(text).map_err(|e| format!("parameter set: {e}"))?;
+    pub fn from_toml(text: &str) -> Result<Self, Error> {
+        let p: StbcParams = toml::from_str(text).map_err(Error::Toml)?;
         p.validate()?;
         Ok(p)
     }
@@ -211,7 +212,7 @@ impl StbcParams {
 
     /// The spec's validation (xD < xA, xL < xU, o ≥ 0) plus finite, non-negative values;
     /// checked on both field presets so a set that loads is valid on either.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         let nums = [
             ("goalie.gx_compensation", self.goalie.gx_compensation, true),
             ("goalie.ball_clear_time", self.goalie.ball_clear_time, false),
@@ -244,44 +245,49 @@ impl StbcParams {
         ];
         for (name, v, signed) in nums {
             if !v.is_finite() || (!signed && v < 0.0) {
-                return Err(format!(
-                    "parameter {name} must be a finite{} number, got {v}",
-                    if signed { "" } else { " non-negative" }
-                ));
+                return Err(Error::InvalidNumber {
+                    name,
+                    non_negative: !signed,
+                    value: v,
+                });
             }
         }
         if self.roles.attack_line_pct > 100.0 {
-            return Err(format!(
-                "roles.attack_line_pct must be at most 100, got {}",
-                self.roles.attack_line_pct
-            ));
+            return Err(Error::InvalidParameter {
+                name: "roles.attack_line_pct",
+                reason: format!("must be at most 100, got {}", self.roles.attack_line_pct),
+            });
         }
         if self.avoid.clear_cm < self.avoid.in_way_cm {
-            return Err("avoid.clear_cm must not be below avoid.in_way_cm".into());
+            return Err(Error::InvalidParameter {
+                name: "avoid.clear_cm",
+                reason: "must not be below avoid.in_way_cm".into(),
+            });
         }
         for (length, width) in [(150.0, 130.0), (170.0, 150.0), (220.0, 180.0)] {
             let r = self.resolve(length, width);
             if r.roles.x_d >= r.roles.x_a {
-                return Err(format!(
-                    "the DD line ({} cm) must lie below the attack line ({} cm) on a {length} cm field",
-                    r.roles.x_d, r.roles.x_a
-                ));
+                return Err(Error::RoleLinesOutOfOrder {
+                    dd_line: r.roles.x_d,
+                    attack_line: r.roles.x_a,
+                    field_length: length,
+                });
             }
             for (zone, z) in [("defence", r.defence), ("offence", r.offence)] {
                 if z.x_low >= z.x_high {
-                    return Err(format!(
-                        "{zone}: L1L2 ({} cm) must lie below U1U2 ({} cm) on a {length} cm field",
-                        z.x_low, z.x_high
-                    ));
+                    return Err(Error::ZoneLinesOutOfOrder {
+                        zone,
+                        low: z.x_low,
+                        high: z.x_high,
+                        field_length: length,
+                    });
                 }
                 let ok = |v: f64| v.is_finite() && v >= 0.0;
                 if ![z.back_off, z.sensor, z.back_off_margin]
                     .into_iter()
                     .all(ok)
                 {
-                    return Err(format!(
-                        "{zone}: distances and margins must be finite and non-negative"
-                    ));
+                    return Err(Error::InvalidZoneDistances { zone });
                 }
             }
         }
@@ -333,7 +339,7 @@ mod tests {
             ("[goalie]\nmode = \"reckless\"\n", "unknown variant"),
             ("[avoid]\nclear_cm = 5\n", "clear_cm"),
         ] {
-            let e = StbcParams::from_toml(text).unwrap_err();
+            let e = StbcParams::from_toml(text).unwrap_err().to_string();
             assert!(e.contains(needle), "{text}: {e}");
         }
     }

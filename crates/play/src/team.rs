@@ -25,7 +25,7 @@ use crate::params::StbcParams;
 use crate::roles::{Role, RoleSelector};
 use crate::stbc::{join_paths, StateMachine};
 use crate::zones::{self, position_cost, ZoneCtx};
-use crate::{Decision, GameEvent, Strategy, TeamContext};
+use crate::{Decision, Error, GameEvent, Strategy, TeamContext};
 use robosoc_geom::{normalize_angle, RobotId, Vec2, FRAME_DT};
 use robosoc_motion::Intent;
 use std::f64::consts::FRAC_PI_2;
@@ -66,7 +66,7 @@ impl StbcTeam {
 
     /// Replaces the parameter set while playing; the machines keep their states and the new
     /// lines apply from the next cycle (the goalkeeper's constants are rebuilt).
-    pub fn set_params(&mut self, params: StbcParams) -> Result<(), String> {
+    pub fn set_params(&mut self, params: StbcParams) -> Result<(), Error> {
         params.validate()?;
         if params.goalie != self.params.goalie {
             self.goalie = None;
@@ -166,7 +166,7 @@ impl Strategy for StbcTeam {
         }
     }
 
-    fn set_params_toml(&mut self, toml: &str) -> Result<(), String> {
+    fn set_params_toml(&mut self, toml: &str) -> Result<(), Error> {
         self.set_params(StbcParams::from_toml(toml)?)
     }
 

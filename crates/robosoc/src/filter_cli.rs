@@ -311,7 +311,7 @@ pub fn run(cmd: FilterCommand) -> Result<(), (u8, String)> {
                 heading: gains(&a.heading, d.heading).map_err(usage)?,
                 ..d
             };
-            tc.validate().map_err(usage)?;
+            tc.validate().map_err(|e| usage(e.to_string()))?;
             let rows = robosoc_track::TRACKER_NAMES
                 .iter()
                 .map(|t| filter_experiments::tracking_error(t, &tc, a.duration, a.seed))

@@ -339,7 +339,9 @@ impl Match {
                 }
             }
         }
-        self.vision.set_colour_thresholds(&next)
+        self.vision
+            .set_colour_thresholds(&next)
+            .map_err(|e| e.to_string())
     }
 
     /// Forgets every track and vision window, as after a set piece: call it after moving

@@ -103,7 +103,7 @@ fn load_params(p: &Option<PathBuf>) -> Result<ThesisParams, (u8, String)> {
             ),
         )
     })?;
-    params.profile.validate().map_err(|e| (2, e))?;
+    params.profile.validate().map_err(|e| (2, e.to_string()))?;
     Ok(params)
 }
 
@@ -154,7 +154,7 @@ pub fn run(cmd: MotionCommand) -> Result<(), (u8, String)> {
                         series,
                     }],
                 )
-                .map_err(|e| (1, e))?;
+                .map_err(|e| (1, e.to_string()))?;
             }
             if a.json {
                 println!(

@@ -266,7 +266,7 @@ pub fn draw(
     out: &Path,
 ) -> Result<(), (u8, String)> {
     let a = spec;
-    let io = |e: String| (1u8, e);
+    let io = |e: robosoc_analysis::Error| (1u8, e.to_string());
     if frames.is_empty() {
         return Err((1, format!("{}: the log has no frames", label.display())));
     }

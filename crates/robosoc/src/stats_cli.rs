@@ -316,7 +316,7 @@ pub fn report(
     from: Option<u64>,
     to: Option<u64>,
 ) -> Result<StatsReport, (u8, String)> {
-    let smoothing = Smoothing::parse(&a.smoothing).map_err(|e| (2u8, e))?;
+    let smoothing = Smoothing::parse(&a.smoothing).map_err(|e| (2u8, e.to_string()))?;
     if a.v_min.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
         return Err((2, "--v-min must be a non-negative number".into()));
     }

@@ -124,6 +124,7 @@ impl ThresholdsFile {
                 patch_separation: self.patch_separation,
             },
         )
+        .map_err(|e| e.to_string())
     }
 }
 
@@ -263,7 +264,7 @@ pub fn default_calibration(width: u32, height: u32, preset: &str) -> Result<Cali
             field: p,
         })
         .collect();
-    Calibration::fit(&pairs, width, height, 2.0, false)
+    Calibration::fit(&pairs, width, height, 2.0, false).map_err(|e| e.to_string())
 }
 
 /// A 3 × 5 pixel font for labels (digits and a few capitals).

@@ -54,7 +54,7 @@ pub fn camera_vision(cfg: &MatchConfig) -> Result<CameraVision, String> {
     let mut vc = cfg.vision.camera.clone();
     vc.robot_height = cfg.camera.robot_height;
     vc.ball_radius = cfg.physics.ball.radius;
-    CameraVision::new(vc, jacket_colours(cfg))
+    CameraVision::new(vc, jacket_colours(cfg)).map_err(|e| e.to_string())
 }
 
 /// The synthetic camera over the field of `base`, configured by `cfg`.
@@ -66,6 +66,7 @@ pub fn camera_at(base: &MatchConfig, cfg: CameraConfig, seed: u64) -> Result<Cam
         base.physics.ball.radius,
         seed,
     )
+    .map_err(|e| e.to_string())
 }
 
 /// Truth states of a chaser match with `home` and `away` robots, one per frame.

@@ -10,6 +10,8 @@ use robosoc_geom::{
 };
 use serde::{Deserialize, Serialize};
 
+use crate::error::{invalid, Error};
+
 /// An 8-bit RGB colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Rgb(pub [u8; 3]);
@@ -205,15 +207,18 @@ impl CameraConfig {
     }
 
     /// Rejects settings the renderer cannot honour.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         if self.width < 16 || self.height < 16 || self.width > 8192 || self.height > 8192 {
-            return Err(format!(
-                "camera resolution {}x{} is out of range (16..=8192 per side)",
-                self.width, self.height
-            ));
+            return Err(Error::InvalidResolution {
+                width: self.width,
+                height: self.height,
+            });
         }
         if !(self.camera_height.is_finite() && self.camera_height > self.robot_height + 0.1) {
-            return Err("camera.camera_height must be well above the robots".into());
+            return Err(invalid(
+                "camera.camera_height",
+                "must be well above the robots",
+            ));
         }
         for (name, v) in [
             ("noise_sigma", self.noise_sigma),
@@ -222,26 +227,35 @@ impl CameraConfig {
             ("margin", self.margin),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("camera.{name} must be >= 0, got {v}"));
+                return Err(invalid(
+                    format!("camera.{name}"),
+                    format!("must be >= 0, got {v}"),
+                ));
             }
         }
         if self.vignetting >= 1.0 || self.light_gradient.abs() >= 1.0 {
-            return Err("camera.vignetting and camera.light_gradient must be below 1".into());
+            return Err(invalid(
+                "camera.vignetting",
+                "and camera.light_gradient must be below 1",
+            ));
         }
         if !(-0.5..=0.5).contains(&self.barrel_k1) {
-            return Err("camera.barrel_k1 must be within -0.5..=0.5".into());
+            return Err(invalid("camera.barrel_k1", "must be within -0.5..=0.5"));
         }
         if !(self.view_centre_x.is_finite()
             && self.view_length.is_finite()
             && self.view_length >= 0.0)
         {
-            return Err("camera.view_centre_x must be finite and camera.view_length >= 0".into());
+            return Err(invalid(
+                "camera.view_centre_x",
+                "must be finite and camera.view_length >= 0",
+            ));
         }
         if !(self.exposure > 0.0 && self.exposure <= 1.0) {
-            return Err("camera.exposure must be within (0, 1]".into());
+            return Err(invalid("camera.exposure", "must be within (0, 1]"));
         }
         if self.colours.ids.is_empty() {
-            return Err("camera.colours.ids needs at least one colour".into());
+            return Err(invalid("camera.colours.ids", "needs at least one colour"));
         }
         Ok(())
     }
@@ -316,7 +330,7 @@ impl Camera {
         robot_size: f64,
         ball_radius: f64,
         seed: u64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, Error> {
         cfg.validate()?;
         let (w, h) = (cfg.width as usize, cfg.height as usize);
         let extent_x = if cfg.view_length > 0.0 {

@@ -12,8 +12,10 @@
 //! Spec: `system.md` §1.2–1.3 (platform and timing), `vision.md` §2–3 (set-up, error sources).
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod camera;
+mod error;
 mod physics;
 mod referee;
 
@@ -21,5 +23,6 @@ pub use camera::{
     Camera, CameraConfig, CameraFrame, ColourConfig, FrameTruth, JacketLayout, Patch, Rgb,
     RobotTruth,
 };
+pub use error::Error;
 pub use physics::{BallParams, PhysicsParams, RobotParams, Simulator};
 pub use referee::{PlacementMode, Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score};

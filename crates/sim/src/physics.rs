@@ -4,6 +4,8 @@ use robosoc_geom::{
 };
 use serde::{Deserialize, Serialize};
 
+use crate::error::{invalid, Error};
+
 /// Standard gravity (m/s²), for wheel normal forces.
 const GRAVITY: f64 = 9.81;
 
@@ -106,11 +108,11 @@ impl Default for PhysicsParams {
 
 impl PhysicsParams {
     /// Rejects parameters the model cannot run with; the error names the parameter.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         if self.substeps == 0 || self.substeps > 100 {
-            return Err(format!(
-                "physics.substeps must be 1..=100, got {}",
-                self.substeps
+            return Err(invalid(
+                "physics.substeps",
+                format!("must be 1..=100, got {}", self.substeps),
             ));
         }
         let r = &self.robot;
@@ -127,17 +129,23 @@ impl PhysicsParams {
         ];
         for (name, v) in checks {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("physics.{name} must be positive, got {v}"));
+                return Err(invalid(
+                    format!("physics.{name}"),
+                    format!("must be positive, got {v}"),
+                ));
             }
         }
         if !(r.motor_time_constant.is_finite() && r.motor_time_constant >= 0.0) {
-            return Err("physics.robot.motor_time_constant must be >= 0".into());
+            return Err(invalid("physics.robot.motor_time_constant", "must be >= 0"));
         }
         if !(0.0..=1.0).contains(&self.ball.wall_restitution) {
-            return Err("physics.ball.wall_restitution must be within 0..=1".into());
+            return Err(invalid(
+                "physics.ball.wall_restitution",
+                "must be within 0..=1",
+            ));
         }
         if self.ball.rolling_deceleration < 0.0 {
-            return Err("physics.ball.rolling_deceleration must be >= 0".into());
+            return Err(invalid("physics.ball.rolling_deceleration", "must be >= 0"));
         }
         Ok(())
     }

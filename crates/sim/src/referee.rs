@@ -1,5 +1,7 @@
 use robosoc_geom::{Direction, Pose, RobotId, Side, TeamFrame, Vec2};
 use serde::{Deserialize, Serialize};
+
+use crate::error::{invalid, Error};
 use std::fmt;
 
 use crate::Simulator;
@@ -61,29 +63,32 @@ impl Default for RefereeConfig {
 
 impl RefereeConfig {
     /// Rejects settings the referee cannot run with.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         if !(self.half_duration.is_finite() && self.half_duration > 0.0) {
-            return Err(format!(
-                "referee.half_duration must be positive, got {}",
-                self.half_duration
+            return Err(invalid(
+                "referee.half_duration",
+                format!("must be positive, got {}", self.half_duration),
             ));
         }
         if self.halves == 0 {
-            return Err("referee.halves must be at least 1".into());
+            return Err(invalid("referee.halves", "must be at least 1"));
         }
         if !(self.stuck_time.is_finite() && self.stuck_time > 0.0) {
-            return Err("referee.stuck_time must be positive".into());
+            return Err(invalid("referee.stuck_time", "must be positive"));
         }
         if !(self.placement_timeout.is_finite() && self.placement_timeout > 0.0) {
-            return Err("referee.placement_timeout must be positive".into());
+            return Err(invalid("referee.placement_timeout", "must be positive"));
         }
         if !(self.placement_tolerance.is_finite() && self.placement_tolerance > 0.0) {
-            return Err("referee.placement_tolerance must be positive".into());
+            return Err(invalid("referee.placement_tolerance", "must be positive"));
         }
         if !(self.placement_angle_tolerance_deg.is_finite()
             && self.placement_angle_tolerance_deg > 0.0)
         {
-            return Err("referee.placement_angle_tolerance_deg must be positive".into());
+            return Err(invalid(
+                "referee.placement_angle_tolerance_deg",
+                "must be positive",
+            ));
         }
         Ok(())
     }

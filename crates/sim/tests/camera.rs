@@ -214,6 +214,7 @@ fn bad_configuration_is_rejected() {
     assert!(Camera::new(bad, &field, 0.075, 0.02, 0)
         .err()
         .unwrap()
+        .to_string()
         .contains("resolution"));
     let bad = CameraConfig {
         barrel_k1: 3.0,

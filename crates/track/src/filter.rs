@@ -12,6 +12,8 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
 use std::ops::{Add, Mul, Sub};
 
+use crate::Error;
+
 /// A quantity the filters can track: a vector space over `f64`.
 pub trait FilterValue:
     Copy + Debug + PartialEq + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self>
@@ -54,7 +56,7 @@ impl FilterParams {
 
     /// Rejects gains outside the stable region (spec §5.2: g > 0, h ≥ 0, 4 − 2g − h > 0;
     /// h = 0 is allowed because the thesis's sweep uses it: plain exponential smoothing).
-    pub fn validate(&self, what: &str) -> Result<(), String> {
+    pub fn validate(&self, what: &str) -> Result<(), Error> {
         let ok = self.g.is_finite()
             && self.h.is_finite()
             && self.k.is_finite()
@@ -66,11 +68,12 @@ impl FilterParams {
         if ok {
             Ok(())
         } else {
-            Err(format!(
-                "{what}: gains g={}, h={}, k={} are outside the stable region \
-                 (need g > 0, h >= 0, k >= 0, 4 - 2g - h > 0)",
-                self.g, self.h, self.k
-            ))
+            Err(Error::UnstableGains {
+                what: what.to_string(),
+                g: self.g,
+                h: self.h,
+                k: self.k,
+            })
         }
     }
 }
@@ -649,7 +652,10 @@ mod tests {
         assert!((g - 0.6).abs() < 1e-15 && (h - 0.2).abs() < 1e-15);
         assert!(FilterParams::gh(0.6, 0.4).validate("x").is_ok());
         assert!(FilterParams::gh(0.6, 0.0).validate("x").is_ok());
-        let e = FilterParams::gh(1.9, 0.5).validate("ball").unwrap_err();
+        let e = FilterParams::gh(1.9, 0.5)
+            .validate("ball")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("ball") && e.contains("stable"), "{e}");
         assert!(FilterParams::gh(f64::NAN, 0.5).validate("x").is_err());
     }

@@ -15,12 +15,15 @@
 //! goalkeeper's target [§5.1, eq 5.15, Fig 5.2].
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
+mod error;
 pub mod filter;
 pub mod intercept;
 pub mod predict;
 mod tracker;
 
+pub use error::Error;
 pub use filter::{AngleFilter, FilterParams, FilterValue, GhFilter, GhkFilter};
 pub use tracker::{GhTracker, TrackConfig};
 
@@ -59,14 +62,15 @@ impl TrackHealth {
 pub const TRACKER_NAMES: [&str; 2] = ["gh", "raw"];
 
 /// The tracking stage called `name` (`gh` or `raw`).
-pub fn make_tracker(name: &str, cfg: &TrackConfig) -> Result<Box<dyn Tracker>, String> {
+pub fn make_tracker(name: &str, cfg: &TrackConfig) -> Result<Box<dyn Tracker>, Error> {
     match name {
         "gh" => Ok(Box::new(GhTracker::new(cfg.clone()))),
         "raw" => Ok(Box::new(RawTracker::new())),
-        _ => Err(format!(
-            "unknown tracking '{name}' (expected one of: {})",
-            TRACKER_NAMES.join(", ")
-        )),
+        _ => Err(Error::UnknownName {
+            kind: "tracking",
+            name: name.to_string(),
+            expected: TRACKER_NAMES.join(", "),
+        }),
     }
 }
 

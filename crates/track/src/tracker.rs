@@ -4,7 +4,7 @@
 //! is not seen (opponents) consistent from frame to frame.
 
 use crate::filter::{AngleFilter, FilterParams, GhkFilter};
-use crate::{TrackHealth, TrackedBall, TrackedRobot, TrackedWorld, Tracker};
+use crate::{Error, TrackHealth, TrackedBall, TrackedRobot, TrackedWorld, Tracker};
 use robosoc_geom::{Pose, RobotId, Side, Vec2, FRAME_DT};
 use robosoc_vision::DetectionFrame;
 use serde::{Deserialize, Serialize};
@@ -57,7 +57,7 @@ impl Default for TrackConfig {
 
 impl TrackConfig {
     /// Checks every gain and limit.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         self.ball.validate("tracking.ball")?;
         self.own.validate("tracking.own")?;
         self.opponents.validate("tracking.opponents")?;
@@ -67,17 +67,23 @@ impl TrackConfig {
             ("max_ball_speed", self.max_ball_speed),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("tracking.{name} must be positive, got {v}"));
+                return Err(Error::InvalidParameter {
+                    name: format!("tracking.{name}"),
+                    reason: format!("must be positive, got {v}"),
+                });
             }
         }
         if !(self.gate_margin.is_finite() && self.gate_margin >= 0.0) {
-            return Err(format!(
-                "tracking.gate_margin must be >= 0, got {}",
-                self.gate_margin
-            ));
+            return Err(Error::InvalidParameter {
+                name: "tracking.gate_margin".into(),
+                reason: format!("must be >= 0, got {}", self.gate_margin),
+            });
         }
         if self.reacquire_after == 0 {
-            return Err("tracking.reacquire_after must be at least 1".into());
+            return Err(Error::InvalidParameter {
+                name: "tracking.reacquire_after".into(),
+                reason: "must be at least 1".into(),
+            });
         }
         Ok(())
     }
@@ -631,6 +637,10 @@ mod tests {
             ball: FilterParams::gh(0.0, 0.2),
             ..Default::default()
         };
-        assert!(bad.validate().unwrap_err().contains("tracking.ball"));
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("tracking.ball"));
     }
 }

@@ -8,6 +8,8 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use robosoc_geom::{FieldGeometry, Vec2};
 use serde::{Deserialize, Serialize};
 
+use crate::Error;
+
 /// A landmark seen in the image.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Correspondence {
@@ -94,12 +96,9 @@ fn normaliser(pts: &[[f64; 2]]) -> Matrix3<f64> {
 }
 
 /// Fits a homography src → dst by the normalised DLT.
-pub fn fit_homography(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<Matrix3<f64>, String> {
+pub fn fit_homography(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<Matrix3<f64>, Error> {
     if src.len() < 4 || src.len() != dst.len() {
-        return Err(format!(
-            "a homography needs at least 4 point pairs, got {}",
-            src.len().min(dst.len())
-        ));
+        return Err(Error::TooFewPoints(src.len().min(dst.len())));
     }
     let (ts, td) = (normaliser(src), normaliser(dst));
     let mut a = DMatrix::<f64>::zeros(2 * src.len().max(5), 9);
@@ -118,26 +117,32 @@ pub fn fit_homography(src: &[[f64; 2]], dst: &[[f64; 2]]) -> Result<Matrix3<f64>
         }
     }
     let svd = a.svd(false, true);
-    let vt = svd.v_t.ok_or("SVD failed")?;
+    let vt = svd.v_t.ok_or(Error::SvdFailed)?;
     let (idx, _) = svd
         .singular_values
         .iter()
         .enumerate()
         .min_by(|a, b| a.1.total_cmp(b.1))
-        .ok_or("SVD failed")?;
+        .ok_or(Error::SvdFailed)?;
     let mut sv: Vec<f64> = svd.singular_values.iter().copied().collect();
     sv.sort_by(|a, b| a.total_cmp(b));
     // A unique homography leaves a one-dimensional null space: the second smallest singular
     // value must be clearly non-zero (collinear or repeated landmarks fail here).
     if sv.len() < 9 || sv[1] < 1e-9 * sv[sv.len() - 1] {
-        return Err("degenerate landmarks (collinear or repeated points)".into());
+        return Err(Error::DegenerateLandmarks {
+            detail: " (collinear or repeated points)",
+        });
     }
     let h = vt.row(idx);
     let hn = Matrix3::new(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8]);
-    let tdi = td.try_inverse().ok_or("degenerate landmarks")?;
+    let tdi = td
+        .try_inverse()
+        .ok_or(Error::DegenerateLandmarks { detail: "" })?;
     let m = tdi * hn * ts;
     if m[(2, 2)].abs() < 1e-15 {
-        return Err("degenerate landmarks (collinear points?)".into());
+        return Err(Error::DegenerateLandmarks {
+            detail: " (collinear points?)",
+        });
     }
     Ok(m / m[(2, 2)])
 }
@@ -174,9 +179,9 @@ impl Calibration {
         height: u32,
         camera_height: f64,
         fit_distortion: bool,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, Error> {
         let (cx, cy) = ((width as f64 - 1.0) / 2.0, (height as f64 - 1.0) / 2.0);
-        let solve = |k1: f64| -> Result<Calibration, String> {
+        let solve = |k1: f64| -> Result<Calibration, Error> {
             let mut c = Calibration {
                 h: [[0.0; 3]; 3],
                 k1,
@@ -315,6 +320,7 @@ mod tests {
         let few = &pairs(&c, 0.0)[..3];
         assert!(Calibration::fit(few, 640, 480, 2.0, false)
             .unwrap_err()
+            .to_string()
             .contains("at least 4"));
         let line: Vec<_> = (0..5)
             .map(|i| Correspondence {

@@ -4,6 +4,7 @@ use rand_distr::{Distribution, Normal};
 use robosoc_geom::{normalize_angle, Side, Vec2};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{invalid, Error};
 use crate::{DetectionBall, DetectionFrame, DetectionRobot, Vision, VisionInput};
 
 /// Settings of the ideal vision baseline.
@@ -36,18 +37,24 @@ impl Default for IdealVisionConfig {
 
 impl IdealVisionConfig {
     /// Rejects values the model cannot use.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         if !(self.position_sigma >= 0.0 && self.position_sigma.is_finite()) {
-            return Err("vision.ideal.position_sigma must be >= 0".into());
+            return Err(invalid("vision.ideal.position_sigma", "must be >= 0"));
         }
         if !(self.angle_sigma >= 0.0 && self.angle_sigma.is_finite()) {
-            return Err("vision.ideal.angle_sigma must be >= 0".into());
+            return Err(invalid("vision.ideal.angle_sigma", "must be >= 0"));
         }
         if !(0.0..=1.0).contains(&self.drop_probability) {
-            return Err("vision.ideal.drop_probability must be within 0..=1".into());
+            return Err(invalid(
+                "vision.ideal.drop_probability",
+                "must be within 0..=1",
+            ));
         }
         if !(0.0..=1.0).contains(&self.frame_drop_probability) {
-            return Err("vision.ideal.frame_drop_probability must be within 0..=1".into());
+            return Err(invalid(
+                "vision.ideal.frame_drop_probability",
+                "must be within 0..=1",
+            ));
         }
         Ok(())
     }
@@ -64,11 +71,11 @@ pub struct IdealVision {
 
 impl IdealVision {
     /// Builds the baseline; `seed` makes its noise reproducible.
-    pub fn new(cfg: IdealVisionConfig, seed: u64) -> Result<Self, String> {
+    pub fn new(cfg: IdealVisionConfig, seed: u64) -> Result<Self, Error> {
         cfg.validate()?;
         Ok(IdealVision {
-            pos: Normal::new(0.0, cfg.position_sigma).map_err(|e| e.to_string())?,
-            ang: Normal::new(0.0, cfg.angle_sigma).map_err(|e| e.to_string())?,
+            pos: Normal::new(0.0, cfg.position_sigma)?,
+            ang: Normal::new(0.0, cfg.angle_sigma)?,
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x0001_dea1),
             cfg,
         })

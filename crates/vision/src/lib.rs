@@ -12,15 +12,18 @@
 //!   (§3.5) and per-field processing of interlaced frames (§3.1.1).
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod calibrate;
 pub mod colour_space;
+mod error;
 mod ideal;
 pub mod label;
 pub mod lut;
 mod pipeline;
 pub mod stereo;
 
+pub use error::Error;
 pub use ideal::{IdealVision, IdealVisionConfig};
 pub use pipeline::{
     AdaptiveThresholds, CameraVision, CameraVisionConfig, FieldMode, JacketColours, Prediction,
@@ -134,10 +137,9 @@ pub trait Vision: Send {
     }
     /// Replaces the colour thresholds and re-posts the look-up tables [Fig 3.47], between two
     /// frames.
-    fn set_colour_thresholds(&mut self, _t: &[lut::ClassThresholds]) -> Result<(), String> {
-        Err(format!(
-            "the {} vision stage has no colour thresholds (use --vision camera)",
-            self.name()
-        ))
+    fn set_colour_thresholds(&mut self, _t: &[lut::ClassThresholds]) -> Result<(), Error> {
+        Err(Error::NoColourThresholds {
+            stage: self.name().to_string(),
+        })
     }
 }

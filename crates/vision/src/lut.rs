@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use std::ops::{BitAnd, BitOr};
 
 use crate::colour_space::{yuv_div, yuv_post, yuv_prime, yuv_shift};
+use crate::Error;
 
 /// A table cell: one bit per colour class.
 pub trait Cell:
@@ -179,13 +180,12 @@ impl<C: Cell> ColourTable<C> {
     /// Posts the thresholds [Figs 3.15, 3.19–3.20]: clears the tables and ORs each class's bit
     /// into every cell inside its range. For system #1 the composite table is then filled from
     /// the per-channel masks of every RGB value.
-    pub fn post(&mut self, classes: &[ClassThresholds]) -> Result<(), String> {
+    pub fn post(&mut self, classes: &[ClassThresholds]) -> Result<(), Error> {
         if classes.len() > C::BITS as usize {
-            return Err(format!(
-                "{} colour classes do not fit {}-bit cells",
-                classes.len(),
-                C::BITS
-            ));
+            return Err(Error::TooManyClasses {
+                classes: classes.len(),
+                bits: C::BITS,
+            });
         }
         let ranges = self.system.space().ranges();
         self.y.fill(C::default());

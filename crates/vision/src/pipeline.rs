@@ -8,6 +8,7 @@ use robosoc_geom::{normalize_angle, PinholeCamera, Side, Vec2};
 use crate::calibrate::Calibration;
 use serde::{Deserialize, Serialize};
 
+use crate::error::{invalid, Error};
 use crate::label::{self, filter_area, merge, Blob, LabelScratch, Labeller, Window};
 use crate::lut::{thresholds_from_samples, ClassThresholds, ColourTable, Space, System};
 use crate::{DetectionBall, DetectionFrame, DetectionRobot, Vision, VisionInput};
@@ -113,15 +114,24 @@ impl Default for CameraVisionConfig {
 
 impl CameraVisionConfig {
     /// Rejects unusable settings.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Error> {
         if self.max_patch_separation <= 0.0 {
-            return Err("vision.camera.max_patch_separation must be positive".into());
+            return Err(invalid(
+                "vision.camera.max_patch_separation",
+                "must be positive",
+            ));
         }
         if self.robot_window < 4 || self.ball_window < 4 {
-            return Err("vision.camera window sides must be at least 4 px".into());
+            return Err(Error::WindowTooSmall {
+                robot_window: self.robot_window,
+                ball_window: self.ball_window,
+            });
         }
         if !(self.threshold_margin >= 0.0 && self.threshold_margin < 5.0) {
-            return Err("vision.camera.threshold_margin must be within 0..5".into());
+            return Err(invalid(
+                "vision.camera.threshold_margin",
+                "must be within 0..5",
+            ));
         }
         Ok(())
     }
@@ -286,10 +296,10 @@ impl CameraVision {
     }
 
     /// Builds the pipeline and posts its colour tables.
-    pub fn new(cfg: CameraVisionConfig, colours: JacketColours) -> Result<Self, String> {
+    pub fn new(cfg: CameraVisionConfig, colours: JacketColours) -> Result<Self, Error> {
         cfg.validate()?;
         if colours.ids.is_empty() || colours.ids.len() > 13 {
-            return Err("camera vision needs 1..=13 id colours".into());
+            return Err(Error::IdColourCount(colours.ids.len()));
         }
         let thresholds = match &cfg.thresholds {
             Some(t) => t.clone(),
@@ -317,7 +327,7 @@ impl CameraVision {
     }
 
     /// Re-posts the colour tables with new thresholds (cheap enough to do every frame).
-    pub fn set_thresholds(&mut self, t: &[ClassThresholds]) -> Result<(), String> {
+    pub fn set_thresholds(&mut self, t: &[ClassThresholds]) -> Result<(), Error> {
         self.table.post(t)?;
         self.initial = t.to_vec();
         self.current = t.to_vec();
@@ -803,19 +813,18 @@ impl Vision for CameraVision {
         self.thresholds().to_vec()
     }
 
-    fn set_colour_thresholds(&mut self, t: &[ClassThresholds]) -> Result<(), String> {
+    fn set_colour_thresholds(&mut self, t: &[ClassThresholds]) -> Result<(), Error> {
         if t.len() != self.thresholds().len()
             || t.iter()
                 .zip(self.thresholds())
                 .any(|(a, b)| a.name != b.name)
         {
-            return Err("the colour classes cannot be added, removed or renamed live".into());
+            return Err(Error::ClassesChangedLive);
         }
         if let Some(c) = t.iter().find(|c| (0..3).any(|k| c.min[k] > c.max[k])) {
-            return Err(format!(
-                "class {}: each minimum must be at most its maximum",
-                c.name
-            ));
+            return Err(Error::InvertedThresholds {
+                class: c.name.clone(),
+            });
         }
         self.set_thresholds(t)
     }

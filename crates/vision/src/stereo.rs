@@ -9,6 +9,8 @@
 
 use serde::Serialize;
 
+use crate::error::{invalid, Error};
+
 /// Inputs of a design.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StereoInputs {
@@ -143,7 +145,7 @@ fn common_fov(g: &Geometry, theta: f64, y: f64) -> f64 {
 
 /// Computes a design; without α, solves the §11.5 maximum-field rule (the inner ray of one view
 /// crosses the outer ray of the other at D) by bisection.
-pub fn design(inp: StereoInputs) -> Result<StereoDesign, String> {
+pub fn design(inp: StereoInputs) -> Result<StereoDesign, Error> {
     for (name, v) in [
         ("sensor", inp.sensor_mm),
         ("focal length", inp.focal_mm),
@@ -152,23 +154,25 @@ pub fn design(inp: StereoInputs) -> Result<StereoDesign, String> {
         ("eta", inp.eta_mm),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(format!(
-                "{name} must be a positive number of millimetres, got {v}"
+            return Err(invalid(
+                name,
+                format!("must be a positive number of millimetres, got {v}"),
             ));
         }
     }
     if !(inp.phi_deg > 0.0 && inp.phi_deg < 90.0) {
-        return Err(format!(
-            "inner mirror angle phi must be within (0, 90)°, got {}",
-            inp.phi_deg
+        return Err(invalid(
+            "inner mirror angle phi",
+            format!("must be within (0, 90)°, got {}", inp.phi_deg),
         ));
     }
     let theta = (inp.sensor_mm / (2.0 * inp.focal_mm)).atan(); // eq 3.14
     let phi = rad(inp.phi_deg);
     if phi <= theta {
-        return Err(
-            "phi must exceed theta, or the inner mirror never meets the outside ray".into(),
-        );
+        return Err(invalid(
+            "phi",
+            "must exceed theta, or the inner mirror never meets the outside ray",
+        ));
     }
     let alpha = match inp.alpha_deg {
         Some(a) => rad(a),
@@ -193,9 +197,7 @@ pub fn design(inp: StereoInputs) -> Result<StereoDesign, String> {
                 }
                 a += 0.1;
             }
-            let (mut lo, mut hi, flo) = bracket.ok_or(
-                "no outer mirror angle puts the views' crossing at the working distance; give --alpha",
-            )?;
+            let (mut lo, mut hi, flo) = bracket.ok_or(Error::NoOuterMirrorAngle)?;
             for _ in 0..100 {
                 let mid = (lo + hi) / 2.0;
                 if cross(mid).signum() == flo.signum() {
