@@ -7,9 +7,8 @@ use crate::Series;
 use robosoc_log::proto;
 use std::path::Path;
 
-use crate::recording::{
-    parse_frame, report, stats_query, Recording, StatsError, StatsReport, StatsResult,
-};
+use crate::recording::{parse_frame, report, stats_query, Recording, StatsReport, StatsResult};
+use crate::Error;
 
 /// The charts that can be drawn, by name.
 pub const CHART_KINDS: [&str; 7] = [
@@ -47,7 +46,7 @@ pub struct ChartSpec {
 
 impl ChartSpec {
     /// A spec from query parameters named like the CLI's options.
-    pub fn from_params(p: &std::collections::HashMap<String, String>) -> Result<Self, StatsError> {
+    pub fn from_params(p: &std::collections::HashMap<String, String>) -> Result<Self, Error> {
         let chart = p.get("chart").cloned().ok_or("chart: missing")?;
         if !CHART_KINDS.contains(&chart.as_str()) {
             return Err(
@@ -185,14 +184,14 @@ pub fn chart_svg(
     label: &Path,
     meta: &proto::Metadata,
     frames: &[proto::Frame],
-) -> Result<String, StatsError> {
+) -> Result<String, Error> {
     static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     // plotters' SVG backend draws to a file; a private temporary one is read back and removed.
     let path = std::env::temp_dir().join(format!("robosoc-chart-{}-{n}.svg", std::process::id()));
     let result = draw(spec, label, meta, frames, &path).and_then(|_| {
         std::fs::read_to_string(&path)
-            .map_err(|e| StatsError::Log(format!("cannot read the chart: {e}")))
+            .map_err(|e| Error::Log(format!("cannot read the chart: {e}")))
     });
     std::fs::remove_file(&path).ok();
     result
@@ -205,11 +204,11 @@ pub fn draw(
     meta: &proto::Metadata,
     frames: &[proto::Frame],
     out: &Path,
-) -> Result<(), StatsError> {
+) -> Result<(), Error> {
     let a = spec;
-    let io = |e: String| StatsError::Log(e);
+    let io = |e: Error| e;
     if frames.is_empty() {
-        return Err(StatsError::Log(format!(
+        return Err(Error::Log(format!(
             "{}: the log has no frames",
             label.display()
         )));
@@ -221,24 +220,24 @@ pub fn draw(
     };
     let window = |s: &Option<String>, name: &str| {
         s.as_deref()
-            .map(|s| parse_frame(s, rate).map_err(|e| StatsError::Invalid(format!("{name}: {e}"))))
+            .map(|s| parse_frame(s, rate).map_err(|e| Error::InvalidQuery(format!("{name}: {e}"))))
             .transpose()
     };
     let (from, to) = (window(&a.from, "--from")?, window(&a.to, "--to")?);
     let args = stats_query(label, &a.source);
-    let stats = || -> Result<StatsReport, StatsError> {
+    let stats = || -> Result<StatsReport, Error> {
         let rec = Recording::build(meta, frames, &a.source, "auto")
-            .map_err(|e| StatsError::Log(format!("{}: {e}", label.display())))?;
+            .map_err(|e| Error::Log(format!("{}: {e}", label.display())))?;
         report(&rec, &args, from, to)
     };
     match a.chart.as_str() {
         "work-intervals" | "distance" => {
             if a.intervals == 0 || a.intervals > 1000 {
-                return Err(StatsError::Invalid("--intervals must be 1..=1000".into()));
+                return Err(Error::InvalidQuery("--intervals must be 1..=1000".into()));
             }
             // The log is read once; each interval is a window on it.
             let rec = Recording::build(meta, frames, &a.source, "auto")
-                .map_err(|e| StatsError::Log(format!("{}: {e}", label.display())))?;
+                .map_err(|e| Error::Log(format!("{}: {e}", label.display())))?;
             let whole = report(&rec, &args, from, to)?;
             let parts = intervals(whole.from_frame, whole.to_frame, a.intervals)
                 .into_iter()
@@ -309,7 +308,7 @@ pub fn draw(
                 .collect();
             // Spec §2.7: shares of a zero total mean nothing; no pie is drawn.
             if slices.iter().all(|s| s.1 <= 0.0) {
-                return Err(StatsError::Log(
+                return Err(Error::Log(
                     "no pie chart: every robot's total work in the window is zero".into(),
                 ));
             }
@@ -323,10 +322,9 @@ pub fn draw(
             let s = stats()?;
             let mut groups: Vec<(String, Vec<(String, f64)>)> = Vec::new();
             for r in &s.robots {
-                let v =
-                    serde_json::to_value(&r.stats).map_err(|e| StatsError::Log(e.to_string()))?;
+                let v = serde_json::to_value(&r.stats).map_err(|e| Error::Log(e.to_string()))?;
                 let x = v.get(stat).and_then(|x| x.as_f64()).ok_or_else(|| {
-                    StatsError::Invalid(format!(
+                    Error::InvalidQuery(format!(
                         "--stat: '{stat}' is not one of {}",
                         STATS.join(", ")
                     ))
@@ -351,13 +349,13 @@ pub fn draw(
                 .filter(|f| f.frame_number >= lo && f.frame_number < hi)
                 .collect();
             if frames.is_empty() {
-                return Err(StatsError::Invalid(format!(
+                return Err(Error::InvalidQuery(format!(
                     "the window {lo}..{hi} holds no frames"
                 )));
             }
             match other {
                 "series" => {
-                    let var = a.var.as_deref().ok_or(StatsError::Invalid(
+                    let var = a.var.as_deref().ok_or(Error::InvalidQuery(
                         "--chart series needs --var".to_string(),
                     ))?;
                     let mut pts = Vec::new();

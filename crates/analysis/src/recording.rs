@@ -6,31 +6,10 @@ use crate::stats::{mmss, robot_stats, RobotStats, Sample, Smoothing, StatsParams
 use robosoc_log::{proto, read_log, read_position_index, LogReader, PositionIndex};
 use serde::Serialize;
 
-/// Why statistics could not be computed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum StatsError {
-    /// An option is invalid (a usage error); the message names it.
-    #[error("{0}")]
-    Invalid(String),
-    /// The log could not be read.
-    #[error("{0}")]
-    Log(String),
-}
-
-impl From<String> for StatsError {
-    fn from(message: String) -> Self {
-        StatsError::Invalid(message)
-    }
-}
-
-impl From<&str> for StatsError {
-    fn from(message: &str) -> Self {
-        StatsError::Invalid(message.into())
-    }
-}
+use crate::Error;
 
 /// The result of a statistics operation.
-pub type StatsResult<T> = Result<T, StatsError>;
+pub type StatsResult<T> = Result<T, Error>;
 
 use std::path::{Path, PathBuf};
 
@@ -143,17 +122,17 @@ impl Recording {
 }
 
 /// Computes the report for the arguments' window.
-pub fn compute(a: &StatsQuery) -> Result<StatsReport, StatsError> {
+pub fn compute(a: &StatsQuery) -> Result<StatsReport, Error> {
     let rec = load(a)?;
     let from = match &a.from {
         Some(s) => Some(
-            parse_frame(s, rec.rate).map_err(|e| StatsError::Invalid(format!("--from: {e}")))?,
+            parse_frame(s, rec.rate).map_err(|e| Error::InvalidQuery(format!("--from: {e}")))?,
         ),
         None => None,
     };
     let to = match &a.to {
         Some(s) => {
-            Some(parse_frame(s, rec.rate).map_err(|e| StatsError::Invalid(format!("--to: {e}")))?)
+            Some(parse_frame(s, rec.rate).map_err(|e| Error::InvalidQuery(format!("--to: {e}")))?)
         }
         None => None,
     };
@@ -161,11 +140,11 @@ pub fn compute(a: &StatsQuery) -> Result<StatsReport, StatsError> {
 }
 
 /// Reads the log named in the arguments and collects the positions of their source.
-pub fn load(a: &StatsQuery) -> Result<Recording, StatsError> {
+pub fn load(a: &StatsQuery) -> Result<Recording, Error> {
     // A finished log carries its tracked positions column by column: read those alone.
     if a.source == "tracked" {
         let open = |e: robosoc_log::LogError| {
-            StatsError::Log(format!("cannot open log {}: {e}", a.log.display()))
+            Error::Log(format!("cannot open log {}: {e}", a.log.display()))
         };
         if let Some(ix) = read_position_index(&a.log).map_err(open)? {
             let meta = LogReader::open(&a.log)
@@ -174,14 +153,14 @@ pub fn load(a: &StatsQuery) -> Result<Recording, StatsError> {
                 .cloned()
                 .unwrap_or_default();
             return Recording::from_index(&meta, &ix, &a.preset)
-                .map_err(|e| StatsError::Log(format!("{}: {e}", a.log.display())));
+                .map_err(|e| Error::Log(format!("{}: {e}", a.log.display())));
         }
     }
     let log = read_log(&a.log)
-        .map_err(|e| StatsError::Log(format!("cannot open log {}: {e}", a.log.display())))?;
+        .map_err(|e| Error::Log(format!("cannot open log {}: {e}", a.log.display())))?;
     let meta = log.metadata.clone().unwrap_or_default();
     Recording::build(&meta, &log.frames, &a.source, &a.preset)
-        .map_err(|e| StatsError::Log(format!("{}: {e}", a.log.display())))
+        .map_err(|e| Error::Log(format!("{}: {e}", a.log.display())))
 }
 
 fn preset_is_human(meta: &proto::Metadata, preset: &str) -> bool {
@@ -335,17 +314,17 @@ pub fn report(
     a: &StatsQuery,
     from: Option<u64>,
     to: Option<u64>,
-) -> Result<StatsReport, StatsError> {
-    let smoothing = Smoothing::parse(&a.smoothing).map_err(StatsError::Invalid)?;
+) -> Result<StatsReport, Error> {
+    let smoothing = Smoothing::parse(&a.smoothing)?;
     if a.v_min.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
-        return Err(StatsError::Invalid(
+        return Err(Error::InvalidQuery(
             "--v-min must be a non-negative number".into(),
         ));
     }
     if a.ball_distance
         .is_some_and(|d| !(d.is_finite() && d >= 0.0))
     {
-        return Err(StatsError::Invalid(
+        return Err(Error::InvalidQuery(
             "--ball-distance must be a non-negative number".into(),
         ));
     }
@@ -361,7 +340,7 @@ pub fn report(
     let (rate, first, last, human) = (*rate, *first, *last, *human);
     let (from, to) = (from.unwrap_or(first), to.unwrap_or(last));
     if from >= to || from < first || to > last {
-        return Err(StatsError::Invalid(format!(
+        return Err(Error::InvalidQuery(format!(
             "the window {from}..{to} must be non-empty and inside the log's frames {first}..{last}"
         )));
     }

@@ -43,3 +43,24 @@ impl From<&str> for Error {
 
 /// The result of an experiment.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+// A stage's error reaches the lab as the runtime classifies it (a bad setting is a usage error).
+macro_rules! via_runtime {
+    ($($t:ty),*) => {$(
+        impl From<$t> for Error {
+            fn from(e: $t) -> Self {
+                Error::Runtime(e.into())
+            }
+        }
+    )*};
+}
+
+via_runtime!(
+    robosoc_geom::Error,
+    robosoc_sim::Error,
+    robosoc_vision::Error,
+    robosoc_track::Error,
+    robosoc_motion::Error,
+    robosoc_play::Error,
+    robosoc_analysis::Error
+);

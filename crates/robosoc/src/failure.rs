@@ -64,3 +64,13 @@ impl From<robosoc_capture::Error> for Failure {
         Failure::Runtime(e.to_string())
     }
 }
+
+impl From<robosoc_analysis::Error> for Failure {
+    fn from(e: robosoc_analysis::Error) -> Self {
+        if e.is_usage() {
+            Failure::Usage(e.to_string())
+        } else {
+            Failure::Runtime(e.to_string())
+        }
+    }
+}

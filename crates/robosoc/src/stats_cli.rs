@@ -3,7 +3,7 @@
 //! robosoc log. The calculator is `robosoc_analysis::recording`.
 
 use clap::Args;
-use robosoc_analysis::recording::{self, csv, text, StatsError, StatsQuery};
+use robosoc_analysis::recording::{self, csv, text, StatsQuery};
 use std::path::PathBuf;
 
 use crate::report::print_report;
@@ -58,15 +58,6 @@ impl StatsArgs {
             ball_distance: self.ball_distance,
             v_min: self.v_min,
             preset: self.preset.clone(),
-        }
-    }
-}
-
-impl From<StatsError> for Failure {
-    fn from(e: StatsError) -> Self {
-        match e {
-            StatsError::Invalid(m) => Failure::usage(m),
-            StatsError::Log(m) => Failure::runtime(m),
         }
     }
 }

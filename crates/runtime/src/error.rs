@@ -19,6 +19,27 @@ pub enum Error {
     /// A frame source failed.
     #[error(transparent)]
     Capture(#[from] robosoc_capture::Error),
+    /// A geometry setting is invalid.
+    #[error(transparent)]
+    Geom(#[from] robosoc_geom::Error),
+    /// A physics, referee or camera setting is invalid.
+    #[error(transparent)]
+    Sim(#[from] robosoc_sim::Error),
+    /// A vision setting, thresholds or landmarks file is invalid.
+    #[error(transparent)]
+    Vision(#[from] robosoc_vision::Error),
+    /// A tracking setting is invalid.
+    #[error(transparent)]
+    Track(#[from] robosoc_track::Error),
+    /// A motion setting is invalid.
+    #[error(transparent)]
+    Motion(#[from] robosoc_motion::Error),
+    /// A strategy or its parameter set is invalid.
+    #[error(transparent)]
+    Play(#[from] robosoc_play::Error),
+    /// Statistics or a chart could not be computed.
+    #[error(transparent)]
+    Analysis(#[from] robosoc_analysis::Error),
     /// The match log could not be written; the frames before were saved.
     #[error("{0} (the frames before were saved)")]
     Log(String),
@@ -36,7 +57,17 @@ impl Error {
     /// True for errors in what the user asked for (exit code 2), false for failures while
     /// running (exit code 1).
     pub fn is_usage(&self) -> bool {
-        matches!(self, Error::Invalid(_))
+        match self {
+            Error::Invalid(_)
+            | Error::Geom(_)
+            | Error::Sim(_)
+            | Error::Vision(_)
+            | Error::Track(_)
+            | Error::Motion(_)
+            | Error::Play(_) => true,
+            Error::Analysis(e) => e.is_usage(),
+            Error::Io { .. } | Error::Capture(_) | Error::Log(_) => false,
+        }
     }
 }
 

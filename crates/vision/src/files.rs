@@ -4,6 +4,7 @@
 
 use crate::calibrate::{landmarks, Calibration, Correspondence};
 use crate::lut::{thresholds_from_samples, ClassThresholds, System};
+use crate::Error;
 use crate::{CameraVision, CameraVisionConfig, JacketColours};
 use image::RgbImage;
 use robosoc_geom::FieldPreset;
@@ -45,27 +46,22 @@ fn default_max_sep() -> f64 {
 
 impl ThresholdsFile {
     /// Reads a thresholds file.
-    pub fn load(p: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(p)
-            .map_err(|e| format!("cannot read thresholds {}: {e}", p.display()))?;
-        toml::from_str(&text).map_err(|e| {
-            format!(
-                "thresholds {}: {}",
-                p.display(),
-                e.to_string().trim().replace('\n', " ")
-            )
-        })
+    pub fn load(p: &Path) -> Result<Self, Error> {
+        let text =
+            std::fs::read_to_string(p).map_err(|e| Error::file("cannot read thresholds", p, e))?;
+        toml::from_str(&text)
+            .map_err(|e| Error::file("thresholds", p, e.to_string().trim().replace('\n', " ")))
     }
 
     /// Writes it (whole file, replaced atomically).
-    pub fn save(&self, p: &Path) -> Result<(), String> {
+    pub fn save(&self, p: &Path) -> Result<(), Error> {
         let text = format!(
             "# robosoc vision thresholds (written by `robosoc vision calibrate`)\n{}",
-            toml::to_string(self).map_err(|e| e.to_string())?
+            toml::to_string(self).map_err(|e| Error::file("cannot write", p, e))?
         );
         let tmp = p.with_extension("toml.tmp");
-        std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, p).map_err(|e| format!("cannot write {}: {e}", p.display()))
+        std::fs::write(&tmp, text).map_err(|e| Error::file("cannot write", &tmp, e))?;
+        std::fs::rename(&tmp, p).map_err(|e| Error::file("cannot write", p, e))
     }
 
     /// The classes in pipeline order (ball, home, away, id0…); absent ones never match.
@@ -99,7 +95,7 @@ impl ThresholdsFile {
     }
 
     /// A vision pipeline using these thresholds.
-    pub fn vision(&self, incremental: bool) -> Result<CameraVision, String> {
+    pub fn vision(&self, incremental: bool) -> Result<CameraVision, Error> {
         let ordered = self.ordered();
         let ids = ordered.len().saturating_sub(3).max(1);
         let cfg = CameraVisionConfig {
@@ -126,15 +122,17 @@ impl ThresholdsFile {
 }
 
 /// Parses `X,Y,W,H`.
-pub fn parse_rect(s: &str) -> Result<[u32; 4], String> {
+pub fn parse_rect(s: &str) -> Result<[u32; 4], Error> {
     let v: Vec<u32> = s
         .split(',')
         .map(|p| p.trim().parse::<u32>())
         .collect::<Result<_, _>>()
-        .map_err(|_| format!("expected X,Y,W,H in pixels, got '{s}'"))?;
+        .map_err(|_| Error::BadInput(format!("expected X,Y,W,H in pixels, got '{s}'")))?;
     match v[..] {
         [x, y, w, h] if w > 0 && h > 0 => Ok([x, y, w, h]),
-        _ => Err(format!("expected X,Y,W,H with W, H > 0, got '{s}'")),
+        _ => Err(Error::BadInput(format!(
+            "expected X,Y,W,H with W, H > 0, got '{s}'"
+        ))),
     }
 }
 
@@ -147,20 +145,20 @@ pub fn calibrate_class(
     system: System,
     margin: f64,
     luma: f64,
-) -> Result<ClassThresholds, String> {
+) -> Result<ClassThresholds, Error> {
     let [x, y, w, h] = rect;
     if x + w > img.width() || y + h > img.height() {
-        return Err(format!(
+        return Err(Error::BadInput(format!(
             "rectangle {x},{y},{w},{h} is outside the {}x{} image",
             img.width(),
             img.height()
-        ));
+        )));
     }
     let samples = (y..y + h)
         .flat_map(|j| (x..x + w).map(move |i| (i, j)))
         .map(|(i, j)| img.get_pixel(i, j).0);
     thresholds_from_samples(name, system, samples, margin, luma)
-        .ok_or_else(|| "empty rectangle".to_string())
+        .ok_or_else(|| Error::BadInput("empty rectangle".into()))
 }
 
 /// Landmarks file: pixel positions of named field landmarks.
@@ -194,32 +192,30 @@ pub struct LandmarkPoint {
 }
 
 /// Fits a calibration from a landmarks file.
-pub fn load_calibration(p: &Path, width: u32, height: u32) -> Result<Calibration, String> {
-    let text = std::fs::read_to_string(p)
-        .map_err(|e| format!("cannot read landmarks {}: {e}", p.display()))?;
-    let file: LandmarksFile = toml::from_str(&text).map_err(|e| {
-        format!(
-            "landmarks {}: {}",
-            p.display(),
-            e.to_string().trim().replace('\n', " ")
-        )
-    })?;
+pub fn load_calibration(p: &Path, width: u32, height: u32) -> Result<Calibration, Error> {
+    let text =
+        std::fs::read_to_string(p).map_err(|e| Error::file("cannot read landmarks", p, e))?;
+    let file: LandmarksFile = toml::from_str(&text)
+        .map_err(|e| Error::file("landmarks", p, e.to_string().trim().replace('\n', " ")))?;
     let field = FieldPreset::from_name(&file.field)
-        .map_err(|e| e.to_string())?
+        .map_err(|e| Error::BadInput(e.to_string()))?
         .geometry();
     let known = landmarks(&field);
     let mut pairs = Vec::new();
     for pt in &file.points {
         let (_, pos) = known.iter().find(|(n, _)| *n == pt.name).ok_or_else(|| {
-            format!(
-                "landmarks {}: unknown landmark '{}' (known: {})",
-                p.display(),
-                pt.name,
-                known
-                    .iter()
-                    .map(|k| k.0.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+            Error::file(
+                "landmarks",
+                p,
+                format!(
+                    "unknown landmark '{}' (known: {})",
+                    pt.name,
+                    known
+                        .iter()
+                        .map(|k| k.0.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             )
         })?;
         pairs.push(Correspondence {
@@ -234,5 +230,5 @@ pub fn load_calibration(p: &Path, width: u32, height: u32) -> Result<Calibration
         file.camera_height,
         file.fit_distortion,
     )
-    .map_err(|e| format!("landmarks {}: {e}", p.display()))
+    .map_err(|e| Error::file("landmarks", p, e))
 }
