@@ -4,8 +4,8 @@
 use clap::Args;
 use robosoc_lab::live_bench::{self, LiveBenchOptions, WanBenchOptions};
 
+use crate::failure::Failure;
 use crate::report::print_report;
-use crate::Failure;
 
 /// `robosoc bench live`
 #[derive(Args)]

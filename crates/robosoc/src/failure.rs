@@ -74,3 +74,9 @@ impl From<robosoc_analysis::Error> for Failure {
         }
     }
 }
+
+impl From<robosoc_vision::Error> for Failure {
+    fn from(e: robosoc_vision::Error) -> Self {
+        Failure::from(robosoc_runtime::Error::from(e))
+    }
+}

@@ -1,7 +1,7 @@
 //! The `robosoc filter …` commands: run a filter on numbers from stdin, the thesis's filter
 //! sweep (Tables 5.1–5.4, 5.9), and the penalty and trajectory experiments (§5.5).
 
-use crate::Failure;
+use crate::failure::Failure;
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use robosoc_track::FilterParams;
@@ -278,7 +278,7 @@ pub fn run(cmd: FilterCommand) -> Result<(), Failure> {
                         .ok_or_else(|| usage("--source video needs --thresholds FILE"))?;
                     Source::Video {
                         path,
-                        thresholds: ThresholdsFile::load(&t).map_err(usage)?,
+                        thresholds: ThresholdsFile::load(&t)?,
                         landmarks: a.landmarks,
                         preset: a.field,
                         object: a.object.unwrap_or_else(|| match a.target {

@@ -6,8 +6,8 @@ use robosoc_league::{fira, vssref};
 use robosoc_runtime::league::{self, PlayOptions, ServeOptions};
 use std::path::PathBuf;
 
+use crate::failure::Failure;
 use crate::report::print_report;
-use crate::Failure;
 
 /// `robosoc play`
 #[derive(Args)]

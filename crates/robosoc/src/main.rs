@@ -594,12 +594,7 @@ fn main() -> ExitCode {
 
 fn build_config(s: &SetupArgs) -> Result<MatchConfig, Failure> {
     let mut cfg = match &s.config {
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| runtime(format!("cannot read config {}: {e}", p.display())))?;
-            MatchConfig::from_toml(&text)
-                .map_err(|e| usage(format!("config {}: {e}", p.display())))?
-        }
+        Some(p) => MatchConfig::load(p)?,
         None => MatchConfig::default(),
     };
     if let Some(v) = &s.home {
@@ -649,11 +644,11 @@ fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     }
     for (path, team) in [&a.params, &a.away_params].into_iter().zip(&mut cfg.teams) {
         if let Some(path) = path {
-            team.params = Some(robosoc_runtime::config::read_params(path).map_err(usage)?);
+            team.params = Some(robosoc_runtime::config::read_params(path)?);
         }
     }
     cfg.realtime |= a.realtime || a.serve.is_some();
-    let mut m = Match::new(cfg).map_err(usage)?;
+    let mut m = Match::new(cfg)?;
     let mut ssl_out = match &a.ssl_out {
         Some(addr) => Some(
             robosoc_league::ssl_vision::SslPublisher::new(addr, &a.ssl_iface, &m.metadata())
@@ -869,7 +864,7 @@ fn cmd_snapshot(a: SnapshotArgs) -> Result<(), Failure> {
     }
     cfg.duration = Some((a.time + 1.0 / 60.0).max(1.0 / 60.0));
     let frames = (a.time * 60.0).round() as u64;
-    let mut m = Match::new(cfg).map_err(usage)?;
+    let mut m = Match::new(cfg)?;
     let mut previous = None;
     while m.frame() < frames && !m.finished() {
         previous = Some(m.simulator().state());
@@ -1085,7 +1080,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 .map_err(runtime)?
                 .ok_or_else(|| runtime(format!("no frame in {}", image.display())))?;
             let mut file = if thresholds.exists() {
-                ThresholdsFile::load(&thresholds).map_err(runtime)?
+                ThresholdsFile::load(&thresholds)?
             } else {
                 ThresholdsFile {
                     system,
@@ -1130,7 +1125,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             } else {
                 file.classes.push(c.clone());
             }
-            file.save(&thresholds).map_err(runtime)?;
+            file.save(&thresholds)?;
             println!(
                 "{} {:?}: min {:?} max {:?} → {}",
                 class,
@@ -1152,7 +1147,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
         } => {
             use robosoc_runtime::detect::detect;
             use robosoc_vision::files::ThresholdsFile;
-            let th = ThresholdsFile::load(&thresholds).map_err(runtime)?;
+            let th = ThresholdsFile::load(&thresholds)?;
             let report = detect(
                 &input,
                 &th,
@@ -1293,7 +1288,7 @@ fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                     },
                 )
                 .map_err(runtime)?,
-                None => robosoc_runtime::node::run_node(&cfg, &o).map_err(usage)?,
+                None => robosoc_runtime::node::run_node(&cfg, &o)?,
             };
             if json {
                 println!(

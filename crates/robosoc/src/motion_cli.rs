@@ -1,6 +1,6 @@
 //! The `robosoc motion …` commands: one trial, the chapter 6 reproduction, and tuning.
 
-use crate::Failure;
+use crate::failure::Failure;
 use clap::{Args, Subcommand};
 use robosoc_motion::ThesisParams;
 use std::path::PathBuf;

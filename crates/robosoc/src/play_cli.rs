@@ -1,7 +1,7 @@
 //! The strategy stage's commands: `robosoc scenario …` (formation behaviours on the simulator)
 //! and `robosoc experiment …` (keeper save rate, team strength, strategy cost).
 
-use crate::Failure;
+use crate::failure::Failure;
 use clap::{Args, Subcommand};
 
 use robosoc_lab::scenario::{self, ScenarioKind};
@@ -150,7 +150,7 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
                 robosoc_runtime::config::VisionKind::Camera
             };
             let mut params = match &a.params {
-                Some(p) => Some(robosoc_runtime::config::read_params(p).map_err(Failure::usage)?),
+                Some(p) => Some(robosoc_runtime::config::read_params(p)?),
                 None => None,
             };
             if a.prediction == "off" {
@@ -163,12 +163,7 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
         }
         ExperimentCommand::Strength(a) => {
             let mut cfg = match &a.config {
-                Some(p) => {
-                    let text = std::fs::read_to_string(p)
-                        .map_err(|e| Failure::usage(format!("cannot read {}: {e}", p.display())))?;
-                    robosoc_runtime::config::MatchConfig::from_toml(&text)
-                        .map_err(|e| Failure::usage(format!("{}: {e}", p.display())))?
-                }
+                Some(p) => robosoc_runtime::config::MatchConfig::load(p)?,
                 None => robosoc_runtime::config::MatchConfig::default(),
             };
             cfg.team_mut(robosoc_geom::Side::Home).strategy = a.home;
@@ -176,7 +171,7 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
             cfg.field_preset = a.field;
             cfg.field = None;
             cfg.duration = Some(a.duration);
-            cfg.validate().map_err(Failure::usage)?;
+            cfg.validate()?;
             let r = ex::strength(&cfg, a.seeds, a.first_seed).map_err(Failure::usage)?;
             crate::report::print_report(a.json, &r, ex::strength_text)
         }

@@ -7,7 +7,7 @@ use robosoc_analysis::chart_spec::{draw, ChartSpec, CHART_KINDS};
 use robosoc_log::read_log;
 use std::path::PathBuf;
 
-use crate::Failure;
+use crate::failure::Failure;
 
 /// `robosoc plot`
 #[derive(Args)]

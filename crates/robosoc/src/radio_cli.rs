@@ -2,7 +2,7 @@
 //! §1.2) — a UDP→serial radio bridge that stops every robot when commands fall silent, and a
 //! bench tool that sends one wheel command to one robot over a serial port or a UDP bridge.
 
-use crate::Failure;
+use crate::failure::Failure;
 use clap::{Args, Subcommand};
 use robosoc_geom::WheelSpeeds;
 use robosoc_radio::{self as radio, Radio, RadioFormat, SerialLink};

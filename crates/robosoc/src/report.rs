@@ -1,6 +1,6 @@
 //! Printing a command's result: pretty JSON with `--json`, its text table otherwise.
 
-use crate::Failure;
+use crate::failure::Failure;
 use serde::Serialize;
 
 /// Prints `value` as pretty JSON when `json`, else the text `text` makes; the error carries

@@ -6,8 +6,8 @@ use clap::Args;
 use robosoc_analysis::recording::{self, csv, text, StatsQuery};
 use std::path::PathBuf;
 
+use crate::failure::Failure;
 use crate::report::print_report;
-use crate::Failure;
 
 /// `robosoc stats`
 #[derive(Args)]

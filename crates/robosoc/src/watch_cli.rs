@@ -3,7 +3,7 @@
 //! of the stream as a match log (`--record`), reconnects after a broken link, and, with the
 //! controller token, sends parameter changes (`--set`) exactly once.
 
-use crate::Failure;
+use crate::failure::Failure;
 use clap::Args;
 use futures_util::{SinkExt, StreamExt};
 use prost::Message as _;

@@ -146,7 +146,7 @@ fn errors_are_one_clear_line_with_the_right_exit_code() {
                 "--params".into(),
                 "/nonexistent/p.toml".into(),
             ],
-            2,
+            1,
             "cannot read /nonexistent/p.toml",
         ),
         (
@@ -203,7 +203,7 @@ fn errors_are_one_clear_line_with_the_right_exit_code() {
                 "--thresholds".into(),
                 "/nonexistent.toml".into(),
             ],
-            2,
+            1,
             "cannot read thresholds",
         ),
         (
@@ -539,5 +539,39 @@ fn stats_from_the_positions_index_equal_stats_from_the_frames() {
             v
         };
         assert_eq!(stats(&log), stats(&cut), "{extra:?}");
+    }
+}
+
+#[test]
+fn the_same_bad_config_gives_the_same_exit_code_in_every_command() {
+    // Before: an unreadable config exited 1 in `match` and 2 in `play` and `experiment`. Now
+    // an unreadable file is an I/O failure (1) and a file that does not parse a usage error
+    // (2), wherever it is given.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "sed = 3\n").unwrap();
+    let bad = bad.to_str().unwrap().to_string();
+    let commands: Vec<Vec<&str>> = vec![
+        vec!["match", "--duration", "1"],
+        vec!["play", "--fira", "--seconds", "1"],
+        vec!["experiment", "strength", "--seeds", "1"],
+        vec!["sim", "serve", "--fira", "--fast", "--duration", "1"],
+    ];
+    for cmd in &commands {
+        for (file, code, text) in [
+            (
+                "/nonexistent/config.toml",
+                1,
+                "cannot read config /nonexistent/config.toml",
+            ),
+            (bad.as_str(), 2, "unknown field"),
+        ] {
+            let mut args = cmd.clone();
+            args.extend(["--config", file]);
+            let (got, _, err) = robosoc(&args);
+            assert_eq!(got, code, "{args:?}: {err}");
+            assert!(err.contains(text), "{args:?}: {err}");
+            assert_eq!(err.lines().count(), 1, "{args:?}: one line: {err}");
+        }
     }
 }

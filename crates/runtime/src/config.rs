@@ -268,6 +268,16 @@ impl MatchConfig {
         toml::from_str(text).map_err(|e| Error::Invalid(e.to_string().trim().replace('\n', " ")))
     }
 
+    /// Reads a configuration file: a file that cannot be read is an I/O failure (exit code 1
+    /// on the command line), one that does not parse a usage error (exit code 2) — the same in
+    /// every command.
+    pub fn load(path: &std::path::Path) -> crate::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(format!("cannot read config {}", path.display()), e))?;
+        Self::from_toml(&text)
+            .map_err(|e| Error::Invalid(format!("config {}: {e}", path.display())))
+    }
+
     /// The configuration as TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
@@ -388,10 +398,11 @@ fn side_index(side: Side) -> usize {
     }
 }
 
-/// Reads and validates an `stbc` parameter set (TOML) from a file, naming the file in errors.
+/// Reads and validates an `stbc` parameter set (TOML) from a file, naming the file in errors: a
+/// file that cannot be read is an I/O failure, one that does not parse a usage error.
 pub fn read_params(path: &std::path::Path) -> crate::Result<robosoc_play::StbcParams> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        .map_err(|e| Error::io(format!("cannot read {}", path.display()), e))?;
     Ok(robosoc_play::StbcParams::from_toml(&text)
         .map_err(|e| format!("{}: {e}", path.display()))?)
 }

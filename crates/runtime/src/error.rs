@@ -61,10 +61,10 @@ impl Error {
             Error::Invalid(_)
             | Error::Geom(_)
             | Error::Sim(_)
-            | Error::Vision(_)
             | Error::Track(_)
             | Error::Motion(_)
             | Error::Play(_) => true,
+            Error::Vision(e) => !e.is_io(),
             Error::Analysis(e) => e.is_usage(),
             Error::Io { .. } | Error::Capture(_) | Error::Log(_) => false,
         }

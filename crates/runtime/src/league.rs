@@ -39,11 +39,7 @@ fn io_fail(what: &str, e: std::io::Error) -> Fail {
 
 fn load_config(p: &Option<PathBuf>) -> Result<MatchConfig, Fail> {
     match p {
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| usage(format!("cannot read config {}: {e}", p.display())))?;
-            MatchConfig::from_toml(&text).map_err(|e| usage(format!("{}: {e}", p.display())))
-        }
+        Some(p) => MatchConfig::load(p),
         None => Ok(MatchConfig::default()),
     }
 }

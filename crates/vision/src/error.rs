@@ -14,6 +14,16 @@ pub enum Error {
         /// Why.
         message: String,
     },
+    /// A file could not be read or written (an I/O failure, not a usage error).
+    #[error("{what} {}: {message}", path.display())]
+    Unreadable {
+        /// What was being done (`cannot read thresholds`, `cannot write`, …).
+        what: &'static str,
+        /// The file.
+        path: std::path::PathBuf,
+        /// The system's reason.
+        message: String,
+    },
     /// A malformed argument or image region; the message says which.
     #[error("{0}")]
     BadInput(String),
@@ -104,6 +114,24 @@ pub(crate) fn invalid(name: impl Into<String>, reason: impl Into<String>) -> Err
 }
 
 impl Error {
+    /// An I/O failure while doing `what` on `path`.
+    pub fn unreadable(
+        what: &'static str,
+        path: &std::path::Path,
+        e: impl std::fmt::Display,
+    ) -> Self {
+        Error::Unreadable {
+            what,
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        }
+    }
+
+    /// True when a file could not be read or written (the rest are bad settings or input).
+    pub fn is_io(&self) -> bool {
+        matches!(self, Error::Unreadable { .. })
+    }
+
     /// A file error while doing `what` on `path`.
     pub fn file(what: &'static str, path: &std::path::Path, e: impl std::fmt::Display) -> Self {
         Error::File {

@@ -47,8 +47,8 @@ fn default_max_sep() -> f64 {
 impl ThresholdsFile {
     /// Reads a thresholds file.
     pub fn load(p: &Path) -> Result<Self, Error> {
-        let text =
-            std::fs::read_to_string(p).map_err(|e| Error::file("cannot read thresholds", p, e))?;
+        let text = std::fs::read_to_string(p)
+            .map_err(|e| Error::unreadable("cannot read thresholds", p, e))?;
         toml::from_str(&text)
             .map_err(|e| Error::file("thresholds", p, e.to_string().trim().replace('\n', " ")))
     }
@@ -57,11 +57,11 @@ impl ThresholdsFile {
     pub fn save(&self, p: &Path) -> Result<(), Error> {
         let text = format!(
             "# robosoc vision thresholds (written by `robosoc vision calibrate`)\n{}",
-            toml::to_string(self).map_err(|e| Error::file("cannot write", p, e))?
+            toml::to_string(self).map_err(|e| Error::unreadable("cannot write", p, e))?
         );
         let tmp = p.with_extension("toml.tmp");
-        std::fs::write(&tmp, text).map_err(|e| Error::file("cannot write", &tmp, e))?;
-        std::fs::rename(&tmp, p).map_err(|e| Error::file("cannot write", p, e))
+        std::fs::write(&tmp, text).map_err(|e| Error::unreadable("cannot write", &tmp, e))?;
+        std::fs::rename(&tmp, p).map_err(|e| Error::unreadable("cannot write", p, e))
     }
 
     /// The classes in pipeline order (ball, home, away, id0…); absent ones never match.
@@ -194,7 +194,7 @@ pub struct LandmarkPoint {
 /// Fits a calibration from a landmarks file.
 pub fn load_calibration(p: &Path, width: u32, height: u32) -> Result<Calibration, Error> {
     let text =
-        std::fs::read_to_string(p).map_err(|e| Error::file("cannot read landmarks", p, e))?;
+        std::fs::read_to_string(p).map_err(|e| Error::unreadable("cannot read landmarks", p, e))?;
     let file: LandmarksFile = toml::from_str(&text)
         .map_err(|e| Error::file("landmarks", p, e.to_string().trim().replace('\n', " ")))?;
     let field = FieldPreset::from_name(&file.field)
