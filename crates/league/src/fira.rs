@@ -35,13 +35,13 @@ pub enum Colour {
 
 impl Colour {
     /// Parses `blue` or `yellow`.
-    pub fn parse(s: &str) -> Result<Colour, String> {
+    pub fn parse(s: &str) -> crate::Result<Colour> {
         match s {
             "blue" => Ok(Colour::Blue),
             "yellow" => Ok(Colour::Yellow),
-            o => Err(format!(
+            o => Err(crate::Error::Invalid(format!(
                 "unknown team colour '{o}' (expected blue or yellow)"
-            )),
+            ))),
         }
     }
     /// The colour's name.
@@ -312,11 +312,11 @@ pub fn replacement_packet(robots: &[(RobotId, Pose)], ball: Option<(Vec2, Vec2)>
 }
 
 /// Decodes an `Environment` datagram (errors name the message, never panic).
-pub fn decode_environment(bytes: &[u8]) -> Result<Environment, String> {
-    Environment::decode(bytes).map_err(|e| format!("malformed FIRASim Environment: {e}"))
+pub fn decode_environment(bytes: &[u8]) -> crate::Result<Environment> {
+    Environment::decode(bytes).map_err(crate::Error::malformed("FIRASim Environment"))
 }
 
 /// Decodes a `Packet` datagram.
-pub fn decode_packet(bytes: &[u8]) -> Result<Packet, String> {
-    Packet::decode(bytes).map_err(|e| format!("malformed FIRASim Packet: {e}"))
+pub fn decode_packet(bytes: &[u8]) -> crate::Result<Packet> {
+    Packet::decode(bytes).map_err(crate::Error::malformed("FIRASim Packet"))
 }

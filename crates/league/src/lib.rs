@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+mod error;
 pub mod fira;
 pub mod node;
 pub mod nodes;
@@ -18,6 +19,8 @@ pub mod ssl;
 pub mod ssl_vision;
 pub mod udp;
 pub mod vssref;
+
+pub use error::{Error, Result};
 
 /// The ecosystem's generated messages, from our own `.proto` files written after the public
 /// definitions: SSL-Vision (`SSL_*`, no package), FIRASim (`fira_message`) and VSSReferee

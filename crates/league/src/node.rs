@@ -79,19 +79,19 @@ pub fn encode(msg: Msg) -> Vec<u8> {
 }
 
 /// Decodes a server-to-node datagram.
-pub fn decode(bytes: &[u8]) -> Result<Msg, String> {
+pub fn decode(bytes: &[u8]) -> crate::Result<Msg> {
     ServerToNode::decode(bytes)
-        .map_err(|e| format!("malformed node message: {e}"))?
+        .map_err(crate::Error::malformed("node message"))?
         .msg
-        .ok_or_else(|| "node message with nothing in it".to_string())
+        .ok_or(crate::Error::Empty("node message with nothing in it"))
 }
 
 /// Decodes a feed datagram.
-pub fn decode_feed(bytes: &[u8]) -> Result<CameraFeed, String> {
-    CameraFeed::decode(bytes).map_err(|e| format!("malformed CameraFeed: {e}"))
+pub fn decode_feed(bytes: &[u8]) -> crate::Result<CameraFeed> {
+    CameraFeed::decode(bytes).map_err(crate::Error::malformed("CameraFeed"))
 }
 
 /// Decodes a control datagram.
-pub fn decode_control(bytes: &[u8]) -> Result<NodeControl, String> {
-    NodeControl::decode(bytes).map_err(|e| format!("malformed NodeControl: {e}"))
+pub fn decode_control(bytes: &[u8]) -> crate::Result<NodeControl> {
+    NodeControl::decode(bytes).map_err(crate::Error::malformed("NodeControl"))
 }

@@ -75,21 +75,27 @@ pub struct MergedVision {
 
 impl MergedVision {
     /// Binds the server's socket and addresses the nodes of `n`.
-    pub fn new(n: &NodesConfig) -> Result<Self, String> {
+    pub fn new(n: &NodesConfig) -> crate::Result<Self> {
         if n.nodes.len() != 2 {
-            return Err("vision.nodes.nodes must name two nodes (left, right)".into());
+            return Err(crate::Error::Invalid(
+                "vision.nodes.nodes must name two nodes (left, right)".into(),
+            ));
         }
         if !(n.hysteresis.is_finite() && n.hysteresis >= 0.0) {
-            return Err("vision.nodes.hysteresis must be >= 0".into());
+            return Err(crate::Error::Invalid(
+                "vision.nodes.hysteresis must be >= 0".into(),
+            ));
         }
         if !(n.overlap.is_finite() && n.overlap > 0.0 && n.overlap < 0.9) {
-            return Err("vision.nodes.overlap must be within (0, 0.9)".into());
+            return Err(crate::Error::Invalid(
+                "vision.nodes.overlap must be within (0, 0.9)".into(),
+            ));
         }
         let listen = udp::parse_addr("vision.nodes.listen", &n.listen)?;
         let inp = udp::receiver(listen, Ipv4Addr::LOCALHOST, Duration::from_millis(1))
-            .map_err(|e| format!("vision server socket {listen}: {e}"))?;
+            .map_err(|e| crate::Error::socket(format!("vision server socket {listen}"), e))?;
         let out = UdpSocket::bind((Ipv4Addr::UNSPECIFIED, 0))
-            .map_err(|e| format!("vision server socket: {e}"))?;
+            .map_err(|e| crate::Error::socket("vision server socket", e))?;
         let nodes = n
             .nodes
             .iter()
@@ -101,7 +107,7 @@ impl MergedVision {
                     latest: None,
                 })
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<crate::Result<Vec<_>>>()?;
         Ok(MergedVision {
             out,
             inp,

@@ -220,6 +220,6 @@ pub fn encode(detection: Option<SslDetectionFrame>, geometry: Option<SslGeometry
 }
 
 /// Decodes a datagram; a malformed one is an error message, never a panic.
-pub fn decode(bytes: &[u8]) -> Result<SslWrapperPacket, String> {
-    SslWrapperPacket::decode(bytes).map_err(|e| format!("malformed SSL_WrapperPacket: {e}"))
+pub fn decode(bytes: &[u8]) -> crate::Result<SslWrapperPacket> {
+    SslWrapperPacket::decode(bytes).map_err(crate::Error::malformed("SSL_WrapperPacket"))
 }

@@ -55,14 +55,16 @@ pub struct SslVisionSource {
 
 impl SslVisionSource {
     /// Joins the group (or binds the address) of `cfg`.
-    pub fn new(cfg: &SslVisionConfig) -> Result<Self, String> {
+    pub fn new(cfg: &SslVisionConfig) -> crate::Result<Self> {
         let addr = udp::parse_addr("vision.ssl_vision.addr", &cfg.addr)?;
-        let iface: Ipv4Addr = cfg
-            .iface
-            .parse()
-            .map_err(|_| format!("vision.ssl_vision.iface: '{}' is not IPv4", cfg.iface))?;
+        let iface: Ipv4Addr = cfg.iface.parse().map_err(|_| {
+            crate::Error::Invalid(format!(
+                "vision.ssl_vision.iface: '{}' is not IPv4",
+                cfg.iface
+            ))
+        })?;
         let sock = udp::receiver(addr, iface, Duration::from_millis(1))
-            .map_err(|e| format!("SSL-Vision socket {addr}: {e}"))?;
+            .map_err(|e| crate::Error::socket(format!("SSL-Vision socket {addr}"), e))?;
         Ok(SslVisionSource {
             sock,
             wait: Duration::from_millis(cfg.wait_ms),
@@ -137,13 +139,13 @@ pub struct SslPublisher {
 
 impl SslPublisher {
     /// Sends to `addr` through `iface`, with the geometry of the log's metadata.
-    pub fn new(addr: &str, iface: &str, meta: &proto::Metadata) -> Result<Self, String> {
+    pub fn new(addr: &str, iface: &str, meta: &proto::Metadata) -> crate::Result<Self> {
         let addr = udp::parse_addr("--ssl-out", addr)?;
         let iface: Ipv4Addr = iface
             .parse()
-            .map_err(|_| format!("--ssl-iface: '{iface}' is not IPv4"))?;
-        let sock =
-            udp::sender(addr, iface).map_err(|e| format!("SSL-Vision output {addr}: {e}"))?;
+            .map_err(|_| crate::Error::Invalid(format!("--ssl-iface: '{iface}' is not IPv4")))?;
+        let sock = udp::sender(addr, iface)
+            .map_err(|e| crate::Error::socket(format!("SSL-Vision output {addr}"), e))?;
         let field = meta
             .field
             .as_ref()

@@ -14,9 +14,11 @@ use std::time::Duration;
 pub const MAX_DATAGRAM: usize = 65_507;
 
 /// Parses `HOST:PORT` (IPv4), naming the option in the error.
-pub fn parse_addr(what: &str, s: &str) -> Result<SocketAddrV4, String> {
+pub fn parse_addr(what: &str, s: &str) -> crate::Result<SocketAddrV4> {
     s.parse::<SocketAddrV4>().map_err(|_| {
-        format!("{what}: '{s}' is not an IPv4 address with a port (e.g. 224.5.23.2:10006)")
+        crate::Error::Invalid(format!(
+            "{what}: '{s}' is not an IPv4 address with a port (e.g. 224.5.23.2:10006)"
+        ))
     })
 }
 

@@ -115,13 +115,13 @@ pub fn placement_poses(p: &VssRefPlacement) -> Option<(Colour, Vec<(u32, Pose)>)
 }
 
 /// Decodes a command datagram (a malformed one is an error message, never a panic).
-pub fn decode_command(bytes: &[u8]) -> Result<VssRefCommand, String> {
-    VssRefCommand::decode(bytes).map_err(|e| format!("malformed VSSRef_Command: {e}"))
+pub fn decode_command(bytes: &[u8]) -> crate::Result<VssRefCommand> {
+    VssRefCommand::decode(bytes).map_err(crate::Error::malformed("VSSRef_Command"))
 }
 
 /// Decodes a placement datagram.
-pub fn decode_placement(bytes: &[u8]) -> Result<VssRefPlacement, String> {
-    VssRefPlacement::decode(bytes).map_err(|e| format!("malformed VSSRef_Placement: {e}"))
+pub fn decode_placement(bytes: &[u8]) -> crate::Result<VssRefPlacement> {
+    VssRefPlacement::decode(bytes).map_err(crate::Error::malformed("VSSRef_Placement"))
 }
 
 /// The foul's name as VSSRef spells it.

@@ -352,5 +352,8 @@ fn malformed_packets_never_panic() {
     }
     assert!(errors > 0, "truncations must be reported as errors");
     let e = ssl::decode(&[0x0a, 0x05, 0x01]).unwrap_err();
-    assert!(e.starts_with("malformed SSL_WrapperPacket"), "{e}");
+    assert!(
+        e.to_string().starts_with("malformed SSL_WrapperPacket"),
+        "{e}"
+    );
 }

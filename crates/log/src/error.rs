@@ -9,6 +9,9 @@ pub enum Error {
     /// The file is not a robosoc MCAP log, or nothing usable could be recovered from it.
     #[error("{0}")]
     Format(String),
+    /// Tracking data that cannot be imported: a malformed row, metadata or pitch.
+    #[error("{0}")]
+    Import(String),
     /// A positions-index attachment that cannot be decoded.
     #[error("positions index: {0}")]
     PositionIndex(&'static str),
@@ -20,5 +23,17 @@ pub type LogError = Error;
 impl From<Error> for String {
     fn from(e: Error) -> String {
         e.to_string()
+    }
+}
+
+impl From<String> for Error {
+    fn from(message: String) -> Self {
+        Error::Import(message)
+    }
+}
+
+impl From<&str> for Error {
+    fn from(message: &str) -> Self {
+        Error::Import(message.into())
     }
 }

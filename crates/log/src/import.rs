@@ -4,7 +4,7 @@
 //! on human football too. Positions become the log's tracked positions, in metres with the
 //! origin at the pitch centre and y up.
 
-use crate::{proto, LogWriter};
+use crate::{proto, Error, LogWriter};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -232,8 +232,8 @@ fn write(
     meta: proto::Metadata,
     frames: &[ImportFrame],
     rate: f64,
-) -> Result<(), String> {
-    let mut w = LogWriter::create(out, &meta).map_err(|e| format!("{}: {e}", out.display()))?;
+) -> Result<(), Error> {
+    let mut w = LogWriter::create(out, &meta)?;
     for f in frames {
         let i = f.number;
         let frame = proto::Frame {
@@ -261,10 +261,9 @@ fn write(
             half: 1,
             ..Default::default()
         };
-        w.write_frame(&frame)
-            .map_err(|e| format!("{}: {e}", out.display()))?;
+        w.write_frame(&frame)?;
     }
-    w.finish().map_err(|e| format!("{}: {e}", out.display()))
+    w.finish()
 }
 
 fn objects(frames: &[ImportFrame]) -> Vec<(i32, u32)> {
@@ -279,12 +278,12 @@ fn objects(frames: &[ImportFrame]) -> Vec<(i32, u32)> {
 
 /// Imports an EPTS recording (`data` text, `meta` XML) into the log `out`; players weigh
 /// `mass` kg (work statistics).
-pub fn epts(data: &Path, meta: &Path, out: &Path, mass: f64) -> Result<ImportSummary, String> {
+pub fn epts(data: &Path, meta: &Path, out: &Path, mass: f64) -> Result<ImportSummary, Error> {
     let xml = std::fs::read_to_string(meta)
-        .map_err(|e| format!("cannot read {}: {e}", meta.display()))?;
+        .map_err(|e| Error::Io(format!("cannot read {}", meta.display()), e))?;
     let m = read_meta(&xml).map_err(|e| format!("{}: {e}", meta.display()))?;
     let text = std::fs::read_to_string(data)
-        .map_err(|e| format!("cannot read {}: {e}", data.display()))?;
+        .map_err(|e| Error::Io(format!("cannot read {}", data.display()), e))?;
     // Normalised 0..1 with y downwards → metres, centre origin, y up.
     let to_m = |x: f64, y: f64| ((x - 0.5) * m.length, (0.5 - y) * m.width);
     let mut frames = Vec::new();
@@ -299,7 +298,8 @@ pub fn epts(data: &Path, meta: &Path, out: &Path, mass: f64) -> Result<ImportSum
                 "{}:{}: the line does not match the metadata's data format",
                 data.display(),
                 ln + 1
-            ));
+            )
+            .into());
         }
         // The frame count, when the format has one: recordings may skip frames.
         let number = match values.get("string:frameCount") {
@@ -309,7 +309,8 @@ pub fn epts(data: &Path, meta: &Path, out: &Path, mass: f64) -> Result<ImportSum
                     "{}:{}: the frame count is not a whole number",
                     data.display(),
                     ln + 1
-                ))
+                )
+                .into())
             }
             None => frames.len() as u64,
         };
@@ -322,7 +323,8 @@ pub fn epts(data: &Path, meta: &Path, out: &Path, mass: f64) -> Result<ImportSum
                 data.display(),
                 ln + 1,
                 frames.last().map_or(0, |p: &ImportFrame| p.number)
-            ));
+            )
+            .into());
         }
         let mut f = ImportFrame {
             number,
@@ -359,7 +361,7 @@ pub fn epts(data: &Path, meta: &Path, out: &Path, mass: f64) -> Result<ImportSum
         frames.push(f);
     }
     if frames.is_empty() {
-        return Err(format!("{}: no frames", data.display()));
+        return Err(format!("{}: no frames", data.display()).into());
     }
     let first = frames[0].number;
     for f in &mut frames {
@@ -386,12 +388,12 @@ pub fn csv(
     rate: f64,
     pitch: (f64, f64),
     mass: f64,
-) -> Result<ImportSummary, String> {
+) -> Result<ImportSummary, Error> {
     if !(rate > 0.0 && pitch.0 > 0.0 && pitch.1 > 0.0) {
         return Err("frame rate and pitch size must be positive".into());
     }
     let text = std::fs::read_to_string(data)
-        .map_err(|e| format!("cannot read {}: {e}", data.display()))?;
+        .map_err(|e| Error::Io(format!("cannot read {}", data.display()), e))?;
     let mut frames: Vec<ImportFrame> = Vec::new();
     for (ln, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -401,16 +403,12 @@ pub fn csv(
         let bad = || format!("{}:{}: expected frame,object,x,y", data.display(), ln + 1);
         let cols: Vec<&str> = line.split(',').map(str::trim).collect();
         let [frame, object, x, y] = cols[..] else {
-            return Err(bad());
+            return Err(bad().into());
         };
         let frame: usize = frame.parse().map_err(|_| bad())?;
         let (x, y): (f64, f64) = (x.parse().map_err(|_| bad())?, y.parse().map_err(|_| bad())?);
         if frame > 10_000_000 {
-            return Err(format!(
-                "{}:{}: frame number too large",
-                data.display(),
-                ln + 1
-            ));
+            return Err(format!("{}:{}: frame number too large", data.display(), ln + 1).into());
         }
         while frames.len() <= frame {
             let number = frames.len() as u64;
@@ -427,14 +425,14 @@ pub fn csv(
             let team = match team {
                 "home" => proto::Team::Home as i32,
                 "away" => proto::Team::Away as i32,
-                _ => return Err(bad()),
+                _ => return Err(bad().into()),
             };
             let id: u32 = id.parse().map_err(|_| bad())?;
             f.players.push((team, id, x, y));
         }
     }
     if frames.is_empty() {
-        return Err(format!("{}: no rows", data.display()));
+        return Err(format!("{}: no rows", data.display()).into());
     }
     let objs = objects(&frames);
     let home = objs

@@ -11,6 +11,40 @@
 #![forbid(unsafe_code)]
 
 use robosoc_geom::WheelSpeeds;
+
+/// Why a radio link or format could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A format or link specification that is wrong; the message names it (a usage error).
+    #[error("{0}")]
+    Invalid(String),
+    /// The serial port or the bridge socket could not be opened.
+    #[error("{0}")]
+    Open(String),
+    /// A bridge address that is not an address.
+    #[error(transparent)]
+    Address(#[from] robosoc_league::Error),
+}
+
+impl Error {
+    /// True for errors in what the user asked for.
+    pub fn is_usage(&self) -> bool {
+        match self {
+            Error::Invalid(_) => true,
+            Error::Address(e) => e.is_usage(),
+            Error::Open(_) => false,
+        }
+    }
+}
+
+impl From<String> for Error {
+    fn from(message: String) -> Self {
+        Error::Invalid(message)
+    }
+}
+
+/// The result of setting up a radio.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
 use std::io::{self, Write};
 use std::net::UdpSocket;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -60,7 +94,7 @@ fn parse_byte(v: &str) -> Option<u8> {
 
 impl RadioFormat {
     /// Parses `start=0xAA,bytes=1,scale=1.5,checksum=xor` (any subset; the rest default).
-    pub fn parse(s: &str) -> Result<RadioFormat, String> {
+    pub fn parse(s: &str) -> Result<RadioFormat> {
         let mut f = RadioFormat::default();
         for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
             let (k, v) = part
@@ -75,7 +109,11 @@ impl RadioFormat {
                     f.speed_bytes = match v {
                         "1" => 1,
                         "2" => 2,
-                        _ => return Err(format!("radio format: bytes must be 1 or 2, got '{v}'")),
+                        _ => {
+                            return Err(
+                                format!("radio format: bytes must be 1 or 2, got '{v}'").into()
+                            )
+                        }
                     }
                 }
                 "scale" => {
@@ -93,14 +131,16 @@ impl RadioFormat {
                         _ => {
                             return Err(format!(
                                 "radio format: checksum must be none, xor or sum, got '{v}'"
-                            ))
+                            )
+                            .into())
                         }
                     }
                 }
                 _ => {
                     return Err(format!(
                         "radio format: unknown key '{k}' (start, bytes, scale, checksum)"
-                    ))
+                    )
+                    .into())
                 }
             }
         }
@@ -199,11 +239,15 @@ pub struct SerialLink {
 
 impl SerialLink {
     /// Opens `path` at `baud` 8N1.
-    pub fn open(path: &str, baud: u32) -> Result<SerialLink, String> {
+    pub fn open(path: &str, baud: u32) -> Result<SerialLink> {
         let port = serialport::new(path, baud)
             .timeout(Duration::from_millis(100))
             .open()
-            .map_err(|e| format!("cannot open serial port {path} at {baud} baud: {e}"))?;
+            .map_err(|e| {
+                Error::Open(format!(
+                    "cannot open serial port {path} at {baud} baud: {e}"
+                ))
+            })?;
         Ok(SerialLink {
             port,
             path: path.into(),
@@ -229,10 +273,10 @@ pub struct UdpLink {
 
 impl UdpLink {
     /// Sends to `dest` (`HOST:PORT`).
-    pub fn connect(dest: &str) -> Result<UdpLink, String> {
+    pub fn connect(dest: &str) -> Result<UdpLink> {
         let addr = robosoc_league::udp::parse_addr("radio bridge", dest)?;
         let sock = robosoc_league::udp::sender(addr, std::net::Ipv4Addr::LOCALHOST)
-            .map_err(|e| format!("radio bridge {dest}: {e}"))?;
+            .map_err(|e| Error::Open(format!("radio bridge {dest}: {e}")))?;
         Ok(UdpLink {
             sock,
             dest: dest.into(),
@@ -255,7 +299,7 @@ impl RadioLink for UdpLink {
 }
 
 /// Opens a link from `serial:PATH[@BAUD]` or `udp:HOST:PORT`.
-pub fn open_link(spec: &str, default_baud: u32) -> Result<Box<dyn RadioLink>, String> {
+pub fn open_link(spec: &str, default_baud: u32) -> Result<Box<dyn RadioLink>> {
     if let Some(rest) = spec.strip_prefix("serial:") {
         let (path, baud) = match rest.rsplit_once('@') {
             Some((p, b)) => (
@@ -269,9 +313,7 @@ pub fn open_link(spec: &str, default_baud: u32) -> Result<Box<dyn RadioLink>, St
     } else if let Some(rest) = spec.strip_prefix("udp:") {
         Ok(Box::new(UdpLink::connect(rest)?))
     } else {
-        Err(format!(
-            "radio: '{spec}' is neither serial:PATH[@BAUD] nor udp:HOST:PORT"
-        ))
+        Err(format!("radio: '{spec}' is neither serial:PATH[@BAUD] nor udp:HOST:PORT").into())
     }
 }
 

@@ -193,21 +193,23 @@ fn decode_resynchronises_and_rejects_bad_checksums() {
 #[test]
 fn format_parse() {
     assert_eq!(
-        RadioFormat::parse("start=0x7E,bytes=2,scale=2,checksum=sum"),
-        Ok(sum_format())
+        RadioFormat::parse("start=0x7E,bytes=2,scale=2,checksum=sum").ok(),
+        Some(sum_format())
     );
-    assert_eq!(RadioFormat::parse(""), Ok(RadioFormat::default()));
+    assert_eq!(RadioFormat::parse("").ok(), Some(RadioFormat::default()));
     assert_eq!(
-        RadioFormat::parse(" checksum=none , start=126 "),
-        Ok(RadioFormat {
+        RadioFormat::parse(" checksum=none , start=126 ").ok(),
+        Some(RadioFormat {
             start: 0x7E,
             checksum: Checksum::None,
             ..RadioFormat::default()
         })
     );
     assert_eq!(
-        RadioFormat::parse("checksum=xor,scale=0.5").map(|f| (f.checksum, f.scale)),
-        Ok((Checksum::Xor, 0.5))
+        RadioFormat::parse("checksum=xor,scale=0.5")
+            .ok()
+            .map(|f| (f.checksum, f.scale)),
+        Some((Checksum::Xor, 0.5))
     );
     // One clear message per mistake, naming the offending part.
     for (bad, needle) in [
@@ -225,7 +227,7 @@ fn format_parse() {
             "checksum must be none, xor or sum, got 'crc'",
         ),
     ] {
-        let e = RadioFormat::parse(bad).expect_err(bad);
+        let e = RadioFormat::parse(bad).expect_err(bad).to_string();
         assert!(e.starts_with("radio format: "), "{bad}: {e}");
         assert!(e.contains(needle), "{bad}: {e}");
         assert!(!e.contains('\n'), "{bad}: {e}");
@@ -309,7 +311,8 @@ fn open_link_specs() {
     ] {
         let e = robosoc_radio::open_link(spec, 115200)
             .err()
-            .unwrap_or_else(|| panic!("{spec} opened"));
+            .unwrap_or_else(|| panic!("{spec} opened"))
+            .to_string();
         assert!(e.contains(needle), "{spec}: {e}");
     }
 }
@@ -475,7 +478,7 @@ fn serial_link_over_pty() {
 
     // The port is held exclusively while open.
     let e = SerialLink::open(&pty.a, 115200).err().expect("second open");
-    assert!(e.contains("cannot open serial port"), "{e}");
+    assert!(e.to_string().contains("cannot open serial port"), "{e}");
     drop(radio);
 
     // A 2-byte format, and a link opened through open_link with a baud rate.

@@ -37,6 +37,15 @@ pub enum Error {
     /// A strategy or its parameter set is invalid.
     #[error(transparent)]
     Play(#[from] robosoc_play::Error),
+    /// A league message, address or socket.
+    #[error(transparent)]
+    League(#[from] robosoc_league::Error),
+    /// A radio format or link.
+    #[error(transparent)]
+    Radio(#[from] robosoc_radio::Error),
+    /// The web server.
+    #[error(transparent)]
+    Web(#[from] robosoc_web::Error),
     /// Statistics or a chart could not be computed.
     #[error(transparent)]
     Analysis(#[from] robosoc_analysis::Error),
@@ -66,6 +75,9 @@ impl Error {
             | Error::Play(_) => true,
             Error::Vision(e) => !e.is_io(),
             Error::Analysis(e) => e.is_usage(),
+            Error::League(e) => e.is_usage(),
+            Error::Radio(e) => e.is_usage(),
+            Error::Web(e) => e.is_usage(),
             Error::Io { .. } | Error::Capture(_) | Error::Log(_) => false,
         }
     }

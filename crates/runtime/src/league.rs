@@ -29,8 +29,8 @@ use robosoc_log::{proto, record, LogWriter};
 
 type Fail = Error;
 
-fn usage(e: impl Into<String>) -> Fail {
-    Error::Invalid(e.into())
+fn usage(e: impl std::fmt::Display) -> Fail {
+    Error::Invalid(e.to_string())
 }
 
 fn io_fail(what: &str, e: std::io::Error) -> Fail {

@@ -51,17 +51,17 @@ impl WebAnalyst {
 }
 
 impl Analyst for WebAnalyst {
-    fn stats(&self, d: &ReplayData, p: &Params) -> Result<Value, String> {
+    fn stats(&self, d: &ReplayData, p: &Params) -> Result<Value, robosoc_web::Error> {
         let args = params_query(Path::new(&d.label), p).map_err(|e| e.to_string())?;
         let rec = self.recording(d, args.source(), args.preset())?;
         let (from, to) = window(&args, d.frame_rate()).map_err(|e| e.to_string())?;
         let r = report(&rec, &args, from, to).map_err(|e| e.to_string())?;
-        serde_json::to_value(&r).map_err(|e| e.to_string())
+        Ok(serde_json::to_value(&r).map_err(|e| e.to_string())?)
     }
 
-    fn chart(&self, d: &ReplayData, p: &Params) -> Result<String, String> {
+    fn chart(&self, d: &ReplayData, p: &Params) -> Result<String, robosoc_web::Error> {
         let spec = ChartSpec::from_params(p).map_err(|e| e.to_string())?;
-        chart_svg(&spec, Path::new(&d.label), &d.meta, &d.frames).map_err(|e| e.to_string())
+        Ok(chart_svg(&spec, Path::new(&d.label), &d.meta, &d.frames).map_err(|e| e.to_string())?)
     }
 }
 

@@ -144,11 +144,12 @@ fn camera(m: &proto::Metadata) -> Option<PinholeCamera> {
         })
 }
 
-fn parse_u64(q: &Params, name: &str) -> Result<Option<u64>, String> {
+fn parse_u64(q: &Params, name: &str) -> Result<Option<u64>, crate::Error> {
     q.get(name)
         .map(|s| {
-            s.parse::<u64>()
-                .map_err(|_| format!("{name}: '{s}' is not a frame number"))
+            s.parse::<u64>().map_err(|_| {
+                crate::Error::BadRequest(format!("{name}: '{s}' is not a frame number"))
+            })
         })
         .transpose()
 }
@@ -166,23 +167,22 @@ fn health_name(h: i32) -> &'static str {
 /// What `/api/frames` answers: frames `from..to` (frame numbers, `to` exclusive, at most
 /// [`MAX_FRAMES_PER_REQUEST`]) with every known object's pose from `source`. An object
 /// without a valid pose in a frame is reported `valid: false` at its last valid pose.
-pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, String> {
+pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::Error> {
     let source = q.get("source").map_or("tracked", |s| s.as_str());
     if !matches!(source, "tracked" | "detections" | "truth") {
-        return Err(format!(
-            "source: '{source}' is not one of tracked, detections, truth"
-        ));
+        return Err(format!("source: '{source}' is not one of tracked, detections, truth").into());
     }
     let first = d.frames.first().map_or(0, |f| f.frame_number);
     let from = parse_u64(q, "from")?.unwrap_or(first);
     let to = parse_u64(q, "to")?.unwrap_or(from + 300);
     if to <= from {
-        return Err(format!("the range {from}..{to} is empty"));
+        return Err(format!("the range {from}..{to} is empty").into());
     }
     if to - from > MAX_FRAMES_PER_REQUEST {
         return Err(format!(
             "at most {MAX_FRAMES_PER_REQUEST} frames per request (asked {from}..{to})"
-        ));
+        )
+        .into());
     }
     let cam = camera(&d.meta);
     let (i0, i1) = (frame_index(&d.frames, from), frame_index(&d.frames, to));

@@ -43,6 +43,41 @@ use std::sync::{Arc, RwLock};
 
 pub use frames::{frame_index, runs, view_frames, MAX_FRAMES_PER_REQUEST};
 
+/// What the web server or one of its requests ran into.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A request the API refuses (answered with 400 and this message).
+    #[error("{0}")]
+    BadRequest(String),
+    /// A listen address that is not an address (a usage error).
+    #[error("{0}")]
+    Address(String),
+    /// The address cannot be listened on (taken, not ours).
+    #[error("cannot listen on {addr}: {source}")]
+    Listen {
+        /// The address asked for.
+        addr: String,
+        /// The system's reason.
+        source: std::io::Error,
+    },
+    /// The server stopped on a failure.
+    #[error("{0}")]
+    Server(String),
+}
+
+impl Error {
+    /// True for errors in what the user asked for (an address that is not one).
+    pub fn is_usage(&self) -> bool {
+        matches!(self, Error::Address(_))
+    }
+}
+
+impl From<String> for Error {
+    fn from(message: String) -> Self {
+        Error::BadRequest(message)
+    }
+}
+
 /// Query parameters of a request, by name.
 pub type Params = HashMap<String, String>;
 
@@ -90,9 +125,9 @@ pub type Shared = Arc<RwLock<ReplayData>>;
 /// crate with the same code as `robosoc stats` and `robosoc plot`.
 pub trait Analyst: Send + Sync + 'static {
     /// The statistics report for the request's window and options, as JSON.
-    fn stats(&self, data: &ReplayData, params: &Params) -> Result<Value, String>;
+    fn stats(&self, data: &ReplayData, params: &Params) -> Result<Value, Error>;
     /// A chart as SVG text.
-    fn chart(&self, data: &ReplayData, params: &Params) -> Result<String, String>;
+    fn chart(&self, data: &ReplayData, params: &Params) -> Result<String, Error>;
 }
 
 /// The sending end of a live match: frames go in without blocking.
@@ -184,10 +219,11 @@ impl RunningServer {
     }
 
     /// Blocks until the server stops (it runs until the process ends or fails).
-    pub fn wait(self) -> Result<(), String> {
+    pub fn wait(self) -> Result<(), Error> {
         self.thread
             .join()
-            .map_err(|_| "the server thread panicked".to_string())?
+            .map_err(|_| Error::Server("the server thread panicked".into()))?
+            .map_err(Error::Server)
     }
 }
 
@@ -198,18 +234,17 @@ pub fn start(
     data: Shared,
     analyst: Arc<dyn Analyst>,
     hub: Option<Arc<live::Hub>>,
-) -> Result<RunningServer, String> {
-    let sock: SocketAddr = addr
-        .parse()
-        .map_err(|_| format!("'{addr}' is not an address such as 127.0.0.1:8080"))?;
-    let listener =
-        std::net::TcpListener::bind(sock).map_err(|e| format!("cannot listen on {addr}: {e}"))?;
-    listener
-        .set_nonblocking(true)
-        .map_err(|e| format!("cannot listen on {addr}: {e}"))?;
-    let bound = listener
-        .local_addr()
-        .map_err(|e| format!("cannot listen on {addr}: {e}"))?;
+) -> Result<RunningServer, Error> {
+    let sock: SocketAddr = addr.parse().map_err(|_| {
+        Error::Address(format!("'{addr}' is not an address such as 127.0.0.1:8080"))
+    })?;
+    let listen = |source| Error::Listen {
+        addr: addr.to_string(),
+        source,
+    };
+    let listener = std::net::TcpListener::bind(sock).map_err(listen)?;
+    listener.set_nonblocking(true).map_err(listen)?;
+    let bound = listener.local_addr().map_err(listen)?;
     let state = AppState { data, analyst, hub };
     let thread = std::thread::Builder::new()
         .name("robosoc-server".into())
@@ -228,7 +263,7 @@ pub fn start(
                     .map_err(|e| format!("server: {e}"))
             })
         })
-        .map_err(|e| format!("cannot start the server thread: {e}"))?;
+        .map_err(|e| Error::Server(format!("cannot start the server thread: {e}")))?;
     Ok(RunningServer {
         addr: bound,
         thread,
@@ -324,7 +359,7 @@ async fn meta(State(st): State<AppState>) -> Response {
 async fn frames_api(State(st): State<AppState>, Query(q): Query<Params>) -> Response {
     match with_data(&st, move |d, _| view_frames(d, &q)).await {
         Ok(Ok(v)) => axum::Json(v).into_response(),
-        Ok(Err(e)) => error(StatusCode::BAD_REQUEST, e),
+        Ok(Err(e)) => error(StatusCode::BAD_REQUEST, e.to_string()),
         Err(r) => r,
     }
 }
@@ -332,7 +367,7 @@ async fn frames_api(State(st): State<AppState>, Query(q): Query<Params>) -> Resp
 async fn stats_api(State(st): State<AppState>, Query(q): Query<Params>) -> Response {
     match with_data(&st, move |d, a| a.stats(d, &q)).await {
         Ok(Ok(v)) => axum::Json(v).into_response(),
-        Ok(Err(e)) => error(StatusCode::BAD_REQUEST, e),
+        Ok(Err(e)) => error(StatusCode::BAD_REQUEST, e.to_string()),
         Err(r) => r,
     }
 }
@@ -347,7 +382,7 @@ async fn chart_api(State(st): State<AppState>, Query(q): Query<Params>) -> Respo
             svg,
         )
             .into_response(),
-        Ok(Err(e)) => error(StatusCode::BAD_REQUEST, e),
+        Ok(Err(e)) => error(StatusCode::BAD_REQUEST, e.to_string()),
         Err(r) => r,
     }
 }

@@ -85,9 +85,28 @@ pub struct ControlState {
     pub paused: bool,
 }
 
+/// A controller's message that is refused: its request id and the reason sent back to it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{reason}")]
+pub struct Refusal {
+    /// The client's request id (0 when the message did not decode).
+    pub request_id: u64,
+    /// Why, in words for the controller's screen.
+    pub reason: String,
+}
+
+impl Refusal {
+    fn new(request_id: u64, reason: impl Into<String>) -> Self {
+        Refusal {
+            request_id,
+            reason: reason.into(),
+        }
+    }
+}
+
 /// What the match loop answers to a request: the frame from which it takes effect and whether
 /// it was a resend, or why it was refused.
-pub type ControlResult = Result<(u64, bool), String>;
+pub type ControlResult = Result<(u64, bool), Refusal>;
 
 /// One controller command waiting for the match loop.
 pub struct ControlRequest {
@@ -145,7 +164,10 @@ impl ControlPort {
         if let Ok(frame) = result {
             self.applied.insert(req.request_id, frame);
         }
-        let _ = req.reply.send(result.map(|f| (f, false)));
+        let id = req.request_id;
+        let _ = req
+            .reply
+            .send(result.map(|f| (f, false)).map_err(|r| Refusal::new(id, r)));
     }
 
     /// Publishes the values a controller panel shows.
@@ -549,16 +571,16 @@ fn reject(request_id: u64, reason: &str) -> proto::server_message::Body {
 
 /// Decodes and checks a controller's message: its request id and command, or (request id,
 /// reason) for a refusal. Never panics, whatever the bytes (fuzzed: `fuzz/`).
-pub fn parse_client(data: &[u8]) -> Result<(u64, Command), (u64, String)> {
-    let msg =
-        proto::ClientMessage::decode(data).map_err(|e| (0, format!("malformed message: {e}")))?;
+pub fn parse_client(data: &[u8]) -> Result<(u64, Command), Refusal> {
+    let msg = proto::ClientMessage::decode(data)
+        .map_err(|e| Refusal::new(0, format!("malformed message: {e}")))?;
     let id = msg.request_id;
     let command = msg
         .command
-        .ok_or((id, "the message has no command".to_string()))?;
+        .ok_or(Refusal::new(id, "the message has no command"))?;
     let text_ok = |s: &str, what: &str| {
         if s.len() > 4096 {
-            Err((
+            Err(Refusal::new(
                 id,
                 format!("{what} is too long ({} bytes, at most 4096)", s.len()),
             ))
@@ -571,13 +593,16 @@ pub fn parse_client(data: &[u8]) -> Result<(u64, Command), (u64, String)> {
             text_ok(&p.name, "the parameter name")?;
             text_ok(&p.value, "the value")?;
             if p.name.is_empty() {
-                return Err((id, "the parameter name is empty".into()));
+                return Err(Refusal::new(id, "the parameter name is empty"));
             }
         }
         Command::SetStrategy(s) => text_ok(&s.name, "the strategy name")?,
         Command::PlaceBall(b) => {
             if ![b.x, b.y, b.vx, b.vy].iter().all(|v| v.is_finite()) {
-                return Err((id, "ball position and speed must be finite numbers".into()));
+                return Err(Refusal::new(
+                    id,
+                    "ball position and speed must be finite numbers",
+                ));
             }
         }
         Command::Pause(_) | Command::Resume(_) => {}
@@ -602,7 +627,7 @@ fn handle(
     }
     let (id, command) = match parse_client(data) {
         Ok(x) => x,
-        Err((id, reason)) => return Some(reject(id, &reason)),
+        Err(r) => return Some(reject(r.request_id, &r.reason)),
     };
     let (reply, wait) = oneshot::channel();
     let req = ControlRequest {
@@ -626,7 +651,7 @@ fn handle(
                 frame,
                 duplicate,
             }),
-            Ok(Ok(Err(reason))) => reject(id, &reason),
+            Ok(Ok(Err(r))) => reject(id, &r.reason),
             _ => reject(id, "the match did not answer (over, or stopped)"),
         };
         let _ = answers.send(body).await;

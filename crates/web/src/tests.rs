@@ -87,19 +87,19 @@ fn bad_frame_requests_are_refused_with_a_reason() {
         (vec![("from", "0"), ("to", "100000")], "at most"),
     ] {
         let e = view_frames(&d, &q(&query)).unwrap_err();
-        assert!(e.contains(want), "{e}");
+        assert!(e.to_string().contains(want), "{e}");
     }
 }
 
 struct NoAnalysis;
 impl Analyst for NoAnalysis {
-    fn stats(&self, d: &ReplayData, _: &Params) -> Result<Value, String> {
+    fn stats(&self, d: &ReplayData, _: &Params) -> Result<Value, Error> {
         Ok(json!({ "frames": d.frames.len() }))
     }
-    fn chart(&self, _: &ReplayData, p: &Params) -> Result<String, String> {
+    fn chart(&self, _: &ReplayData, p: &Params) -> Result<String, Error> {
         match p.get("chart") {
             Some(c) => Ok(format!("<svg>{c}</svg>")),
-            None => Err("chart: missing".into()),
+            None => Err("chart: missing".to_string().into()),
         }
     }
 }
@@ -165,12 +165,12 @@ fn a_taken_or_malformed_address_is_one_clear_error() {
     let e = start("localhost", shared.clone(), Arc::new(NoAnalysis), None)
         .err()
         .unwrap();
-    assert!(e.contains("not an address"), "{e}");
+    assert!(e.to_string().contains("not an address"), "{e}");
     let a = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis), None).unwrap();
     let e = start(&a.addr().to_string(), shared, Arc::new(NoAnalysis), None)
         .err()
         .unwrap();
-    assert!(e.contains("cannot listen"), "{e}");
+    assert!(e.to_string().contains("cannot listen"), "{e}");
 }
 
 mod decoder {
@@ -198,7 +198,7 @@ mod decoder {
         assert!(matches!(c, Command::SetParam(_)));
         assert!(parse_client(&[0xff, 0xff])
             .unwrap_err()
-            .1
+            .reason
             .contains("malformed"));
         let nan = ClientMessage {
             request_id: 3,
@@ -208,8 +208,8 @@ mod decoder {
             })),
         };
         let e = parse_client(&nan.encode_to_vec()).unwrap_err();
-        assert_eq!(e.0, 3);
-        assert!(e.1.contains("finite"), "{}", e.1);
+        assert_eq!(e.request_id, 3);
+        assert!(e.reason.contains("finite"), "{e}");
     }
 
     proptest! {
