@@ -31,18 +31,28 @@ import tomllib  # Python 3.11+
 
 # ---- editable tables ------------------------------------------------------
 LAYERS = {
-    0: ["geom", "types"],
-    1: ["sim", "vision", "track", "motion", "play", "log", "analysis", "capture"],
-    2: ["league", "radio", "web"],
-    3: ["runtime"],
-    4: ["lab"],
-    5: ["robosoc"],
+    0: ["geom"],
+    1: ["types"],
+    2: ["sim", "vision", "track", "motion", "play", "log", "analysis", "capture"],
+    3: ["league", "radio", "web"],
+    4: ["runtime"],
+    5: ["lab"],
+    6: ["robosoc"],
 }
-STAGE_LAYER = 1
-# Same-layer stage dependencies allowed (dependent, dependency), seeded from the
-# crates' Cargo.toml files when this script was written: review them.
-# (Commit e2e4df7, before the restructuring, had track->vision and motion->track.)
-SAME_LAYER_ALLOW = {("play", "track"), ("play", "motion"), ("log", "sim"), ("analysis", "log")}
+# Layers whose crates may use each other as listed in SAME_LAYER_ALLOW.
+ALLOW_LAYERS = {2, 3}
+# Same-layer dependencies allowed (dependent, dependency), each with its reason:
+# play decides with track's predictions and motion's intents; log records sim's
+# referee events; analysis reads logs; radio's bridge sends with league's UDP
+# sockets rather than a copy of them. (Before the restructuring, track->vision
+# and motion->track existed only for the data types now in `types`.)
+SAME_LAYER_ALLOW = {
+    ("play", "track"),
+    ("play", "motion"),
+    ("log", "sim"),
+    ("analysis", "log"),
+    ("radio", "league"),
+}
 BINARY_CRATE = "robosoc"
 BINARY_MAX_LINES = 5000
 # Circles of 3+ files that only exist through module roots and their own submodules
@@ -204,9 +214,12 @@ def scan_file(crate, f, crates_by_ident):
                 continue
             item = rest[0] if rest and rest[0] != "*" else None
             name = alias or last
-            if public and (last == "*" or not re.search(rf"(?<![\w]){re.escape(name)}(?![\w])", code)):
+            used = last != "*" and re.search(rf"(?<![\w]){re.escape(name)}(?![\w])", code)
+            if public:
+                # A re-export resolves users to the defining file, whether or not the
+                # re-exporting file uses the name itself.
                 reexports.append((name, target, item, last == "*"))
-            else:
+            if not public or used:
                 refs.append((line_of(text, m.start()), target, item))
     for m in CODE_PATH.finditer(code):
         target, rest = resolve(m.start(), [m.group(1)] + m.group(2).split("::")[1:])
@@ -362,7 +375,7 @@ def check(root):
                 note("WARN", 2, f"{c.name} depends on {d}, which is not in the layer table")
             elif ld > lc:
                 note("FAIL", 2, f"upward dependency: {c.name} (layer {lc}) -> {d} (layer {ld})")
-            elif ld == lc and lc == STAGE_LAYER and (c.name, d) in SAME_LAYER_ALLOW:
+            elif ld == lc and lc in ALLOW_LAYERS and (c.name, d) in SAME_LAYER_ALLOW:
                 used_allow.add((c.name, d))
             elif ld == lc:
                 note("FAIL", 2, f"same-layer dependency not allowed: {c.name} -> {d} (layer {ld})")

@@ -1,7 +1,8 @@
 use robosoc_geom::Vec2;
 use robosoc_motion::Intent;
 
-use crate::{Decision, Strategy, TeamContext};
+use crate::strategy::{Strategy, TeamContext};
+use robosoc_types::Decision;
 
 /// Tunables of the chaser baseline.
 #[derive(Debug, Clone, PartialEq)]

@@ -24,10 +24,12 @@ use crate::goalie::{Goalie, GoalieCommand, GoalieField, GoalieInput, GoalieParam
 use crate::params::StbcParams;
 use crate::roles::{Role, RoleSelector};
 use crate::stbc::{join_paths, StateMachine};
+use crate::strategy::{GameEvent, Strategy, TeamContext};
 use crate::zones::{self, position_cost, ZoneCtx};
-use crate::{Decision, Error, GameEvent, Strategy, TeamContext};
+use crate::Error;
 use robosoc_geom::{normalize_angle, RobotId, Vec2, FRAME_DT};
 use robosoc_motion::Intent;
+use robosoc_types::Decision;
 use std::f64::consts::FRAC_PI_2;
 
 struct FieldRobot {

@@ -1,8 +1,6 @@
-//! The synthetic camera and colour vision of a match configuration, and the simulated camera as
-//! a live frame source.
+//! The synthetic camera and colour vision of a match configuration, and the default overhead
+//! calibration of a real camera without landmarks.
 
-use image::RgbImage;
-use robosoc_capture::FrameSource;
 use robosoc_geom::FieldPreset;
 use robosoc_sim::{Camera, CameraConfig};
 use robosoc_vision::calibrate::{landmarks, Calibration, Correspondence};
@@ -48,46 +46,6 @@ pub fn camera_at(base: &MatchConfig, cfg: CameraConfig, seed: u64) -> crate::Res
         base.physics.ball.radius,
         seed,
     )?)
-}
-
-/// The simulated camera as a live source: plays a match and renders every frame.
-pub struct SimulatedCamera {
-    game: crate::match_loop::Match,
-    previous: Option<robosoc_geom::WorldState>,
-    size: (u32, u32),
-}
-
-impl SimulatedCamera {
-    /// A source that plays the configured match.
-    pub fn new(cfg: crate::config::MatchConfig) -> crate::Result<Self> {
-        let size = (cfg.camera.width, cfg.camera.height);
-        Ok(SimulatedCamera {
-            game: crate::match_loop::Match::new(cfg)?,
-            previous: None,
-            size,
-        })
-    }
-}
-
-impl FrameSource for SimulatedCamera {
-    fn size(&self) -> (u32, u32) {
-        self.size
-    }
-
-    fn fps(&self) -> Option<f64> {
-        Some(robosoc_geom::FRAME_RATE)
-    }
-
-    fn next_frame(&mut self) -> robosoc_capture::Result<Option<RgbImage>> {
-        if self.game.finished() {
-            return Ok(None);
-        }
-        let state = self.game.simulator().state();
-        let frame = self.game.camera().render(&state, self.previous.as_ref());
-        self.previous = Some(state);
-        self.game.step();
-        Ok(Some(frame.image))
-    }
 }
 
 /// A field-covering calibration for images without landmarks: the field fills the image like the

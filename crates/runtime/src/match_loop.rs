@@ -550,6 +550,46 @@ impl Match {
     }
 }
 
+/// The simulated camera as a live source: plays a match and renders every frame.
+pub struct SimulatedCamera {
+    game: Match,
+    previous: Option<robosoc_geom::WorldState>,
+    size: (u32, u32),
+}
+
+impl SimulatedCamera {
+    /// A source that plays the configured match.
+    pub fn new(cfg: MatchConfig) -> crate::Result<Self> {
+        let size = (cfg.camera.width, cfg.camera.height);
+        Ok(SimulatedCamera {
+            game: Match::new(cfg)?,
+            previous: None,
+            size,
+        })
+    }
+}
+
+impl robosoc_capture::FrameSource for SimulatedCamera {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn fps(&self) -> Option<f64> {
+        Some(robosoc_geom::FRAME_RATE)
+    }
+
+    fn next_frame(&mut self) -> robosoc_capture::Result<Option<RgbImage>> {
+        if self.game.finished() {
+            return Ok(None);
+        }
+        let state = self.game.simulator().state();
+        let frame = self.game.camera().render(&state, self.previous.as_ref());
+        self.previous = Some(state);
+        self.game.step();
+        Ok(Some(frame.image))
+    }
+}
+
 /// The referee's decision in a team's terms.
 pub fn game_event(kind: &RefereeEventKind, side: Side) -> Option<GameEvent> {
     Some(match *kind {

@@ -1,7 +1,7 @@
 //! The simulated camera as a live frame source behind the capture ring.
 
 use robosoc_capture::Ring;
-use robosoc_runtime::camera::SimulatedCamera;
+use robosoc_runtime::match_loop::SimulatedCamera;
 use robosoc_runtime::MatchConfig;
 
 #[test]

@@ -5,7 +5,7 @@ use robosoc_geom::{PinholeCamera, Vec2};
 use robosoc_log::proto;
 use serde_json::{json, Value};
 
-use crate::{team_name, Params, ReplayData};
+use crate::data::{team_name, Params, ReplayData};
 
 /// The most frames one `/api/frames` request returns.
 pub const MAX_FRAMES_PER_REQUEST: u64 = 3600;
@@ -144,11 +144,11 @@ fn camera(m: &proto::Metadata) -> Option<PinholeCamera> {
         })
 }
 
-fn parse_u64(q: &Params, name: &str) -> Result<Option<u64>, crate::Error> {
+fn parse_u64(q: &Params, name: &str) -> Result<Option<u64>, crate::data::Error> {
     q.get(name)
         .map(|s| {
             s.parse::<u64>().map_err(|_| {
-                crate::Error::BadRequest(format!("{name}: '{s}' is not a frame number"))
+                crate::data::Error::BadRequest(format!("{name}: '{s}' is not a frame number"))
             })
         })
         .transpose()
@@ -167,7 +167,7 @@ fn health_name(h: i32) -> &'static str {
 /// What `/api/frames` answers: frames `from..to` (frame numbers, `to` exclusive, at most
 /// [`MAX_FRAMES_PER_REQUEST`]) with every known object's pose from `source`. An object
 /// without a valid pose in a frame is reported `valid: false` at its last valid pose.
-pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::Error> {
+pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::data::Error> {
     let source = q.get("source").map_or("tracked", |s| s.as_str());
     if !matches!(source, "tracked" | "detections" | "truth") {
         return Err(format!("source: '{source}' is not one of tracked, detections, truth").into());
@@ -250,4 +250,74 @@ pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::Error> {
         }));
     }
     Ok(json!({ "from": from, "to": to, "source": source, "frames": out }))
+}
+
+/// What `/api/meta` answers.
+pub fn meta_json(d: &ReplayData) -> Value {
+    let m = &d.meta;
+    let field = m.field.clone().unwrap_or_default();
+    let (first, last) = match (d.frames.first(), d.frames.last()) {
+        (Some(a), Some(b)) => (a.frame_number, b.frame_number),
+        _ => (0, 0),
+    };
+    let has = |f: fn(&proto::Frame) -> bool| d.frames.iter().take(600).any(f);
+    let mut sources = Vec::new();
+    if has(|f| !f.tracked_robots.is_empty() || f.tracked_ball.is_some()) {
+        sources.push("tracked");
+    }
+    if has(|f| f.detection.is_some()) {
+        sources.push("detections");
+    }
+    if has(|f| !f.truth_robots.is_empty() || f.truth_ball.is_some()) {
+        sources.push("truth");
+    }
+    let events: Vec<Value> = d
+        .frames
+        .iter()
+        .flat_map(|f| f.events.iter().map(move |e| (f.frame_number, e)))
+        .map(|(n, e)| {
+            json!({
+                "frame": n, "kind": e.kind, "team": team_name(e.team),
+                "score": [e.score_home, e.score_away], "description": e.description,
+            })
+        })
+        .collect();
+    let last_frame = d.frames.last();
+    json!({
+        "label": d.label,
+        "live": d.live,
+        "finished": d.finished,
+        "frame_rate": d.frame_rate(),
+        "first": first,
+        "last": last,
+        "count": d.frames.len(),
+        "runs": runs(&d.frames),
+        "sources": sources,
+        "home_team": m.home_team,
+        "away_team": m.away_team,
+        "home_colour": if m.home_colour.is_empty() { "blue" } else { m.home_colour.as_str() },
+        "away_colour": if m.away_colour.is_empty() { "yellow" } else { m.away_colour.as_str() },
+        "ball_radius": if m.ball_radius > 0.0 { m.ball_radius } else { 0.02135 },
+        "field": {
+            "name": field.name, "length": field.length, "width": field.width,
+            "goal_width": field.goal_width, "goal_depth": field.goal_depth,
+            "corner": field.corner, "goal_area_depth": field.goal_area_depth,
+            "goal_area_width": field.goal_area_width, "penalty_area_depth": field.penalty_area_depth,
+            "penalty_area_width": field.penalty_area_width,
+            "penalty_mark_distance": field.penalty_mark_distance,
+            "centre_circle_radius": field.centre_circle_radius, "line_width": field.line_width,
+        },
+        "camera": m.camera.as_ref().map(|c| json!({
+            "width": c.width, "height": c.height, "focal_px": c.focal_px, "cx": c.cx,
+            "cy": c.cy, "height_m": c.height_m, "k1": c.k1,
+        })),
+        "robots": m.robots.iter().map(|r| json!({
+            "team": team_name(r.team), "id": r.id,
+            "size": if r.size > 0.0 { r.size } else { 0.075 }, "mass": r.mass,
+        })).collect::<Vec<_>>(),
+        "score": last_frame.map(|f| [f.score_home, f.score_away]),
+        "events": events,
+        "seed": m.seed,
+        "version": m.robosoc_version,
+    })
 }

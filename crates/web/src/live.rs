@@ -15,7 +15,7 @@
 
 use axum::body::Bytes;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
-use axum::extract::{Query, State};
+use axum::extract::Query;
 use axum::http::StatusCode;
 use axum::response::Response;
 use futures_util::{SinkExt, StreamExt};
@@ -27,7 +27,7 @@ use std::sync::{mpsc, Arc, Mutex, RwLock};
 use std::time::{Duration, Instant};
 use tokio::sync::{broadcast, oneshot};
 
-use crate::{error, AppState, Params};
+use crate::data::{error, Params};
 
 /// Generated live-stream messages (`proto/robosoc/live.proto`).
 #[allow(missing_docs, clippy::all)]
@@ -409,11 +409,11 @@ impl Drop for Slot {
 
 /// `GET /ws`: the live stream.
 pub(crate) async fn ws_handler(
-    State(st): State<AppState>,
+    hub: Option<Arc<Hub>>,
     Query(q): Query<Params>,
     ws: WebSocketUpgrade,
 ) -> Response {
-    let Some(hub) = st.hub.clone() else {
+    let Some(hub) = hub else {
         return error(
             StatusCode::NOT_FOUND,
             "this server replays a log; the live stream needs a match (robosoc match --serve)"

@@ -1,5 +1,9 @@
 use super::*;
+use robosoc_log::proto;
+use serde_json::{json, Value};
 use std::io::{Read, Write};
+use std::net::SocketAddr;
+use std::sync::{Arc, RwLock};
 
 fn robot(team: proto::Team, id: u32, x: f64, visible: bool) -> proto::RobotState {
     proto::RobotState {
