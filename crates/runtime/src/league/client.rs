@@ -1,0 +1,625 @@
+//! `robosoc play`: our team on an outside world — FIRASim's Environment (or SSL-Vision's
+//! cameras) in, [`TeamPipeline`] in between, FIRASim's command port (or the radio) out,
+//! following a VSSReferee's commands with the set-piece placements of [`setpiece`].
+
+use prost::Message;
+use robosoc_geom::{FieldGeometry, FieldPreset, Pose, Side, TeamFrame};
+use robosoc_league::fira::Colour;
+use robosoc_league::udp;
+use robosoc_league::vssref::{self, VssRefCommand};
+use robosoc_log::{proto, record, LogWriter};
+use robosoc_play::setpiece::{self, SetPiece, Sizes};
+use robosoc_play::GameEvent;
+use robosoc_radio::{self as radio, Radio, RadioFormat};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::net::UdpSocket;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use super::io::{CommandSink, FiraSink, FiraSource, Polled, SourceFrame, SslSource, WorldSource};
+use super::{attack_of, iface, io_fail, load_config, usage};
+use crate::config::{MatchConfig, TeamConfig};
+use crate::pipeline::{Mode, TeamCommand, TeamPipeline, Tracking};
+use crate::{Error, Result};
+
+/// The settings of `robosoc play`: our team on an outside world.
+#[derive(Debug, Clone)]
+pub struct PlayOptions {
+    /// Play in FIRASim (or `robosoc sim serve --fira`): its Environment is our vision, our
+    /// wheel commands go to its command port.
+    pub fira: bool,
+    /// Our team's colour.
+    pub team: String,
+    /// FIRASim's vision address (multicast group or unicast).
+    pub vision_addr: String,
+    /// FIRASim's command address.
+    pub command_addr: String,
+    /// Vision from a real SSL-Vision instead: `ssl-vision:ADDR` (e.g. ssl-vision:224.5.23.2:10006).
+    pub vision: Option<String>,
+    /// Wheel commands to real robots instead: `serial:PATH[@BAUD]` or `udp:HOST:PORT`.
+    pub radio: Option<String>,
+    /// Radio packet layout (start byte, speed bytes, full-scale m/s, checksum).
+    pub radio_format: String,
+    /// Radio batches per second.
+    pub radio_rate: f64,
+    /// Interface address for multicast.
+    pub iface: String,
+    /// Our strategy (stbc, chaser, idle).
+    pub strategy: String,
+    /// Motion controller (default: the configuration's).
+    pub controller: Option<String>,
+    /// Direction our team attacks: auto (blue +x, yellow -x, as FIRASim scores), +x or -x.
+    pub attack: String,
+    /// Robots in our team (default: the field preset's).
+    pub robots: Option<usize>,
+    /// Field preset until the simulator or SSL-Vision announces its geometry.
+    pub field: String,
+    /// Wheel radius (m) converting our rim speeds to FIRASim's wheel rad/s.
+    pub wheel_radius: f64,
+    /// Follow a VSSReferee whose commands arrive here (224.5.23.2:10003 without a value).
+    pub vssref: Option<String>,
+    /// Where our VSSRef_Placement answers go.
+    pub placement_addr: String,
+    /// Stop after this many seconds of the simulator's clock (FIRASim steps at 60 Hz).
+    pub seconds: Option<f64>,
+    /// Exit when no vision arrives for this many seconds (after the first frame).
+    pub quit_after_silence: Option<f64>,
+    /// Link loss: stop every robot when no vision arrives for this long (ms).
+    pub stop_after_ms: u64,
+    /// Match configuration TOML (tracking, motion and strategy parameters).
+    pub config: Option<PathBuf>,
+    /// Write our side of the match as a robosoc log (MCAP): detections, tracked world, every
+    /// robot's command with its state path, the score; our team is the log's home team.
+    pub log: Option<PathBuf>,
+}
+
+/// The log metadata of our side of an outside match.
+fn play_metadata(
+    cfg: &MatchConfig,
+    runner: &TeamPipeline,
+    colour: Colour,
+    robots: usize,
+    vision: &str,
+) -> proto::Metadata {
+    let rp = &cfg.physics.robot;
+    proto::Metadata {
+        format_version: robosoc_log::FORMAT_VERSION,
+        robosoc_version: env!("CARGO_PKG_VERSION").to_string(),
+        seed: cfg.seed,
+        frame_rate: robosoc_geom::FRAME_RATE,
+        field: Some(record::field(runner.field())),
+        home_team: runner.strategy_name().to_string(),
+        away_team: "opponent".into(),
+        robots: [Side::Home, Side::Away]
+            .iter()
+            .flat_map(|&s| (0..robots as u32).map(move |id| (s, id)))
+            .map(|(s, id)| proto::RobotInfo {
+                team: record::team(s),
+                id,
+                mass: rp.mass,
+                size: rp.size,
+                inertia: rp.inertia(),
+                wheel_base: rp.wheel_base,
+            })
+            .collect(),
+        camera: None,
+        vision: vision.into(),
+        tracking: runner.tracker_name().to_string(),
+        motion: runner.controller_name().to_string(),
+        config_toml: cfg.to_toml(),
+        start_time: crate::clock::now_rfc3339(),
+        home_colour: colour.name().into(),
+        away_colour: colour.other().name().into(),
+        ball_radius: cfg.physics.ball.radius,
+        ball_mass: cfg.physics.ball.mass,
+    }
+}
+
+/// What a `robosoc play` session did.
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct PlaySummary {
+    /// Our colour.
+    pub team: String,
+    /// Vision frames used.
+    pub frames: u64,
+    /// Command batches sent.
+    pub commands_sent: u64,
+    /// Datagrams that did not decode (dropped).
+    pub bad_packets: u64,
+    /// Times vision fell silent past the stop time (robots stopped).
+    pub link_losses: u64,
+    /// Times the world jumped (set pieces) and the team started over.
+    pub resets: u64,
+    /// Last score seen (FIRASim): ours.
+    pub goals_for: u32,
+    /// Last score seen (FIRASim): theirs.
+    pub goals_against: u32,
+    /// Referee commands handled, by foul.
+    pub referee_commands: BTreeMap<String, u64>,
+    /// Placements sent to the referee.
+    pub placements_sent: u64,
+    /// The field played on (length × width, m).
+    pub field: (f64, f64),
+}
+
+/// What our team does on a VSSRef command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RefereeAction {
+    /// GAME_ON: play (after starting over, the robots having been placed).
+    Resume,
+    /// STOP, HALT or a foul we do not know: every robot stops.
+    Halt,
+    /// A set piece to take up; `ours` when it is awarded to us.
+    SetPiece {
+        /// The set piece, in our team frame.
+        piece: SetPiece,
+        /// Awarded to our team.
+        ours: bool,
+    },
+}
+
+/// The VSSRef command `c` for the team of `colour` attacking in `frame` on `field`.
+pub fn referee_action(
+    c: &VssRefCommand,
+    colour: Colour,
+    field: &FieldGeometry,
+    frame: TeamFrame,
+) -> RefereeAction {
+    let ours = vssref::command_team(c) == Some(colour);
+    let piece = match vssref::Foul::try_from(c.foul).ok() {
+        Some(vssref::Foul::GameOn) => return RefereeAction::Resume,
+        Some(vssref::Foul::Stop) | Some(vssref::Foul::Halt) | None => return RefereeAction::Halt,
+        Some(vssref::Foul::Kickoff) => SetPiece::KickOff,
+        Some(vssref::Foul::FreeBall) => {
+            let q =
+                vssref::Quadrant::try_from(c.foul_quadrant).unwrap_or(vssref::Quadrant::NoQuadrant);
+            let mark = vssref::quadrant_mark(q, field.free_ball_mark).unwrap_or_default();
+            SetPiece::FreeBall {
+                mark: frame.point_to_team(mark),
+            }
+        }
+        Some(vssref::Foul::PenaltyKick) => SetPiece::PenaltyKick,
+        Some(vssref::Foul::GoalKick) => SetPiece::GoalKick,
+        Some(vssref::Foul::FreeKick) => SetPiece::FreeKick,
+    };
+    RefereeAction::SetPiece { piece, ours }
+}
+
+/// The VSSRef link: its commands in, our placements out.
+struct RefereeLink {
+    commands: UdpSocket,
+    placements: UdpSocket,
+}
+
+/// Whether the loop goes on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Flow {
+    Go,
+    Stop,
+}
+
+/// Our team on an outside world: the source, the pipeline, the sink and the referee link.
+struct PlayClient {
+    opts: PlayOptions,
+    cfg: MatchConfig,
+    colour: Colour,
+    robots: usize,
+    team: TeamPipeline,
+    source: Box<dyn WorldSource>,
+    sink: Box<dyn CommandSink>,
+    referee: Option<RefereeLink>,
+    sizes: Sizes,
+    sum: PlaySummary,
+    writer: Option<LogWriter>,
+    buf: Vec<u8>,
+    last_vision: Option<Instant>,
+    silent: bool,
+    halted: bool,
+    started: Instant,
+}
+
+/// Runs `robosoc play` until its time is up or vision stays silent, and says what it did.
+pub fn run_play(opts: PlayOptions) -> Result<PlaySummary> {
+    PlayClient::new(opts)?.run()
+}
+
+impl PlayClient {
+    fn new(a: PlayOptions) -> Result<Self> {
+        let mut cfg = load_config(&a.config)?;
+        if let Some(c) = &a.controller {
+            cfg.controller = c.clone();
+        }
+        let colour = Colour::parse(&a.team).map_err(usage)?;
+        let attack = attack_of(&a.attack, colour)?;
+        let ifc = iface(&a.iface)?;
+        let preset = FieldPreset::from_name(&a.field).map_err(usage)?;
+        let robots = a.robots.unwrap_or(preset.robots_per_team());
+        if !(1..=11).contains(&robots) {
+            return Err(usage("--robots must be 1..=11"));
+        }
+        if !(a.wheel_radius.is_finite() && a.wheel_radius > 0.0) {
+            return Err(usage("--wheel-radius must be > 0"));
+        }
+        if !(a.radio_rate.is_finite() && (1.0..=1000.0).contains(&a.radio_rate)) {
+            return Err(usage(
+                "--radio-rate must be within 1..=1000 batches a second",
+            ));
+        }
+        let base = preset.geometry();
+        let team_cfg = TeamConfig {
+            strategy: a.strategy.clone(),
+            ..cfg.team(Side::Home).clone()
+        };
+        let team = TeamPipeline::new(
+            &cfg,
+            &team_cfg,
+            Side::Home,
+            robots,
+            attack,
+            base.clone(),
+            Tracking::Own,
+        )?;
+        let poll = Duration::from_millis(5);
+        let source: Box<dyn WorldSource> = match (&a.vision, a.fira) {
+            (Some(v), _) => {
+                let addr = v.strip_prefix("ssl-vision:").ok_or_else(|| {
+                    usage(format!(
+                        "--vision: '{v}' is not ssl-vision:ADDR (e.g. ssl-vision:224.5.23.2:10006)"
+                    ))
+                })?;
+                let addr = udp::parse_addr("--vision", addr).map_err(usage)?;
+                let sock =
+                    udp::receiver(addr, ifc, poll).map_err(|e| io_fail("SSL-Vision socket", e))?;
+                Box::new(SslSource::new(
+                    sock,
+                    colour,
+                    base.clone(),
+                    cfg.vision.nodes.hysteresis,
+                ))
+            }
+            (None, true) => {
+                let addr = udp::parse_addr("--vision-addr", &a.vision_addr).map_err(usage)?;
+                let sock = udp::receiver(addr, ifc, poll)
+                    .map_err(|e| io_fail("FIRASim vision socket", e))?;
+                Box::new(FiraSource::new(sock, colour, base.clone()))
+            }
+            (None, false) => {
+                return Err(usage(
+                    "no vision: give --fira (FIRASim) or --vision ssl-vision:ADDR",
+                ))
+            }
+        };
+        let sink: Box<dyn CommandSink> = match (&a.radio, a.fira) {
+            (Some(spec), _) => {
+                let format = RadioFormat::parse(&a.radio_format).map_err(usage)?;
+                let link = radio::open_link(spec, 115_200).map_err(usage)?;
+                Box::new(Radio::new(link, format, a.radio_rate))
+            }
+            (None, true) => {
+                let addr = udp::parse_addr("--command-addr", &a.command_addr).map_err(usage)?;
+                let sock =
+                    udp::sender(addr, ifc).map_err(|e| io_fail("FIRASim command socket", e))?;
+                Box::new(FiraSink::new(sock, colour, a.wheel_radius))
+            }
+            (None, false) => {
+                return Err(usage(
+                    "no output: give --fira (FIRASim) or --radio serial:PATH|udp:HOST:PORT",
+                ))
+            }
+        };
+        let referee = match &a.vssref {
+            Some(addr) => {
+                let r = udp::parse_addr("--vssref", addr).map_err(usage)?;
+                let p = udp::parse_addr("--placement-addr", &a.placement_addr).map_err(usage)?;
+                let commands = udp::receiver(r, ifc, Duration::from_millis(1))
+                    .map_err(|e| io_fail("VSSRef socket", e))?;
+                commands
+                    .set_nonblocking(true)
+                    .map_err(|e| io_fail("VSSRef socket", e))?;
+                let placements = udp::sender(p, ifc).map_err(|e| io_fail("placement socket", e))?;
+                Some(RefereeLink {
+                    commands,
+                    placements,
+                })
+            }
+            None => None,
+        };
+        Ok(PlayClient {
+            sizes: Sizes {
+                robot: cfg.physics.robot.size,
+                ball: cfg.physics.ball.radius,
+                free_ball_distance: cfg.referee.free_ball_distance,
+            },
+            sum: PlaySummary {
+                team: colour.name().into(),
+                field: (base.length, base.width),
+                ..PlaySummary::default()
+            },
+            opts: a,
+            cfg,
+            colour,
+            robots,
+            team,
+            source,
+            sink,
+            referee,
+            writer: None,
+            buf: vec![0; udp::MAX_DATAGRAM],
+            last_vision: None,
+            silent: false,
+            halted: false,
+            started: Instant::now(),
+        })
+    }
+
+    fn run(mut self) -> Result<PlaySummary> {
+        loop {
+            self.referee_turn()?;
+            let flow = match self.source.poll(self.sum.frames)? {
+                Polled::Frame(f) => self.on_frame(*f)?,
+                Polled::Alive(field) => {
+                    if let Some(f) = field {
+                        self.set_field(f);
+                    }
+                    self.last_vision = Some(Instant::now());
+                    Flow::Go
+                }
+                Polled::Field(f) => {
+                    self.set_field(f);
+                    self.on_quiet()
+                }
+                Polled::Nothing => self.on_quiet(),
+            };
+            if flow == Flow::Stop {
+                break;
+            }
+        }
+        self.stop_now();
+        if let Some(w) = self.writer.take() {
+            w.finish().map_err(|e| Error::Log(e.to_string()))?;
+        }
+        self.sum.resets = self.team.resets();
+        self.sum.bad_packets += self.source.bad_packets();
+        Ok(self.sum)
+    }
+
+    /// Handles what the referee said since the last turn (a bounded number of datagrams, so
+    /// that a flood cannot starve the control loop).
+    fn referee_turn(&mut self) -> Result<()> {
+        let Some(link) = &self.referee else {
+            return Ok(());
+        };
+        let mut budget = 64;
+        while let Some((n, _)) =
+            udp::recv(&link.commands, &mut self.buf).map_err(|e| io_fail("VSSRef", e))?
+        {
+            budget -= 1;
+            if budget == 0 {
+                break;
+            }
+            let Ok(c) = vssref::decode_command(&self.buf[..n]) else {
+                self.sum.bad_packets += 1;
+                continue;
+            };
+            *self
+                .sum
+                .referee_commands
+                .entry(vssref::foul_name(c.foul).to_string())
+                .or_default() += 1;
+            let frame = self.team.team_frame();
+            match referee_action(&c, self.colour, self.team.field(), frame) {
+                RefereeAction::Resume => {
+                    self.halted = false;
+                    self.team.reset();
+                    self.team.on_event(GameEvent::PlayResumes);
+                }
+                RefereeAction::Halt => self.halted = true,
+                RefereeAction::SetPiece { piece, ours } => {
+                    self.halted = true;
+                    let numbers: Vec<u8> = (0..self.robots as u8).collect();
+                    let poses: Vec<(u32, Pose)> =
+                        setpiece::poses(piece, ours, &numbers, self.team.field(), self.sizes)
+                            .into_iter()
+                            .map(|(n, p)| (n as u32, frame.pose_to_world(p)))
+                            .collect();
+                    let msg = vssref::placement(self.colour, &poses).encode_to_vec();
+                    if udp::send(&link.placements, &msg).is_ok() {
+                        self.sum.placements_sent += 1;
+                    }
+                    self.team.on_event(match piece {
+                        SetPiece::KickOff => GameEvent::KickOff { ours },
+                        SetPiece::PenaltyKick => GameEvent::Penalty { ours },
+                        _ => GameEvent::FreeBall,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn set_field(&mut self, g: FieldGeometry) {
+        self.sum.field = (g.length, g.width);
+        if g != *self.team.field() {
+            self.team.set_field(g);
+        }
+    }
+
+    /// One frame of the world: track, decide, send, log.
+    fn on_frame(&mut self, f: SourceFrame) -> Result<Flow> {
+        let now = self.started.elapsed().as_secs_f64();
+        if let Some(g) = f.field {
+            self.set_field(g);
+        }
+        if let Some((ours, theirs)) = f.score {
+            self.sum.goals_for = ours;
+            self.sum.goals_against = theirs;
+        }
+        let mut det = f.detection;
+        // Our own frame count: outside counters (per camera, or a simulator's step) may jump
+        // or restart, which the tracker would take for frames missed.
+        det.frame_number = self.sum.frames;
+        self.last_vision = Some(Instant::now());
+        if self.silent {
+            self.silent = false;
+            eprintln!("robosoc play: vision back");
+        }
+        self.sum.frames += 1;
+        let mode = if self.halted {
+            Mode::Halted
+        } else {
+            Mode::Play
+        };
+        let cmds = self.team.step(&det, mode);
+        match self.sink.send(now, &cmds) {
+            Ok(true) => self.sum.commands_sent += 1,
+            Ok(false) => {}
+            // Nobody listening on the command port yet: keep playing.
+            Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => {}
+            Err(e) => eprintln!("robosoc play: sending commands: {e}"),
+        }
+        self.log_frame(&det, &cmds)?;
+        if let Some(s) = self.opts.seconds {
+            let elapsed = if self.source.simulated_clock() {
+                det.t_capture
+            } else {
+                self.started.elapsed().as_secs_f64()
+            };
+            if elapsed >= s {
+                return Ok(Flow::Stop);
+            }
+        }
+        Ok(Flow::Go)
+    }
+
+    /// Writes our side of the frame to the log, when there is one.
+    fn log_frame(
+        &mut self,
+        det: &robosoc_types::DetectionFrame,
+        cmds: &[TeamCommand],
+    ) -> Result<()> {
+        let Some(path) = &self.opts.log else {
+            return Ok(());
+        };
+        if self.writer.is_none() {
+            let meta = play_metadata(
+                &self.cfg,
+                &self.team,
+                self.colour,
+                self.robots,
+                self.source.name(),
+            );
+            self.writer =
+                Some(LogWriter::create(path, &meta).map_err(|e| Error::Log(e.to_string()))?);
+        }
+        if let (Some(w), Some(t)) = (self.writer.as_mut(), self.team.last_tracked()) {
+            let (tr, tb) = record::tracked(t);
+            let f = proto::Frame {
+                frame_number: self.sum.frames - 1,
+                sim_time: det.t_capture,
+                capture_time: det.t_capture,
+                detection: Some(record::detection(det)),
+                tracked_robots: tr,
+                tracked_ball: tb,
+                commands: cmds
+                    .iter()
+                    .map(|c| proto::RobotCommand {
+                        team: record::team(Side::Home),
+                        id: c.id.number as u32,
+                        state_path: c.state_path.clone(),
+                        intent: String::new(),
+                        wheel_left: c.wheels.left,
+                        wheel_right: c.wheels.right,
+                    })
+                    .collect(),
+                score_home: self.sum.goals_for,
+                score_away: self.sum.goals_against,
+                ..proto::Frame::default()
+            };
+            w.write_frame(&f).map_err(|e| Error::Log(e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    /// Nothing new arrived: link loss stops every robot once; a long silence ends the session.
+    fn on_quiet(&mut self) -> Flow {
+        let Some(t) = self.last_vision else {
+            return Flow::Go;
+        };
+        let quiet = t.elapsed();
+        if quiet > Duration::from_millis(self.opts.stop_after_ms) && !self.silent {
+            self.silent = true;
+            self.sum.link_losses += 1;
+            eprintln!(
+                "robosoc play: no vision for {} ms: stopping every robot",
+                self.opts.stop_after_ms
+            );
+            self.stop_now();
+        }
+        match self.opts.quit_after_silence {
+            Some(q) if quiet.as_secs_f64() > q => Flow::Stop,
+            _ => Flow::Go,
+        }
+    }
+
+    /// Stops go out at once, outside the radio's rate limit (which they must not reset).
+    fn stop_now(&mut self) {
+        let ids: Vec<u8> = self.team.stop_all().iter().map(|c| c.id.number).collect();
+        match self.sink.stop(&ids) {
+            Ok(()) => self.sum.commands_sent += 1,
+            Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => {}
+            Err(e) => eprintln!("robosoc play: sending the stop: {e}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use robosoc_geom::{Direction, Vec2};
+    use robosoc_league::vssref::{command, Foul, Half, Quadrant};
+
+    fn act(foul: Foul, team: Option<Colour>, q: Quadrant, attack: Direction) -> RefereeAction {
+        let field = FieldPreset::Vsss3v3.geometry();
+        let c = command(foul, team, q, Half::FirstHalf, 1.0);
+        referee_action(&c, Colour::Yellow, &field, TeamFrame::new(attack))
+    }
+
+    #[test]
+    fn vssref_commands_become_the_teams_actions() {
+        let d = Direction::NegativeX;
+        let none = Quadrant::NoQuadrant;
+        assert_eq!(act(Foul::GameOn, None, none, d), RefereeAction::Resume);
+        assert_eq!(act(Foul::Stop, None, none, d), RefereeAction::Halt);
+        assert_eq!(act(Foul::Halt, None, none, d), RefereeAction::Halt);
+        assert_eq!(
+            act(Foul::Kickoff, Some(Colour::Yellow), none, d),
+            RefereeAction::SetPiece {
+                piece: SetPiece::KickOff,
+                ours: true
+            }
+        );
+        assert_eq!(
+            act(Foul::PenaltyKick, Some(Colour::Blue), none, d),
+            RefereeAction::SetPiece {
+                piece: SetPiece::PenaltyKick,
+                ours: false
+            }
+        );
+        // The free-ball mark of quadrant 1 (x > 0, y > 0 in the world) in the team's frame:
+        // as it is for a team attacking +x, turned half round for one attacking -x.
+        let m = FieldPreset::Vsss3v3.geometry().free_ball_mark;
+        for (attack, want) in [
+            (Direction::PositiveX, Vec2::new(m.x, m.y)),
+            (Direction::NegativeX, Vec2::new(-m.x, -m.y)),
+        ] {
+            match act(Foul::FreeBall, None, Quadrant::Quadrant1, attack) {
+                RefereeAction::SetPiece {
+                    piece: SetPiece::FreeBall { mark },
+                    ours: false,
+                } => assert!(mark.distance(want) < 1e-9, "{mark:?} != {want:?}"),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+}
