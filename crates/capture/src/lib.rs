@@ -4,6 +4,8 @@
 //! four-buffer capture [`ring`] that decouples grabbing from processing.
 
 #![warn(missing_docs)]
+// Only the V4L2 source declares kernel structures and calls ioctl.
+#![cfg_attr(not(feature = "v4l2"), forbid(unsafe_code))]
 
 pub mod ring;
 #[cfg(feature = "v4l2")]

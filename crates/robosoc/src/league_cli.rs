@@ -173,11 +173,11 @@ pub struct SimServeArgs {
     #[arg(long, conflicts_with = "sync")]
     pub fast: bool,
     /// Who plays blue (robosoc's home): external (a client over the protocol) or a built-in
-    /// strategy (chaser, stbc, idle) playing on the exact state.
-    #[arg(long, default_value = "external")]
+    /// strategy playing on the exact state.
+    #[arg(long, default_value = "external", value_parser = team_names())]
     pub blue: String,
     /// Who plays yellow (robosoc's away).
-    #[arg(long, default_value = "external")]
+    #[arg(long, default_value = "external", value_parser = team_names())]
     pub yellow: String,
     /// Address the Environment is published to.
     #[arg(long, default_value = fira::DEFAULT_VISION_ADDR)]
@@ -252,4 +252,11 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Failure> {
             s.steps, s.duration_s, s.wall_s, s.goals_blue, s.goals_yellow, s.replacements, s.bad_packets
         )
     })
+}
+
+/// Who can play a colour in `sim serve`: an outside client or any registered strategy.
+fn team_names() -> clap::builder::PossibleValuesParser {
+    clap::builder::PossibleValuesParser::new(
+        std::iter::once("external").chain(robosoc_play::STRATEGY_NAMES),
+    )
 }

@@ -1,6 +1,8 @@
 //! The `robosoc` command line: play matches, take camera snapshots, inspect and export logs,
 //! and measure speed. Thin glue over the library crates.
 
+#![forbid(unsafe_code)]
+
 mod bench_cli;
 mod failure;
 mod filter_cli;
@@ -126,11 +128,11 @@ enum SimCommand {
 
 #[derive(Args, Clone)]
 struct SetupArgs {
-    /// Home team strategy (chaser, idle).
-    #[arg(long)]
+    /// Home team strategy.
+    #[arg(long, value_parser = robosoc_play::STRATEGY_NAMES)]
     home: Option<String>,
-    /// Away team strategy (chaser, idle).
-    #[arg(long)]
+    /// Away team strategy.
+    #[arg(long, value_parser = robosoc_play::STRATEGY_NAMES)]
     away: Option<String>,
     /// Field preset: vsss-3v3, vsss-5v5 or thesis.
     #[arg(long)]
@@ -163,11 +165,10 @@ struct MatchArgs {
     #[arg(long, default_value = "127.0.0.1")]
     ssl_iface: String,
     /// Tracking stage: gh (the thesis's g-h filters, default) or raw (no filter).
-    #[arg(long, value_parser = ["gh", "raw"])]
+    #[arg(long, value_parser = robosoc_track::TRACKER_NAMES)]
     tracking: Option<String>,
-    /// Motion controller of both teams: proportional (default), tta, tta-long, pd,
-    /// turn-move-turn, polar.
-    #[arg(long)]
+    /// Motion controller of both teams (default: proportional).
+    #[arg(long, value_parser = robosoc_motion::CONTROLLER_NAMES)]
     controller: Option<String>,
     /// The home team's parameter set (TOML, `stbc` only; see examples/stbc-params.toml).
     #[arg(long, value_name = "FILE")]

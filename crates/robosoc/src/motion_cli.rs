@@ -48,8 +48,8 @@ pub struct TrialArgs {
     /// End posture X,Y,DEG.
     #[arg(long, allow_hyphen_values = true)]
     to: String,
-    /// Controller: tta, tta-long, pd, polar, turn-move-turn, proportional.
-    #[arg(long, default_value = "tta")]
+    /// Controller.
+    #[arg(long, default_value = "tta", value_parser = robosoc_motion::CONTROLLER_NAMES)]
     controller: String,
     /// Runs (noise seeds noise-seed, noise-seed + 1, …).
     #[arg(long, default_value_t = 1)]

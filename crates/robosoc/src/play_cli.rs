@@ -20,7 +20,7 @@ pub struct ScenarioArgs {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Motion controller turning intents into wheel speeds.
-    #[arg(long, default_value = "proportional")]
+    #[arg(long, default_value = "proportional", value_parser = robosoc_motion::CONTROLLER_NAMES)]
     controller: String,
     /// Print JSON.
     #[arg(long)]
@@ -70,7 +70,7 @@ pub struct SavesArgs {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Tracking: gh (filtering and prediction) or raw (off: the thesis's Fig 5.43 case).
-    #[arg(long, default_value = "gh", value_parser = ["gh", "raw"])]
+    #[arg(long, default_value = "gh", value_parser = robosoc_track::TRACKER_NAMES)]
     tracking: String,
     /// Vision: camera (rendered frames, colour vision) or ideal.
     #[arg(long, default_value = "camera", value_parser = ["camera", "ideal"])]
@@ -91,10 +91,10 @@ pub struct SavesArgs {
 #[derive(Args)]
 pub struct StrengthArgs {
     /// Home team.
-    #[arg(long, default_value = "stbc")]
+    #[arg(long, default_value = "stbc", value_parser = robosoc_play::STRATEGY_NAMES)]
     home: String,
     /// Away team.
-    #[arg(long, default_value = "chaser")]
+    #[arg(long, default_value = "chaser", value_parser = robosoc_play::STRATEGY_NAMES)]
     away: String,
     /// Matches (seeds first-seed, first-seed + 1, …).
     #[arg(long, default_value_t = 20)]

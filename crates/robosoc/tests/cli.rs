@@ -100,7 +100,7 @@ fn errors_are_one_clear_line_with_the_right_exit_code() {
         (
             vec!["match".into(), "--home".into(), "zidane".into()],
             2,
-            "unknown team 'zidane'",
+            "invalid value 'zidane'",
         ),
         (
             vec!["match".into(), "--duration".into(), "abc".into()],
@@ -240,12 +240,12 @@ fn errors_are_one_clear_line_with_the_right_exit_code() {
                 "fuzzy".into(),
             ],
             2,
-            "unknown controller 'fuzzy'",
+            "invalid value 'fuzzy'",
         ),
         (
             vec!["match".into(), "--controller".into(), "warp".into()],
             2,
-            "unknown controller 'warp'",
+            "invalid value 'warp'",
         ),
     ];
     for (args, code, needle) in cases {
