@@ -194,7 +194,7 @@ mod tests {
         let e = super::V4l2Camera::open(std::path::Path::new("/dev/video-none"), 640, 480)
             .err()
             .unwrap();
-        assert!(e.contains("cannot open camera"));
+        assert!(e.to_string().contains("cannot open camera"));
     }
 
     #[test]
