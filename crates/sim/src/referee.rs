@@ -523,12 +523,15 @@ impl Referee {
                     da.total_cmp(&db).then(a.id.cmp(&b.id))
                 });
             let Some(taker) = taker else { continue };
-            let facing = if sign > 0.0 {
-                0.0
-            } else {
-                std::f64::consts::PI
+            // The taker's pose comes from the set-piece table the teams also use.
+            let frame = self.team_frame(side);
+            let sizes = setpiece::Sizes {
+                robot: sim.params().robot.size,
+                ball: sim.params().ball.radius,
+                free_ball_distance: d,
             };
-            targets.push((taker.id, Pose::new(mark.x - sign * d, mark.y, facing)));
+            let pose = setpiece::free_ball_taker(frame.point_to_team(mark), sizes);
+            targets.push((taker.id, frame.pose_to_world(pose)));
             for s in &team {
                 if s.id == taker.id {
                     continue;

@@ -39,6 +39,12 @@ pub struct Sizes {
     pub free_ball_distance: f64,
 }
 
+/// Where a team's free-ball robot stands (team frame): the rule distance behind the mark on
+/// its own side, facing the opponents' goal. The referee puts each team's taker here.
+pub fn free_ball_taker(mark: Vec2, s: Sizes) -> Pose {
+    Pose::new(mark.x - s.free_ball_distance, mark.y, 0.0)
+}
+
 /// The pose of every robot in `numbers` for `piece`, awarded to this team when `ours`.
 pub fn poses(
     piece: SetPiece,
@@ -87,7 +93,7 @@ pub fn poses(
                     keeper
                 } else if slot == 0 {
                     slot = 1;
-                    Pose::new(mark.x - s.free_ball_distance, mark.y, 0.0)
+                    free_ball_taker(mark, s)
                 } else {
                     slot += 1;
                     let x = (mark.x - s.free_ball_distance - 0.15).clamp(-hl + 0.1, hl - 0.1);
