@@ -44,9 +44,11 @@ pub enum Error {
     #[error(transparent)]
     Radio(#[from] robosoc_radio::Error),
     /// The web server.
+    #[cfg(feature = "web")]
     #[error(transparent)]
     Web(#[from] robosoc_web::Error),
     /// Statistics or a chart could not be computed.
+    #[cfg(feature = "web")]
     #[error(transparent)]
     Analysis(#[from] robosoc_analysis::Error),
     /// The match log could not be written; the frames before were saved.
@@ -74,9 +76,11 @@ impl Error {
             | Error::Motion(_)
             | Error::Play(_) => true,
             Error::Vision(e) => !e.is_io(),
+            #[cfg(feature = "web")]
             Error::Analysis(e) => e.is_usage(),
             Error::League(e) => e.is_usage(),
             Error::Radio(e) => e.is_usage(),
+            #[cfg(feature = "web")]
             Error::Web(e) => e.is_usage(),
             Error::Io { .. } | Error::Capture(_) | Error::Log(_) => false,
         }

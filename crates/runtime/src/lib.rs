@@ -10,9 +10,9 @@
 //! - [`league`]: the league loops built on it — our team as a client of an outside world
 //!   (FIRASim, SSL-Vision + radio) and our simulator behind FIRASim's protocol;
 //! - [`node`]: a vision node of the two-camera set-up (§3.8); [`detect`]: the vision stage on
-//!   recordings; [`camera`]: the synthetic camera of a configuration and the simulated camera as
-//!   a frame source; [`live`]: the web app's analyst and the live-control loop; [`timing`] and
-//!   [`clock`].
+//!   recordings; [`camera`]: the synthetic camera and colour vision of a configuration; `live`
+//!   (cargo feature `web`, on by default): the web app's analyst and the live-control loop;
+//!   [`timing`] and [`clock`].
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
@@ -23,6 +23,7 @@ pub mod config;
 pub mod detect;
 mod error;
 pub mod league;
+#[cfg(feature = "web")]
 pub mod live;
 pub mod match_loop;
 pub mod node;
