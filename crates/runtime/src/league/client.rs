@@ -186,6 +186,18 @@ pub fn referee_action(
     RefereeAction::SetPiece { piece, ours }
 }
 
+/// Our team in an outside match: the configuration's home team (its parameter set), playing
+/// `strategy`, with the command line's `controller` when given — which then wins over the
+/// configuration's `home_controller` — else the team's own or the match's.
+pub fn our_team(cfg: &MatchConfig, strategy: &str, controller: Option<&str>) -> TeamConfig {
+    let home = cfg.team(Side::Home);
+    TeamConfig {
+        strategy: strategy.into(),
+        controller: controller.map(str::to_string).or(home.controller.clone()),
+        params: home.params.clone(),
+    }
+}
+
 /// The VSSRef link: its commands in, our placements out.
 struct RefereeLink {
     commands: UdpSocket,
@@ -230,6 +242,7 @@ impl PlayClient {
         if let Some(c) = &a.controller {
             cfg.controller = c.clone();
         }
+        cfg.validate()?;
         let colour = Colour::parse(&a.team).map_err(usage)?;
         let attack = attack_of(&a.attack, colour)?;
         let ifc = iface(&a.iface)?;
@@ -247,10 +260,7 @@ impl PlayClient {
             ));
         }
         let base = preset.geometry();
-        let team_cfg = TeamConfig {
-            strategy: a.strategy.clone(),
-            ..cfg.team(Side::Home).clone()
-        };
+        let team_cfg = our_team(&cfg, &a.strategy, a.controller.as_deref());
         let team = TeamPipeline::new(
             &cfg,
             &team_cfg,
@@ -583,6 +593,20 @@ mod tests {
         let field = FieldPreset::Vsss3v3.geometry();
         let c = command(foul, team, q, Half::FirstHalf, 1.0);
         referee_action(&c, Colour::Yellow, &field, TeamFrame::new(attack))
+    }
+
+    #[test]
+    fn our_team_takes_the_home_parameters_and_the_command_lines_controller() {
+        let mut cfg = MatchConfig::default();
+        cfg.teams[0].controller = Some("pd".into());
+        cfg.teams[1].controller = Some("polar".into());
+        let t = our_team(&cfg, "stbc", Some("tta"));
+        assert_eq!(
+            (t.strategy.as_str(), t.controller.as_deref()),
+            ("stbc", Some("tta"))
+        );
+        let t = our_team(&cfg, "chaser", None);
+        assert_eq!(t.controller.as_deref(), Some("pd"));
     }
 
     #[test]

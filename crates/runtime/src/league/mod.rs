@@ -15,7 +15,7 @@ pub mod client;
 pub mod io;
 pub mod server;
 
-pub use client::{referee_action, run_play, PlayOptions, PlaySummary, RefereeAction};
+pub use client::{our_team, referee_action, run_play, PlayOptions, PlaySummary, RefereeAction};
 pub use io::{CommandSink, FiraSink, FiraSource, Polled, SourceFrame, SslSource, WorldSource};
 pub use server::{builtin_team, run_sim_serve, ServeOptions, ServeSummary};
 
