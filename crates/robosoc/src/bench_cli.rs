@@ -1,10 +1,11 @@
 //! `robosoc bench live` and `robosoc bench wan`: the options of `robosoc_lab::live_bench` and its
 //! reports printed.
 
-use clap::Args;
+use clap::{Args, Subcommand};
 use robosoc_lab::live_bench::{self, LiveBenchOptions, WanBenchOptions};
+use robosoc_lab::sim_bench as bench;
 
-use crate::failure::Failure;
+use crate::failure::{runtime, Failure};
 use crate::report::print_report;
 
 /// `robosoc bench live`
@@ -82,4 +83,53 @@ pub fn run_wan(a: WanBenchArgs) -> Result<(), Failure> {
     } else {
         Err(Failure::runtime("a change was not applied exactly once"))
     }
+}
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub(crate) struct BenchArgs {
+    #[command(subcommand)]
+    what: Option<BenchCommand>,
+    /// Shorter runs (seconds instead of minutes).
+    #[arg(long)]
+    quick: bool,
+    /// Print JSON instead of Markdown.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Subcommand)]
+pub(crate) enum BenchCommand {
+    /// Spectators on loopback: delivery latency, bytes, server CPU, loop punctuality.
+    #[command(after_help = "Example:\n  robosoc bench live --spectators 100 --seconds 60")]
+    Live(crate::bench_cli::LiveBenchArgs),
+    /// A spectator and the controller through a delayed, lossy link that is also cut once.
+    #[command(after_help = "Example:\n  robosoc bench wan --delay-ms 100 --loss 2 --seconds 20")]
+    Wan(crate::bench_cli::WanBenchArgs),
+}
+
+pub(crate) fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
+    match a.what {
+        Some(BenchCommand::Live(l)) => {
+            return crate::bench_cli::run_live(l);
+        }
+        Some(BenchCommand::Wan(w)) => {
+            return crate::bench_cli::run_wan(w);
+        }
+        None => {}
+    }
+    let rows = bench::run_all(a.quick).map_err(runtime)?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?
+        );
+    } else {
+        println!("| case | value | unit | note |");
+        println!("|---|---:|---|---|");
+        for r in rows {
+            println!("| {} | {:.1} | {} | {} |", r.case, r.value, r.unit, r.note);
+        }
+    }
+    Ok(())
 }

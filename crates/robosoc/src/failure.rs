@@ -80,3 +80,13 @@ impl From<robosoc_vision::Error> for Failure {
         Failure::from(robosoc_runtime::Error::from(e))
     }
 }
+
+/// A usage error (exit code 2) from anything printable.
+pub(crate) fn usage(message: impl std::fmt::Display) -> Failure {
+    Failure::usage(message)
+}
+
+/// A failure while running (exit code 1) from anything printable.
+pub(crate) fn runtime(message: impl std::fmt::Display) -> Failure {
+    Failure::runtime(message)
+}

@@ -1,0 +1,538 @@
+//! `robosoc vision …`: the vision stage's benchmarks and accuracy (Table 3.1), thresholds
+//! calibration, detection on recordings and the two-camera vision node.
+
+use clap::Subcommand;
+
+use crate::match_cli::{build_config, SetupArgs};
+use std::path::PathBuf;
+
+use crate::failure::{runtime, usage, Failure};
+
+#[derive(Subcommand)]
+pub(crate) enum VisionCommand {
+    /// A vision node of the distributed two-camera vision (thesis §3.8): processes one
+    /// camera's half of the field (overlap band scanned fully, the rest tracked incrementally)
+    /// and sends SSL-Vision detection frames with its camera id to the strategy server
+    /// (`robosoc match --vision nodes`).
+    #[command(
+        after_help = "Example:\n  robosoc vision node --camera 0 --listen 127.0.0.1:10031 --server 127.0.0.1:10030"
+    )]
+    Node {
+        /// Camera id: 0 (left half) or 1 (right half).
+        #[arg(long)]
+        camera: u32,
+        /// This node's address (the server's feed and requests arrive here; default: the
+        /// config's vision.nodes entry for this camera).
+        #[arg(long)]
+        listen: Option<String>,
+        /// The strategy server's address (default: the config's vision.nodes.listen).
+        #[arg(long)]
+        server: Option<String>,
+        /// Field preset (must match the server's).
+        #[arg(long)]
+        field: Option<String>,
+        /// Camera resolution WxH (default: the config's camera).
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        /// Configuration file (TOML), as the server's.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Stop after this many frames (default: run until killed).
+        #[arg(long, default_value_t = 0)]
+        frames: u64,
+        /// Exit when nothing arrives for this many seconds.
+        #[arg(long)]
+        quit_after_silence: Option<f64>,
+        /// A real camera instead of the simulator's feed: a video, an image, a directory of
+        /// images or a V4L2 device; detections go to --server (use the SSL-Vision group
+        /// 224.5.23.2:10006 and `--vision ssl-vision:ADDR` on the strategy server).
+        #[arg(long, value_name = "PATH", requires = "thresholds")]
+        source: Option<PathBuf>,
+        /// With --source: the colour thresholds (robosoc vision calibrate).
+        #[arg(long, value_name = "FILE")]
+        thresholds: Option<PathBuf>,
+        /// With --source: landmarks for the field calibration (default: an overhead camera).
+        #[arg(long, value_name = "FILE")]
+        landmarks: Option<PathBuf>,
+        /// With --source: frames at the source's rate (a live camera) instead of as fast as
+        /// they decode.
+        #[arg(long)]
+        realtime: bool,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Table 3.1 reproduced: the four colour systems (and the run-length labeller) × 4, 7 and 11
+    /// objects × incremental and full tracking, on rendered frames.
+    #[command(after_help = "Example:\n  robosoc vision bench --frames 200 --resolution 320x240")]
+    Bench {
+        /// Frames per measurement (the thesis averages 1000).
+        #[arg(long, default_value_t = 1000)]
+        frames: usize,
+        /// Image sizes, e.g. 320x240 (repeatable; default 320x240 and 640x480).
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Vec<(u32, u32)>,
+        /// Also run the OpenCV peer (bench/opencv_vision.py) on the same 640x480 frames and print
+        /// the time ratio.
+        #[arg(long)]
+        vs_opencv: bool,
+        /// Python interpreter with opencv-python-headless and numpy.
+        #[arg(long, default_value = "python3")]
+        python: String,
+        /// The OpenCV peer script.
+        #[arg(long, default_value = "bench/opencv_vision.py")]
+        opencv_script: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Sample a colour class from a rectangle of an image (or a video's frame) and write it to a
+    /// thresholds file (created or updated).
+    #[command(
+        after_help = "Example:\n  robosoc vision calibrate frame.png --class ball --rect 55,318,10,10 --space yuv-prime --thresholds th.toml"
+    )]
+    Calibrate {
+        /// Image (PNG/JPEG) or video (first frame).
+        image: PathBuf,
+        /// Class name: ball, home, away, id0, id1, …
+        #[arg(long)]
+        class: String,
+        /// Rectangle X,Y,W,H in pixels.
+        #[arg(long, value_parser = robosoc_vision::files::parse_rect)]
+        rect: Vec<[u32; 4]>,
+        /// Colour space of the thresholds.
+        #[arg(long, value_enum, default_value = "yuv-prime")]
+        space: SpaceArg,
+        /// Widen each channel's range by this percentage of its span.
+        #[arg(long, default_value_t = 15.0)]
+        margin: f64,
+        /// Widen the luminance range by this percentage of its full range (the thesis advises a
+        /// wide Y span for changing light).
+        #[arg(long, default_value_t = 10.0)]
+        luma: f64,
+        /// Extend the class's existing thresholds instead of replacing them.
+        #[arg(long)]
+        add: bool,
+        /// Thresholds file to create or update.
+        #[arg(long, default_value = "thresholds.toml")]
+        thresholds: PathBuf,
+    },
+    /// Find blobs and objects in an image, a directory of images or a video; print them (pixel
+    /// and field coordinates) and optionally draw them.
+    #[command(
+        after_help = "Example:\n  robosoc vision detect match.mp4 --thresholds th.toml --landmarks lm.toml --annotate out.mp4"
+    )]
+    Detect {
+        /// Image, directory of images, or video.
+        input: PathBuf,
+        /// Thresholds file (from `robosoc vision calibrate`).
+        #[arg(long)]
+        thresholds: PathBuf,
+        /// Landmarks file for image → field coordinates (default: the field fills the image).
+        #[arg(long)]
+        landmarks: Option<PathBuf>,
+        /// Field preset, when no landmarks are given.
+        #[arg(long, default_value = "vsss-3v3")]
+        field: String,
+        /// Draw blobs and objects into this PNG (first frame) or video (.mp4).
+        #[arg(long)]
+        annotate: Option<PathBuf>,
+        /// Stop after this many frames.
+        #[arg(long)]
+        frames: Option<usize>,
+        /// Deliver frames at the source's frame rate through the four-buffer capture ring
+        /// (frames processing cannot keep up with are dropped and counted).
+        #[arg(long)]
+        realtime: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Adaptive thresholds under a slow lighting ramp with flicker: detection and error per
+    /// interval, fixed thresholds against adaptive ones.
+    #[command(after_help = "Example:\n  robosoc vision adaptive --frames 1800 --ramp -0.02")]
+    Adaptive {
+        /// Frames to evaluate.
+        #[arg(long, default_value_t = 2400)]
+        frames: usize,
+        /// Relative brightness change per second.
+        #[arg(long, default_value_t = -0.015, allow_negative_numbers = true)]
+        ramp: f64,
+        /// Number of reporting intervals.
+        #[arg(long, default_value_t = 4)]
+        intervals: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Position, heading and detection accuracy of camera vision against ground truth.
+    #[command(after_help = "Example:\n  robosoc vision accuracy --frames 600 --json")]
+    Accuracy {
+        /// Frames per configuration.
+        #[arg(long, default_value_t = 1200)]
+        frames: usize,
+        /// Image sizes (repeatable; default 320x240 and 640x480).
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Vec<(u32, u32)>,
+        /// Sensor noise levels σ in grey levels (repeatable; default 0, 3, 6).
+        #[arg(long)]
+        noise: Vec<f64>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub(crate) enum SpaceArg {
+    /// YUV (eq 3.12 conversion; systems #1–#3).
+    Yuv,
+    /// Y'U'V' (eq 3.13; system #4).
+    YuvPrime,
+}
+
+pub(crate) fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got '{s}'"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in '{s}'"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in '{s}'"))?;
+    if !(16..=4096).contains(&w) || !(16..=4096).contains(&h) {
+        return Err(format!("resolution {w}x{h} out of range (16..=4096)"));
+    }
+    Ok((w, h))
+}
+
+pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
+    let default_res = vec![(320, 240), (640, 480)];
+    match v {
+        VisionCommand::Bench {
+            frames,
+            resolution,
+            vs_opencv,
+            python,
+            opencv_script,
+            json,
+        } => {
+            if frames == 0 {
+                return Err(usage("--frames must be at least 1"));
+            }
+            if vs_opencv {
+                let c = robosoc_lab::vision::vs_opencv(frames, (640, 480), &python, &opencv_script)
+                    .map_err(runtime)?;
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::to_string(&c).map_err(|e| runtime(e.to_string()))?
+                    );
+                } else {
+                    print!("{}", c.markdown());
+                }
+                return Ok(());
+            }
+            let res = if resolution.is_empty() {
+                default_res
+            } else {
+                resolution
+            };
+            let b = robosoc_lab::vision::bench(frames, &res).map_err(runtime)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&b).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                print!("{}", b.markdown());
+            }
+        }
+        VisionCommand::Calibrate {
+            image,
+            class,
+            rect,
+            space,
+            margin,
+            luma,
+            add,
+            thresholds,
+        } => {
+            use robosoc_vision::files::{calibrate_class, ThresholdsFile};
+            use robosoc_vision::lut::System;
+            if rect.is_empty() {
+                return Err(usage("give at least one --rect X,Y,W,H"));
+            }
+            if !(0.0..=500.0).contains(&margin) || !(0.0..=100.0).contains(&luma) {
+                return Err(usage("--margin must be 0..500 and --luma 0..100 (percent)"));
+            }
+            let system = match space {
+                SpaceArg::Yuv => System::YuvShift,
+                SpaceArg::YuvPrime => System::YuvPrime,
+            };
+            let mut src = robosoc_capture::open(&image).map_err(runtime)?;
+            let img = src
+                .next_frame()
+                .map_err(runtime)?
+                .ok_or_else(|| runtime(format!("no frame in {}", image.display())))?;
+            let mut file = if thresholds.exists() {
+                ThresholdsFile::load(&thresholds)?
+            } else {
+                ThresholdsFile {
+                    system,
+                    min_area: 8,
+                    heading_offset_deg: 0.0,
+                    patch_separation: 0.035,
+                    max_patch_separation: 0.06,
+                    classes: vec![],
+                }
+            };
+            if file.system.space() != system.space() {
+                return Err(usage(format!(
+                    "{} holds {:?} thresholds; calibrate with the same --space",
+                    thresholds.display(),
+                    file.system.space()
+                )));
+            }
+            let mut c = None::<robosoc_vision::lut::ClassThresholds>;
+            for r in &rect {
+                let t = calibrate_class(&img, *r, &class, system, margin / 100.0, luma / 100.0)
+                    .map_err(usage)?;
+                c = Some(match c {
+                    None => t,
+                    Some(mut a) => {
+                        for k in 0..3 {
+                            a.min[k] = a.min[k].min(t.min[k]);
+                            a.max[k] = a.max[k].max(t.max[k]);
+                        }
+                        a
+                    }
+                });
+            }
+            let mut c = c.expect("at least one rect");
+            if let Some(old) = file.classes.iter_mut().find(|x| x.name == class) {
+                if add {
+                    for k in 0..3 {
+                        c.min[k] = c.min[k].min(old.min[k]);
+                        c.max[k] = c.max[k].max(old.max[k]);
+                    }
+                }
+                *old = c.clone();
+            } else {
+                file.classes.push(c.clone());
+            }
+            file.save(&thresholds)?;
+            println!(
+                "{} {:?}: min {:?} max {:?} → {}",
+                class,
+                file.system.space(),
+                c.min,
+                c.max,
+                thresholds.display()
+            );
+        }
+        VisionCommand::Detect {
+            input,
+            thresholds,
+            landmarks,
+            field,
+            annotate,
+            frames,
+            realtime,
+            json,
+        } => {
+            use robosoc_runtime::detect::detect;
+            use robosoc_vision::files::ThresholdsFile;
+            let th = ThresholdsFile::load(&thresholds)?;
+            let report = detect(
+                &input,
+                &th,
+                landmarks.as_deref(),
+                &field,
+                annotate.as_deref(),
+                frames,
+                realtime,
+            )
+            .map_err(runtime)?;
+            if json {
+                let v = serde_json::json!({
+                    "frames": report.frames,
+                    "objects": report.stats,
+                    "ring": report.ring,
+                    "detections": report.detections,
+                });
+                println!("{v}");
+            } else {
+                if report.frames == 1 {
+                    let d = &report.detections[0];
+                    for b in &d.balls {
+                        println!(
+                            "ball    px ({:.1}, {:.1})  field ({:.3}, {:.3}) m  area {}",
+                            b.pixel_x, b.pixel_y, b.x, b.y, b.area
+                        );
+                    }
+                    for (tag, list) in [("home", &d.robots_home), ("away", &d.robots_away)] {
+                        for r in list {
+                            println!(
+                                "{tag}{}   px ({:.1}, {:.1})  field ({:.3}, {:.3}) m  heading {:.1}°  conf {:.2}",
+                                r.robot_id.unwrap_or(0), r.pixel_x, r.pixel_y, r.x, r.y, r.orientation.unwrap_or(0.0).to_degrees(), r.confidence
+                            );
+                        }
+                    }
+                }
+                println!(
+                    "{} frame(s); per object: found, mean position, jitter (std over time)",
+                    report.frames
+                );
+                for s in &report.stats {
+                    println!(
+                        "  {:<6} {:>6.2} %  ({:.3}, {:.3}) m  σ = ({:.2}, {:.2}) mm{}",
+                        s.object,
+                        s.found * 100.0,
+                        s.mean[0],
+                        s.mean[1],
+                        s.jitter_mm[0],
+                        s.jitter_mm[1],
+                        s.heading_jitter_deg
+                            .map_or(String::new(), |h| format!("  σθ = {h:.2}°"))
+                    );
+                }
+                if let Some(r) = &report.ring {
+                    println!(
+                        "capture ring: {} captured, {} processed, {} dropped",
+                        r.captured, r.processed, r.dropped
+                    );
+                }
+                if let Some(a) = &annotate {
+                    println!("annotated output: {}", a.display());
+                }
+            }
+        }
+        VisionCommand::Adaptive {
+            frames,
+            ramp,
+            intervals,
+            json,
+        } => {
+            if frames == 0 || intervals == 0 || !ramp.is_finite() {
+                return Err(usage(
+                    "--frames and --intervals must be at least 1, --ramp a number",
+                ));
+            }
+            let rows =
+                robosoc_lab::vision::adaptive_eval(frames, ramp, intervals).map_err(runtime)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                print!("{}", robosoc_lab::vision::adaptive_markdown(&rows));
+            }
+        }
+        VisionCommand::Node {
+            camera,
+            listen,
+            server,
+            field,
+            resolution,
+            config,
+            frames,
+            quit_after_silence,
+            source,
+            thresholds,
+            landmarks,
+            realtime,
+            json,
+        } => {
+            let mut cfg = build_config(&SetupArgs {
+                home: None,
+                away: None,
+                field,
+                seed: None,
+                config,
+            })?;
+            let preset = cfg.field_preset.clone();
+            if let Some((w, h)) = resolution {
+                cfg.camera.width = w;
+                cfg.camera.height = h;
+            }
+            let listen = listen
+                .or_else(|| cfg.vision.nodes.nodes.get(camera as usize).cloned())
+                .ok_or_else(|| {
+                    usage("--listen is needed (no vision.nodes entry for this camera)")
+                })?;
+            let server = server.unwrap_or_else(|| cfg.vision.nodes.listen.clone());
+            let o = robosoc_runtime::node::NodeOptions {
+                camera,
+                listen: robosoc_league::udp::parse_addr("--listen", &listen).map_err(usage)?,
+                server: robosoc_league::udp::parse_addr("--server", &server).map_err(usage)?,
+                frames,
+                quit_after_silence,
+            };
+            eprintln!("vision node {camera}: listening on {listen}, reporting to {server}");
+            let s = match source {
+                Some(path) => robosoc_runtime::node::run_real_node(
+                    &cfg,
+                    &o,
+                    &robosoc_runtime::node::RealSource {
+                        path,
+                        thresholds: thresholds.expect("clap requires --thresholds"),
+                        landmarks,
+                        field: preset,
+                        realtime,
+                    },
+                )
+                .map_err(runtime)?,
+                None => robosoc_runtime::node::run_node(&cfg, &o)?,
+            };
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&s).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                println!(
+                    "vision node {}: {} frames, {} full scans ({} asked by the server), {:.0} pixels per frame",
+                    s.camera, s.frames, s.full_scans, s.scan_requests, s.mean_pixels
+                );
+            }
+        }
+        VisionCommand::Accuracy {
+            frames,
+            resolution,
+            noise,
+            json,
+        } => {
+            if frames == 0 {
+                return Err(usage("--frames must be at least 1"));
+            }
+            if noise.iter().any(|n| !(n.is_finite() && *n >= 0.0)) {
+                return Err(usage("--noise must be a non-negative number"));
+            }
+            let res = if resolution.is_empty() {
+                default_res
+            } else {
+                resolution
+            };
+            let noise = if noise.is_empty() {
+                vec![0.0, 3.0, 6.0]
+            } else {
+                noise
+            };
+            let rows = robosoc_lab::vision::accuracy(frames, &res, &noise).map_err(runtime)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&rows).map_err(|e| runtime(e.to_string()))?
+                );
+            } else {
+                print!("{}", robosoc_lab::vision::accuracy_markdown(&rows));
+            }
+        }
+    }
+    Ok(())
+}
