@@ -320,7 +320,7 @@ impl Match {
             &self.cfg,
             self.sim.field(),
             &self.sim.robot_ids(),
-            self.camera.model(),
+            Some(self.camera.model()),
             self.vision.name(),
             self.tracker.name(),
             self.teams[0].motion_name(),
@@ -613,12 +613,13 @@ fn lap(clock: &mut Instant) -> f64 {
     d
 }
 
-/// The log's metadata record of a match on `cfg` with these robots, camera and stage names.
+/// The log's metadata record of a match on `cfg` with these robots, camera (none for an outside
+/// world's vision) and stage names.
 pub fn metadata(
     cfg: &MatchConfig,
     field: &robosoc_geom::FieldGeometry,
     robots: &[RobotId],
-    camera: &robosoc_geom::PinholeCamera,
+    camera: Option<&robosoc_geom::PinholeCamera>,
     vision: &str,
     tracking: &str,
     motion: &str,
@@ -643,7 +644,7 @@ pub fn metadata(
                 wheel_base: rp.wheel_base,
             })
             .collect(),
-        camera: Some(record::camera(camera)),
+        camera: camera.map(record::camera),
         vision: vision.to_string(),
         tracking: tracking.to_string(),
         motion: motion.to_string(),

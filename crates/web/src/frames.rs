@@ -132,16 +132,7 @@ fn camera(m: &proto::Metadata) -> Option<PinholeCamera> {
     m.camera
         .as_ref()
         .filter(|c| c.width > 0 && c.focal_px > 0.0 && c.height_m > 0.0)
-        .map(|c| PinholeCamera {
-            width: c.width,
-            height: c.height,
-            focal_px: c.focal_px,
-            cx: c.cx,
-            cy: c.cy,
-            height_m: c.height_m,
-            k1: c.k1,
-            x0: c.x0,
-        })
+        .map(robosoc_log::record::pinhole)
 }
 
 fn parse_u64(q: &Params, name: &str) -> Result<Option<u64>, crate::data::Error> {

@@ -3,7 +3,7 @@
 //! following a VSSReferee's commands with the set-piece placements of [`setpiece`].
 
 use prost::Message;
-use robosoc_geom::{FieldGeometry, FieldPreset, Pose, Side, TeamFrame};
+use robosoc_geom::{FieldGeometry, FieldPreset, Pose, RobotId, Side, TeamFrame};
 use robosoc_league::fira::Colour;
 use robosoc_league::udp;
 use robosoc_league::vssref::{self, VssRefCommand};
@@ -74,7 +74,8 @@ pub struct PlayOptions {
     pub log: Option<PathBuf>,
 }
 
-/// The log metadata of our side of an outside match.
+/// The log metadata of our side of an outside match: our team is the home team, in its real
+/// colour; there is no camera model (the vision is outside).
 fn play_metadata(
     cfg: &MatchConfig,
     runner: &TeamPipeline,
@@ -82,37 +83,24 @@ fn play_metadata(
     robots: usize,
     vision: &str,
 ) -> proto::Metadata {
-    let rp = &cfg.physics.robot;
+    let ids: Vec<RobotId> = [Side::Home, Side::Away]
+        .iter()
+        .flat_map(|&s| (0..robots as u8).map(move |k| RobotId::new(s, k)))
+        .collect();
     proto::Metadata {
-        format_version: robosoc_log::FORMAT_VERSION,
-        robosoc_version: env!("CARGO_PKG_VERSION").to_string(),
-        seed: cfg.seed,
-        frame_rate: robosoc_geom::FRAME_RATE,
-        field: Some(record::field(runner.field())),
         home_team: runner.strategy_name().to_string(),
         away_team: "opponent".into(),
-        robots: [Side::Home, Side::Away]
-            .iter()
-            .flat_map(|&s| (0..robots as u32).map(move |id| (s, id)))
-            .map(|(s, id)| proto::RobotInfo {
-                team: record::team(s),
-                id,
-                mass: rp.mass,
-                size: rp.size,
-                inertia: rp.inertia(),
-                wheel_base: rp.wheel_base,
-            })
-            .collect(),
-        camera: None,
-        vision: vision.into(),
-        tracking: runner.tracker_name().to_string(),
-        motion: runner.controller_name().to_string(),
-        config_toml: cfg.to_toml(),
-        start_time: crate::clock::now_rfc3339(),
         home_colour: colour.name().into(),
         away_colour: colour.other().name().into(),
-        ball_radius: cfg.physics.ball.radius,
-        ball_mass: cfg.physics.ball.mass,
+        ..crate::match_loop::metadata(
+            cfg,
+            runner.field(),
+            &ids,
+            None,
+            vision,
+            runner.tracker_name(),
+            runner.controller_name(),
+        )
     }
 }
 

@@ -298,7 +298,7 @@ impl FiraServer {
                     &cfg,
                     &field,
                     &robots,
-                    camera.model(),
+                    Some(camera.model()),
                     "fira-server",
                     "exact",
                     cfg.controller_of(Side::Home),
