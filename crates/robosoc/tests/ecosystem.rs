@@ -1193,3 +1193,92 @@ fn real_video_nodes_merge_into_one_view() {
         both.len()
     );
 }
+
+/// A command datagram's robot ids are checked against the team size, whatever the datagram's
+/// length: a packet padded (with an unknown field, which decoders skip) to 256 or 257 bytes
+/// drives robot 1. Before, the check compared ids with the datagram length (a shadowed `n`):
+/// 256 bytes moved no robot, 257 only robot 0.
+#[test]
+fn sim_serve_checks_robot_ids_against_the_team_size_not_the_datagram_length() {
+    use robosoc_geom::WheelSpeeds;
+    use robosoc_league::fira::{commands_packet, Colour};
+    for size in [256usize, 257] {
+        let dir = tempfile::tempdir().unwrap();
+        let log = dir.path().join("serve.mcap");
+        let vision = UdpSocket::bind("127.0.0.1:0").unwrap();
+        vision
+            .set_read_timeout(Some(Duration::from_millis(200)))
+            .unwrap();
+        let v = addr(vision.local_addr().unwrap().port());
+        let c = addr(port());
+        let server = spawn(&[
+            "sim",
+            "serve",
+            "--fira",
+            "--sync",
+            "--duration",
+            "1",
+            "--yellow",
+            "idle",
+            "--vision-addr",
+            &v,
+            "--command-addr",
+            &c,
+            "--log",
+            log.to_str().unwrap(),
+            "--json",
+        ]);
+        // Robot 1 drives straight ahead; the datagram is padded to exactly `size` bytes.
+        let mut bytes = commands_packet(Colour::Blue, &[(1, WheelSpeeds::new(0.6, 0.6))], 0.026)
+            .encode_to_vec();
+        let base = bytes.len();
+        let pad = (0..size)
+            .find(|&l| base + 1 + prost::encoding::encoded_len_varint(l as u64) + l == size)
+            .expect("a padding length");
+        bytes.push((15 << 3) | 2);
+        prost::encoding::encode_varint(pad as u64, &mut bytes);
+        bytes.extend(std::iter::repeat_n(0u8, pad));
+        assert_eq!(bytes.len(), size);
+        assert!(Packet::decode(&bytes[..]).is_ok());
+        let out = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let mut buf = [0u8; 65536];
+        let deadline = Instant::now() + Duration::from_secs(20);
+        let mut answered = 0;
+        while Instant::now() < deadline && answered < 60 {
+            if vision.recv(&mut buf).is_ok() {
+                out.send_to(&bytes, &c).unwrap();
+                answered += 1;
+            }
+        }
+        let (s, err) = finish(server);
+        assert_eq!(s["steps"], 60, "{err}");
+        let frames = robosoc_log::read_log(&log).unwrap().frames;
+        let x = |f: &robosoc_log::proto::Frame| {
+            f.truth_robots
+                .iter()
+                .find(|r| r.team == robosoc_log::proto::Team::Home as i32 && r.id == 1)
+                .map(|r| (r.x, r.y))
+                .unwrap()
+        };
+        // Every step applied robot 1's command (rim speeds back from FIRASim's rad/s), and it
+        // drove forward (into the ball of the kick-off it takes).
+        for f in &frames {
+            let w = f
+                .commands
+                .iter()
+                .find(|c| c.team == robosoc_log::proto::Team::Home as i32 && c.id == 1)
+                .map(|c| (c.wheel_left, c.wheel_right))
+                .unwrap();
+            assert!(
+                (w.0 - 0.6).abs() < 1e-9 && (w.1 - 0.6).abs() < 1e-9,
+                "{size}-byte datagrams: frame {} applied {w:?}",
+                f.frame_number
+            );
+        }
+        let (a, b) = (x(&frames[0]), x(frames.last().unwrap()));
+        assert!(
+            b.0 - a.0 > 0.02,
+            "{size}-byte datagrams: robot 1 from {a:?} to {b:?}"
+        );
+    }
+}
