@@ -1,7 +1,7 @@
 //! The `robosoc filter …` commands: run a filter on numbers from stdin, the thesis's filter
 //! sweep (Tables 5.1–5.4, 5.9), and the penalty and trajectory experiments (§5.5).
 
-use crate::failure::Failure;
+use crate::failure::{runtime, usage, Failure};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use robosoc_track::FilterParams;
@@ -215,12 +215,6 @@ fn bar(len: u64) -> ProgressBar {
 
 /// Runs a `filter` command; errors carry the exit code (2 = usage, 1 = runtime).
 pub fn run(cmd: FilterCommand) -> Result<(), Failure> {
-    fn usage(e: impl std::fmt::Display) -> Failure {
-        Failure::usage(e.to_string())
-    }
-    fn runtime(e: impl std::fmt::Display) -> Failure {
-        Failure::runtime(e.to_string())
-    }
     match cmd {
         FilterCommand::Run(a) => {
             let initial = if a.x0.is_some() || a.v0.is_some() || a.a0.is_some() {

@@ -2,7 +2,7 @@
 //! §1.2) — a UDP→serial radio bridge that stops every robot when commands fall silent, and a
 //! bench tool that sends one wheel command to one robot over a serial port or a UDP bridge.
 
-use crate::failure::Failure;
+use crate::failure::{usage, Failure};
 use clap::{Args, Subcommand};
 use robosoc_geom::WheelSpeeds;
 use robosoc_radio::{self as radio, Radio, RadioFormat, SerialLink};
@@ -89,10 +89,6 @@ pub fn run(c: RadioCommand) -> Result<(), Failure> {
         RadioCommand::Bridge(a) => bridge(a),
         RadioCommand::Send(a) => send(a),
     }
-}
-
-fn usage(msg: impl std::fmt::Display) -> Failure {
-    Failure::usage(msg.to_string())
 }
 
 fn bridge(a: BridgeArgs) -> Result<(), Failure> {

@@ -295,10 +295,12 @@ impl MatchConfig {
 
     /// The motion controller a team plays with (its own, else the match's).
     pub fn controller_of(&self, side: Side) -> &str {
-        self.team(side)
-            .controller
-            .as_deref()
-            .unwrap_or(&self.controller)
+        self.controller_for(self.team(side))
+    }
+
+    /// The motion controller `team` plays with: its own, else the match's.
+    pub fn controller_for<'a>(&'a self, team: &'a TeamConfig) -> &'a str {
+        team.controller.as_deref().unwrap_or(&self.controller)
     }
 
     /// The field geometry in use.

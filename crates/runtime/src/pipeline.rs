@@ -105,7 +105,7 @@ impl TeamPipeline {
                 .set_params_toml(&p.to_toml())
                 .map_err(|e| Error::Invalid(format!("{side} parameters: {e}")))?;
         }
-        let controller = team.controller.clone().unwrap_or(cfg.controller.clone());
+        let controller = cfg.controller_for(team).to_string();
         let tracker = match tracking {
             Tracking::Own => Some(make_tracker(&cfg.tracking, &cfg.tracker)?),
             Tracking::Shared => None,
