@@ -37,6 +37,11 @@ args="--home stbc --away stbc --controller tta --field vsss-5v5 --seed 6 --durat
 # shellcheck disable=SC2086
 row "match-stbc-stbc-tta-5v5" "$(hash_of_match $args)" "match $args"
 # Unicast ports of our own, so parallel runs and other tests do not hear each other.
+# The thesis's referee, kept as a named rule set: the same match as before VSSReferee's rules
+# became the default (this hash is the old match-vsss-3v3-seed1's).
+printf '[referee]\nrules = "thesis"\nstuck_time = 10.0\n' > "$tmp/thesis.toml"
+args="--field vsss-3v3 --seed 1 --duration 60 --config THESIS"
+row "match-thesis-rules-seed1" "$(hash_of_match ${args/THESIS/$tmp/thesis.toml})" "match $args"
 args="--fira --fast --blue stbc --yellow chaser --seed 5 --duration 60 --vision-addr 127.0.0.1:47702 --command-addr 127.0.0.1:47711"
 # shellcheck disable=SC2086
 "$bin" sim serve $args --log "$tmp/serve.mcap" --json >/dev/null

@@ -156,9 +156,11 @@ def messages(pb):
     # FIRASim Environment from robosoc's world (home = blue).
     pk = pb["packet"]
     e = pk.Environment()
-    e.step = 7
+    # step is FIRASim's simulated time in ms: 7 steps of 16 ms; z the resting ball's height.
+    e.step = 112
     e.frame.ball.x = 0.25
     e.frame.ball.y = -0.125
+    e.frame.ball.z = 0.0215
     e.frame.ball.vx = 1.5
     e.frame.ball.vy = -0.5
     r = e.frame.robots_blue.add()
@@ -186,18 +188,18 @@ def messages(pb):
     e.goals_yellow = 1
     out["fira_environment"] = e
 
-    # FIRASim commands: rim speeds 0.26 and -0.13 m/s, wheel radius 0.026 m.
+    # FIRASim commands: rim speeds 0.26 and -0.13 m/s, FIRASim's wheel radius 0.02 m.
     p = pk.Packet()
     c = p.cmd.robot_commands.add()
     c.id = 0
     c.yellowteam = True
-    c.wheel_left = 0.26 / 0.026
-    c.wheel_right = -0.13 / 0.026
+    c.wheel_left = 0.26 / 0.02
+    c.wheel_right = -0.13 / 0.02
     c = p.cmd.robot_commands.add()
     c.id = 2
     c.yellowteam = True
-    c.wheel_left = 0.5 / 0.026
-    c.wheel_right = 0.5 / 0.026
+    c.wheel_left = 0.5 / 0.02
+    c.wheel_right = 0.5 / 0.02
     out["fira_commands"] = p
 
     # FIRASim replacement: orientations in degrees.
@@ -240,7 +242,8 @@ def messages(pb):
         r.robot_id = rid
         r.x = x
         r.y = y
-        r.orientation = o
+        # VSSRef placements carry degrees (VSSReferee's convention, passed on to FIRASim).
+        r.orientation = o * (180.0 / math.pi)
     out["vssref_placement"] = pl
     return out
 

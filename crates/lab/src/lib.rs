@@ -8,10 +8,12 @@
 //! - [`scenario`]: formation, about-turn, placement and obstacle scenarios (ch. 4);
 //! - [`experiment`]: keeper saves, team strength over seeds, strategy timing;
 //! - [`vision`]: Table 3.1 reproduced, accuracy against ground truth, adaptive thresholds;
+//! - [`calibrate`]: the `firasim` robot profile fitted to recordings of the league simulator;
 //! - [`sim_bench`]: simulation and rendering speed; [`live_bench`]: the live stream under load.
 
 #![warn(missing_docs)]
 
+pub mod calibrate;
 mod error;
 pub mod experiment;
 pub mod filter_experiments;

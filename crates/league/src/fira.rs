@@ -5,7 +5,7 @@
 //!
 //! Units on the wire: metres and radians with the origin at the field centre (as robosoc), and
 //! wheel speeds as the wheels' angular speeds in rad/s; robosoc's wheel commands are rim
-//! speeds in m/s, so the two convert through the wheel radius (FIRASim's robots: 0.026 m).
+//! speeds in m/s, so the two convert through the wheel radius (FIRASim's robots: 0.020 m).
 //! One exception: a `RobotReplacement`'s orientation is in degrees. Blue attacks +x (FIRASim
 //! counts a ball past x = +L/2 as a blue goal), as robosoc's home team does in the first half.
 
@@ -21,8 +21,13 @@ use robosoc_types::{DetectionBall, DetectionFrame, DetectionRobot};
 pub const DEFAULT_VISION_ADDR: &str = "224.0.0.1:10002";
 /// FIRASim's default command address.
 pub const DEFAULT_COMMAND_ADDR: &str = "127.0.0.1:20011";
-/// FIRASim's robot wheel radius (m): converts rad/s on the wire to rim speeds.
-pub const WHEEL_RADIUS: f64 = 0.026;
+/// FIRASim's robot wheel radius (m; `WheelRadius 0.02` in its default robot config,
+/// `config/Parsian.ini`): converts rad/s on the wire to rim speeds.
+pub const WHEEL_RADIUS: f64 = 0.020;
+
+/// The height FIRASim reports for a ball resting on the floor (its radius, m): never 0, so a
+/// ball at rest on the centre spot still encodes as a non-empty message.
+pub const BALL_Z: f64 = 0.0215;
 
 /// A team's colour in FIRASim's terms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,7 +79,15 @@ impl Colour {
     }
 }
 
-/// The world as FIRASim's `Environment`: home robots are blue, away robots yellow.
+/// FIRASim's `Environment.step` after `steps` steps of `dt` seconds: its simulated time in
+/// milliseconds, truncated as FIRASim computes it (`int(steps · DeltaTime · 1000)`, so 16 ms
+/// steps read 16, 32, … with an occasional millisecond less).
+pub fn step_ms(steps: u64, dt: f64) -> u32 {
+    (steps as f64 * dt * 1000.0) as u32
+}
+
+/// The world as FIRASim's `Environment` (`step` in ms, see [`step_ms`]): home robots are
+/// blue, away robots yellow; the ball's `z` is its centre's height, resting on the floor.
 pub fn environment(
     step: u32,
     state: &WorldState,
@@ -97,7 +110,7 @@ pub fn environment(
             ball: Some(Ball {
                 x: state.ball.pos.x,
                 y: state.ball.pos.y,
-                z: 0.0,
+                z: BALL_Z,
                 vx: state.ball.vel.x,
                 vy: state.ball.vel.y,
                 vz: 0.0,

@@ -2,8 +2,11 @@
 //! team, quadrant, half; default 224.5.23.2:10003), and each team answers a stoppage with
 //! `VSSRef_Placement` (its robots' poses; default 224.5.23.2:10004), which the referee applies.
 //!
-//! Coordinates are absolute field coordinates in metres and radians; quadrants count from the
-//! top right (x > 0, y > 0) counter-clockwise.
+//! Coordinates are absolute field coordinates in metres; a placement's orientations are in
+//! **degrees** (VSSReferee builds its own placements that way and passes them unchanged to
+//! FIRASim's Replacement, which reads degrees), converted to and from robosoc's radians here.
+//! Quadrants count from the top right (x > 0, y > 0) counter-clockwise, in absolute
+//! coordinates whatever the teams' sides; `timestamp` is the seconds elapsed in the half.
 
 pub use crate::ecosystem::vss_ref::ref_to_team::VssRefCommand;
 pub use crate::ecosystem::vss_ref::team_to_ref::VssRefPlacement;
@@ -73,7 +76,8 @@ pub fn command(
     }
 }
 
-/// A team's placement: its robots' poses (absolute field coordinates, by robot number).
+/// A team's placement: its robots' poses (absolute field coordinates, by robot number; the
+/// headings go out in degrees).
 pub fn placement(team: Colour, robots: &[(u32, Pose)]) -> VssRefPlacement {
     VssRefPlacement {
         world: Some(Frame {
@@ -84,15 +88,15 @@ pub fn placement(team: Colour, robots: &[(u32, Pose)]) -> VssRefPlacement {
                     robot_id: id,
                     x: p.x,
                     y: p.y,
-                    orientation: p.theta,
+                    orientation: p.theta.to_degrees(),
                 })
                 .collect(),
         }),
     }
 }
 
-/// The team and poses of a placement; entries that are not finite are dropped. `None` when
-/// it names no team.
+/// The team and poses of a placement (headings read as degrees, returned in radians); entries
+/// that are not finite are dropped. `None` when it names no team.
 pub fn placement_poses(p: &VssRefPlacement) -> Option<(Colour, Vec<(u32, Pose)>)> {
     let w = p.world.as_ref()?;
     let team = match Color::try_from(w.team_color).ok()? {
@@ -107,7 +111,11 @@ pub fn placement_poses(p: &VssRefPlacement) -> Option<(Colour, Vec<(u32, Pose)>)
         .map(|r| {
             (
                 r.robot_id,
-                Pose::new(r.x, r.y, robosoc_geom::normalize_angle(r.orientation)),
+                Pose::new(
+                    r.x,
+                    r.y,
+                    robosoc_geom::normalize_angle(r.orientation.to_radians()),
+                ),
             )
         })
         .collect();

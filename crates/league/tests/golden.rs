@@ -179,7 +179,10 @@ fn world() -> WorldState {
 #[test]
 fn fira_environment_bytes_are_firasims() {
     let field = robosoc_geom::FieldPreset::Vsss3v3.geometry();
-    let env = fira::environment(7, &world(), &field, 2, 1);
+    // Seven 16 ms steps: FIRASim's `step` is its simulated time in ms.
+    let env = fira::environment(fira::step_ms(7, 0.016), &world(), &field, 2, 1);
+    assert_eq!(env.step, 112);
+    assert_eq!(env.frame.as_ref().unwrap().ball.as_ref().unwrap().z, 0.0215);
     assert_eq!(env.encode_to_vec(), golden("fira_environment"));
     let back = fira::decode_environment(&golden("fira_environment")).unwrap();
     assert_eq!(back, env);
@@ -356,4 +359,71 @@ fn malformed_packets_never_panic() {
         e.to_string().starts_with("malformed SSL_WrapperPacket"),
         "{e}"
     );
+}
+
+#[test]
+fn vssref_placement_headings_are_degrees_both_ways() {
+    // A competition team's keeper sent 90°: it is a quarter turn, not 90 rad (2.035 rad).
+    let from_team = vssref::VssRefPlacement {
+        world: Some(robosoc_league::ecosystem::vss_ref::Frame {
+            team_color: vssref::Color::Blue as i32,
+            robots: [(0, 90.0), (1, -15.0), (2, 20.0)]
+                .iter()
+                .map(|&(id, deg)| robosoc_league::ecosystem::vss_ref::Robot {
+                    robot_id: id,
+                    x: 0.1,
+                    y: 0.0,
+                    orientation: deg,
+                })
+                .collect(),
+        }),
+    };
+    let (_, poses) = vssref::placement_poses(&from_team).unwrap();
+    assert!((poses[0].1.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    assert!((poses[1].1.theta + 15f64.to_radians()).abs() < 1e-12);
+    assert!((poses[2].1.theta - 20f64.to_radians()).abs() < 1e-12);
+    // Ours go out in degrees: a heading of 1.6 rad reads as ~91.7 on the wire, not 1.6.
+    let ours = vssref::placement(Colour::Yellow, &[(1, Pose::new(0.2, 0.0, 1.6))]);
+    let o = ours.world.unwrap().robots[0].orientation;
+    assert!((o - 1.6f64.to_degrees()).abs() < 1e-9, "{o}");
+}
+
+#[test]
+fn a_ball_at_rest_on_the_centre_spot_is_not_an_empty_message() {
+    // FIRASim reports the resting ball's height; with z = 0 every field of the ball was its
+    // default and the ball encoded as nothing, which crashed an outside team's code.
+    let mut w = world();
+    w.ball = BallState {
+        pos: Vec2::ZERO,
+        vel: Vec2::ZERO,
+    };
+    let field = robosoc_geom::FieldPreset::Vsss3v3.geometry();
+    let env = fira::environment(16, &w, &field, 0, 0);
+    let ball = env.frame.unwrap().ball.unwrap();
+    assert!(!ball.encode_to_vec().is_empty());
+    assert_eq!(ball.z, fira::BALL_Z);
+}
+
+#[test]
+fn step_is_milliseconds_truncated_as_firasim_computes_it() {
+    assert_eq!(fira::step_ms(1, 0.016), 16);
+    assert_eq!(fira::step_ms(625, 0.016), 10_000);
+    // FIRASim's int(steps · 0.016 · 1000) reads one ms low at some steps.
+    assert_eq!(
+        fira::step_ms(4007, 0.016),
+        (4007.0_f64 * 0.016 * 1000.0) as u32
+    );
+}
+
+#[test]
+fn firasim_wheels_are_twenty_millimetres() {
+    // 1 m/s at the rim is 50 rad/s on FIRASim's 20 mm wheels (it was 38.5 with 26 mm, so our
+    // robots drove at 0.77 of the speed we meant).
+    assert_eq!(fira::WHEEL_RADIUS, 0.020);
+    let p = fira::commands_packet(
+        Colour::Blue,
+        &[(0, WheelSpeeds::new(1.0, 1.0))],
+        fira::WHEEL_RADIUS,
+    );
+    assert_eq!(p.cmd.unwrap().robot_commands[0].wheel_left, 50.0);
 }

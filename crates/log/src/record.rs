@@ -193,7 +193,9 @@ pub fn event(e: &RefereeEvent, half: u32) -> proto::RefereeEvent {
             p.x = mark.x;
             p.y = mark.y;
         }
-        RefereeEventKind::Penalty { kicker } => p.team = team(kicker),
+        RefereeEventKind::Penalty { kicker } | RefereeEventKind::GoalKick { kicker } => {
+            p.team = team(kicker)
+        }
         RefereeEventKind::HalfEnd { half } => p.half = half,
         RefereeEventKind::PlacementDone { .. } | RefereeEventKind::FullTime => {}
     }

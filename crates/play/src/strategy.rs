@@ -68,6 +68,11 @@ pub enum GameEvent {
         /// This team kicks.
         ours: bool,
     },
+    /// A goal kick is being set up; `ours` when this team takes it.
+    GoalKick {
+        /// This team kicks.
+        ours: bool,
+    },
     /// A goal; `ours` when this team scored.
     Goal {
         /// This team scored.

@@ -55,16 +55,22 @@ pub struct PlayArgs {
     /// Field preset until the simulator or SSL-Vision announces its geometry.
     #[arg(long, default_value = "vsss-3v3")]
     pub field: String,
-    /// Wheel radius (m) converting our rim speeds to FIRASim's wheel rad/s.
-    #[arg(long, default_value_t = fira::WHEEL_RADIUS)]
-    pub wheel_radius: f64,
+    /// Robot profile: firasim (FIRASim's robots, the default), thesis, or a TOML file; sets
+    /// the wheel radius and the controllers' limits.
+    #[arg(long, default_value = "firasim", value_name = "NAME|FILE")]
+    pub robot: String,
+    /// Wheel radius (m) converting our rim speeds to FIRASim's wheel rad/s (default: the
+    /// profile's; FIRASim's robots have 0.02 m).
+    #[arg(long)]
+    pub wheel_radius: Option<f64>,
     /// Follow a VSSReferee whose commands arrive here (224.5.23.2:10003 without a value).
     #[arg(long, num_args = 0..=1, default_missing_value = vssref::DEFAULT_COMMAND_ADDR)]
     pub vssref: Option<String>,
     /// Where our VSSRef_Placement answers go.
     #[arg(long, default_value = vssref::DEFAULT_PLACEMENT_ADDR)]
     pub placement_addr: String,
-    /// Stop after this many seconds of the simulator's clock (FIRASim steps at 60 Hz).
+    /// Stop after this many seconds of the simulator's clock (FIRASim's `step`, in ms), counted
+    /// from the first frame we see.
     #[arg(long)]
     pub seconds: Option<f64>,
     /// Exit when no vision arrives for this many seconds (after the first frame).
@@ -102,6 +108,7 @@ impl PlayArgs {
             attack: self.attack,
             robots: self.robots,
             field: self.field,
+            robot: self.robot,
             wheel_radius: self.wheel_radius,
             vssref: self.vssref,
             placement_addr: self.placement_addr,
@@ -143,8 +150,9 @@ pub struct SimServeArgs {
     /// Field preset.
     #[arg(long, default_value = "vsss-3v3")]
     pub field: String,
-    /// Seed of the measurement noise (--noise-mm, --noise-deg) and the kick-off ball offset
-    /// (--kickoff-jitter-mm): the same seed gives the same match, bit for bit.
+    /// Seed of the measurement noise (--noise-mm, --noise-deg), the kick-off ball offset
+    /// (--kickoff-jitter-mm) and the built-in teams: the same seed gives the same match, bit
+    /// for bit; another seed another match.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Gaussian noise on every published position (standard deviation, mm), like a real
@@ -155,12 +163,15 @@ pub struct SimServeArgs {
     #[arg(long, default_value_t = 0.0)]
     pub noise_deg: f64,
     /// The ball is put down at a random offset up to this far from the centre spot at each
-    /// kick-off (mm), so seeds give different matches.
-    #[arg(long, default_value_t = 0.0)]
+    /// kick-off (mm), so seeds give different matches (0: always on the spot, as FIRASim).
+    #[arg(long, default_value_t = 10.0)]
     pub kickoff_jitter_mm: f64,
     /// Match length (s of simulated time).
     #[arg(long, default_value_t = 300.0)]
     pub duration: f64,
+    /// Simulated milliseconds per step, one Environment each (FIRASim's 16 by default).
+    #[arg(long, default_value_t = 16)]
+    pub step_ms: u32,
     /// Synchronous mode: advance one step once every outside team has sent a command packet
     /// (one step per packet with a single client), as reinforcement-learning users ask
     /// FIRASim for; without it the server steps at 60 Hz of the wall clock.
@@ -188,9 +199,14 @@ pub struct SimServeArgs {
     /// Interface address for multicast.
     #[arg(long, default_value = "127.0.0.1")]
     pub iface: String,
-    /// Wheel radius (m) converting FIRASim's wheel rad/s to our rim speeds.
-    #[arg(long, default_value_t = fira::WHEEL_RADIUS)]
-    pub wheel_radius: f64,
+    /// Robot profile of the simulated robots and ball: firasim (fitted to FIRASim, the
+    /// default), thesis, or a TOML file.
+    #[arg(long, default_value = "firasim", value_name = "NAME|FILE")]
+    pub robot: String,
+    /// Wheel radius (m) converting FIRASim's wheel rad/s to our rim speeds (default: the
+    /// profile's).
+    #[arg(long)]
+    pub wheel_radius: Option<f64>,
     /// Publish VSSRef commands for outside teams (224.5.23.2:10003 without a value) and take
     /// their placements.
     #[arg(long, num_args = 0..=1, default_missing_value = vssref::DEFAULT_COMMAND_ADDR)]
@@ -223,6 +239,7 @@ impl SimServeArgs {
             noise_mm: self.noise_mm,
             noise_deg: self.noise_deg,
             kickoff_jitter_mm: self.kickoff_jitter_mm,
+            step_ms: self.step_ms,
             duration: self.duration,
             sync: self.sync,
             sync_timeout_ms: self.sync_timeout_ms,
@@ -232,6 +249,7 @@ impl SimServeArgs {
             vision_addr: self.vision_addr,
             command_addr: self.command_addr,
             iface: self.iface,
+            robot: self.robot,
             wheel_radius: self.wheel_radius,
             vssref: self.vssref,
             placement_addr: self.placement_addr,
@@ -259,4 +277,35 @@ fn team_names() -> clap::builder::PossibleValuesParser {
     clap::builder::PossibleValuesParser::new(
         std::iter::once("external").chain(robosoc_play::STRATEGY_NAMES),
     )
+}
+
+/// `robosoc sim calibrate`
+#[derive(Args)]
+pub struct SimCalibrateArgs {
+    /// Folder of FIRASim recordings (`*.csv`, one experiment each; see shared/data/firasim).
+    #[arg(long)]
+    pub traces: PathBuf,
+    /// Profile to start from and to replay with: a built-in name (thesis, firasim) or a TOML file.
+    #[arg(long, default_value = "firasim")]
+    pub robot: String,
+    /// Replay with the profile as given, without fitting.
+    #[arg(long)]
+    pub no_fit: bool,
+    /// Write the fitted profile here (TOML, readable by --robot).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Fits a robot profile to the recordings and reports the replay errors per experiment.
+pub fn run_sim_calibrate(a: SimCalibrateArgs) -> Result<(), Failure> {
+    let base = robosoc_runtime::config::robot_profile(&a.robot)?;
+    let (profile, report) = robosoc_lab::calibrate::calibrate(&a.traces, &base, !a.no_fit)?;
+    if let Some(out) = &a.out {
+        std::fs::write(out, profile.to_toml())
+            .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", out.display())))?;
+    }
+    print_report(a.json, &report, |r| format!("{r}\n"))
 }

@@ -127,7 +127,13 @@ enum SimCommand {
     #[command(
         after_help = "Examples:\n  robosoc sim serve --fira --yellow chaser --seed 3\n  robosoc sim serve --fira --sync --duration 60 --json"
     )]
-    Serve(crate::league_cli::SimServeArgs),
+    Serve(Box<crate::league_cli::SimServeArgs>),
+    /// Fit a robot profile to recordings of FIRASim and report, per experiment, how closely our
+    /// simulator replays them (speed, turn rate, position, ball deceleration and restitution).
+    #[command(
+        after_help = "Example:\n  robosoc sim calibrate --traces ../shared/data/firasim --out firasim.toml"
+    )]
+    Calibrate(crate::league_cli::SimCalibrateArgs),
 }
 
 fn main() -> ExitCode {
@@ -145,7 +151,8 @@ fn main() -> ExitCode {
         Command::Plot(a) => crate::plot_cli::run(a),
         Command::Serve(a) => cmd_serve(a),
         Command::Play(a) => crate::league_cli::run_play(a),
-        Command::Sim(SimCommand::Serve(a)) => crate::league_cli::run_sim_serve(a),
+        Command::Sim(SimCommand::Serve(a)) => crate::league_cli::run_sim_serve(*a),
+        Command::Sim(SimCommand::Calibrate(a)) => crate::league_cli::run_sim_calibrate(a),
         Command::Radio(c) => crate::radio_cli::run(c),
         Command::Watch(a) => crate::watch_cli::run(a),
         Command::Import(c) => crate::stats_cli::run_import(c),

@@ -27,6 +27,10 @@ pub(crate) struct SetupArgs {
     /// Configuration file (TOML); command-line options override it.
     #[arg(long, value_name = "FILE")]
     pub(crate) config: Option<PathBuf>,
+    /// Robot profile: thesis, firasim, or a TOML file (`robosoc sim calibrate --out`); sets
+    /// the simulated robot and ball and the controllers' limits (default: the configuration's).
+    #[arg(long, value_name = "NAME|FILE")]
+    pub(crate) robot: Option<String>,
 }
 
 #[derive(Args)]
@@ -123,6 +127,9 @@ pub(crate) fn build_config(s: &SetupArgs) -> Result<MatchConfig, Failure> {
     }
     if let Some(v) = s.seed {
         cfg.seed = v;
+    }
+    if let Some(r) = &s.robot {
+        cfg.apply_robot(&robosoc_runtime::config::robot_profile(r)?);
     }
     Ok(cfg)
 }

@@ -454,6 +454,7 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 field,
                 seed: None,
                 config,
+                robot: None,
             })?;
             let preset = cfg.field_preset.clone();
             if let Some((w, h)) = resolution {

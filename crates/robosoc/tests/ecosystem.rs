@@ -113,20 +113,20 @@ fn fira_client_beats_the_chaser_on_our_fira_server() {
         s["goals_blue"].as_u64().unwrap(),
         s["goals_yellow"].as_u64().unwrap(),
     );
-    assert_eq!(s["steps"], 7200);
+    assert_eq!(s["steps"], 7500);
     assert!(
         blue > yellow,
         "our stbc team must beat the chaser: {blue}-{yellow}"
     );
     // One command packet per step, no step taken on the time-out.
-    assert_eq!(s["packets"]["blue"], 7200);
+    assert_eq!(s["packets"]["blue"], 7500);
     assert_eq!(s["sync_timeouts"].as_array().unwrap().len(), 0);
     assert_eq!(p["goals_for"].as_u64(), Some(blue));
     assert_eq!(p["goals_against"].as_u64(), Some(yellow));
     assert_eq!(p["field"], serde_json::json!([1.5, 1.3]));
     // The server's log: every step, the client's wheel commands, the goals; stats read it.
     let log = robosoc_log::read_log(&log).unwrap();
-    assert_eq!(log.frames.len(), 7200);
+    assert_eq!(log.frames.len(), 7500);
     let last = log.frames.last().unwrap();
     assert_eq!(
         (last.score_home as u64, last.score_away as u64),
@@ -200,11 +200,11 @@ fn two_outside_teams_play_and_the_seed_reproduces_the_match() {
         let (s, _) = finish(server);
         let (b, _) = finish(blue);
         let (y, _) = finish(yellow);
-        assert_eq!(s["steps"], 1200);
-        assert_eq!(s["packets"]["blue"], 1200);
-        assert_eq!(s["packets"]["yellow"], 1200);
-        assert!(b["frames"].as_u64().unwrap() >= 1200);
-        assert!(y["frames"].as_u64().unwrap() >= 1200);
+        assert_eq!(s["steps"], 1250);
+        assert_eq!(s["packets"]["blue"], 1250);
+        assert_eq!(s["packets"]["yellow"], 1250);
+        assert!(b["frames"].as_u64().unwrap() >= 1250);
+        assert!(y["frames"].as_u64().unwrap() >= 1250);
         (
             s["goals_blue"].clone(),
             s["goals_yellow"].clone(),
@@ -1218,6 +1218,9 @@ fn sim_serve_checks_robot_ids_against_the_team_size_not_the_datagram_length() {
             "--sync",
             "--duration",
             "1",
+            // The thesis plant: robot 1 covers ground within the half second before half time.
+            "--robot",
+            "thesis",
             "--yellow",
             "idle",
             "--vision-addr",
@@ -1229,8 +1232,12 @@ fn sim_serve_checks_robot_ids_against_the_team_size_not_the_datagram_length() {
             "--json",
         ]);
         // Robot 1 drives straight ahead; the datagram is padded to exactly `size` bytes.
-        let mut bytes = commands_packet(Colour::Blue, &[(1, WheelSpeeds::new(0.6, 0.6))], 0.026)
-            .encode_to_vec();
+        let mut bytes = commands_packet(
+            Colour::Blue,
+            &[(1, WheelSpeeds::new(0.6, 0.6))],
+            robosoc_league::fira::WHEEL_RADIUS,
+        )
+        .encode_to_vec();
         let base = bytes.len();
         let pad = (0..size)
             .find(|&l| base + 1 + prost::encoding::encoded_len_varint(l as u64) + l == size)
@@ -1251,7 +1258,7 @@ fn sim_serve_checks_robot_ids_against_the_team_size_not_the_datagram_length() {
             }
         }
         let (s, err) = finish(server);
-        assert_eq!(s["steps"], 60, "{err}");
+        assert_eq!(s["steps"], 63, "{err}");
         let frames = robosoc_log::read_log(&log).unwrap().frames;
         let x = |f: &robosoc_log::proto::Frame| {
             f.truth_robots

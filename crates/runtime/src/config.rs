@@ -8,7 +8,7 @@ use robosoc_league::ssl_vision::SslVisionConfig;
 use crate::Error;
 use robosoc_motion::ProportionalParams;
 use robosoc_play::STRATEGY_NAMES;
-use robosoc_sim::{CameraConfig, PhysicsParams, RefereeConfig};
+use robosoc_sim::{CameraConfig, PhysicsParams, RefereeConfig, RobotProfile};
 use robosoc_vision::IdealVisionConfig;
 use serde::{Deserialize, Serialize};
 
@@ -259,6 +259,19 @@ impl Default for MatchConfig {
     }
 }
 
+/// The robot profile `arg` names: a built-in one (`thesis`, `firasim`) or a TOML file. A file
+/// that cannot be read is an I/O failure, one that does not parse a usage error.
+pub fn robot_profile(arg: &str) -> crate::Result<RobotProfile> {
+    let path = std::path::Path::new(arg);
+    if arg.ends_with(".toml") || path.is_file() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::io(format!("cannot read robot profile {arg}"), e))?;
+        return RobotProfile::from_toml(&text)
+            .map_err(|e| Error::Invalid(format!("robot profile {arg}: {e}")));
+    }
+    RobotProfile::preset(arg).map_err(|e| Error::Invalid(e.to_string()))
+}
+
 /// Tracking stages that can be chosen by name.
 pub const TRACKING_NAMES: [&str; 2] = robosoc_track::TRACKER_NAMES;
 
@@ -276,6 +289,24 @@ impl MatchConfig {
             .map_err(|e| Error::io(format!("cannot read config {}", path.display()), e))?;
         Self::from_toml(&text)
             .map_err(|e| Error::Invalid(format!("config {}: {e}", path.display())))
+    }
+
+    /// Puts a robot profile into the match: the simulator's robot and ball, and the
+    /// controllers' wheel-speed caps and wheel base, so commands stay within what the robot
+    /// can do and turn commands use its track.
+    pub fn apply_robot(&mut self, profile: &RobotProfile) {
+        profile.apply(&mut self.physics);
+        let cap = profile.robot.max_rim_speed;
+        let base = profile.robot.wheel_base;
+        self.motion.max_wheel_speed = self.motion.max_wheel_speed.min(cap);
+        self.motion.wheel_base = base;
+        let c = &mut self.controllers;
+        c.profile.v_wmax = c.profile.v_wmax.min(cap);
+        c.profile.rlm = c.profile.rlm.min(cap);
+        c.pd.v_wmax = c.pd.v_wmax.min(cap);
+        c.polar.v_wmax = c.polar.v_wmax.min(cap);
+        c.polar.v_max = c.polar.v_max.min(cap);
+        c.polar.wheel_base = base;
     }
 
     /// The configuration as TOML.

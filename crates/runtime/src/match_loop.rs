@@ -417,6 +417,7 @@ impl Match {
                 RefereeEventKind::KickOff { .. }
                     | RefereeEventKind::FreeBall { .. }
                     | RefereeEventKind::Penalty { .. }
+                    | RefereeEventKind::GoalKick { .. }
                     | RefereeEventKind::PlacementDone { .. }
             )
         }) {
@@ -596,6 +597,9 @@ pub fn game_event(kind: &RefereeEventKind, side: Side) -> Option<GameEvent> {
         RefereeEventKind::KickOff { side: s } => GameEvent::KickOff { ours: s == side },
         RefereeEventKind::FreeBall { .. } => GameEvent::FreeBall,
         RefereeEventKind::Penalty { kicker } => GameEvent::Penalty {
+            ours: kicker == side,
+        },
+        RefereeEventKind::GoalKick { kicker } => GameEvent::GoalKick {
             ours: kicker == side,
         },
         RefereeEventKind::Goal { scorer } => GameEvent::Goal {

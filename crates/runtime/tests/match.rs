@@ -314,6 +314,7 @@ fn stbc_whole_match_invariants_one_kicker_and_keeper_in_its_area() {
         let mut m = Match::new(cfg).unwrap();
         let (mut two_kickers, mut outside, mut frames, mut cleared) = (0, 0, 0, 0);
         let mut was_in_area = true;
+        let mut placed = false;
         m.run(|f| {
             frames += 1;
             let home: Vec<_> = f.commands.iter().filter(|c| c.team == 1).collect();
@@ -337,7 +338,7 @@ fn stbc_whole_match_invariants_one_kicker_and_keeper_in_its_area() {
             // (in any state) is not a violation.
             if keeper.state_path.contains("Clear") {
                 cleared += 1;
-            } else if was_in_area && !in_area {
+            } else if was_in_area && !in_area && !placed && f.events.is_empty() {
                 // Pushed out by a robot in contact is not the keeper's decision.
                 let pushed = f.truth_robots.iter().any(|r| {
                     !(r.team == 1 && r.id == 0) && (r.x - truth.x).hypot(r.y - truth.y) < size * 1.5
@@ -347,6 +348,8 @@ fn stbc_whole_match_invariants_one_kicker_and_keeper_in_its_area() {
                 }
             }
             was_in_area = in_area;
+            // A referee's placement (its events' frame and the next) moves robots by hand.
+            placed = !f.events.is_empty();
             Ok::<(), ()>(())
         })
         .unwrap();

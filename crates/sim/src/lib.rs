@@ -4,7 +4,10 @@
 //!   differential-drive wheel model written here (first-order motors with saturation, no lateral
 //!   slip, a longitudinal traction limit) and a rolling ball. Stepped once per 60 Hz frame with
 //!   physics sub-steps; bit-for-bit deterministic for the same inputs.
-//! * [`Referee`]: a subset of the VSSS rules (goals, kick-offs, halves, free ball, penalties).
+//! * [`RobotProfile`]: named robot and ball models (`thesis`, `firasim` fitted to recordings of
+//!   the league's simulator), so every part converts and limits wheel speeds alike.
+//! * [`Referee`] and [`rules`]: the league referee's rules (VSSReferee's: goals and kick-offs,
+//!   stuck ball, area fouls, goal kicks, a clock that stops outside play) or the thesis's.
 //! * [`Camera`]: renders what a camera 2 m above the centre would see, with the error sources of
 //!   spec `vision.md` §3 (sensor noise, light flicker, vignetting, optional distortion,
 //!   interlacing and motion blur), and carries the exact ground truth of every frame.
@@ -17,12 +20,16 @@
 mod camera;
 mod error;
 mod physics;
+mod profile;
 mod referee;
+pub mod rules;
 
 pub use camera::{
     Camera, CameraConfig, CameraFrame, ColourConfig, FrameTruth, JacketLayout, Patch, Rgb,
     RobotTruth,
 };
 pub use error::Error;
-pub use physics::{BallParams, PhysicsParams, RobotParams, Simulator};
+pub use physics::{BallParams, PhysicsParams, RampMotor, RobotParams, Simulator};
+pub use profile::RobotProfile;
 pub use referee::{PlacementMode, Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score};
+pub use rules::{Call, RuleSet, Rules};

@@ -33,6 +33,50 @@ pub struct RobotParams {
     pub restitution: f64,
     /// Friction of the body against walls, robots and the ball.
     pub friction: f64,
+    /// A torque-limited motor that ramps each wheel's rim speed at a fixed rate instead of the
+    /// first-order lag (FIRASim's robots; `None` keeps the first-order motor).
+    pub ramp: Option<RampMotor>,
+    /// Effective wheel track when turning on the spot (m); FIRASim's robots pivot as if their
+    /// wheels were further apart when the two wheels turn opposite ways. `None`: `wheel_base`.
+    pub spin_track: Option<f64>,
+    /// Steps a command waits before the motors see it (the plant's own dead time, on top of
+    /// any radio latency; FIRASim applies a command one step after the step it arrives in).
+    pub command_delay_steps: u32,
+}
+
+/// The rate-limited motor model fitted to FIRASim: each wheel's rim speed moves towards its
+/// command at a constant rate that depends on what the other wheel is asked to do, because
+/// the chassis resists a common push far more than a twist.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RampMotor {
+    /// Rim acceleration while both wheels speed up the same way (m/s²).
+    pub paired: f64,
+    /// Rim acceleration of a wheel whose partner holds its speed (m/s²).
+    pub single: f64,
+    /// Rim acceleration while the wheels are asked to change in opposite directions (m/s²).
+    pub opposed: f64,
+    /// Rim deceleration while a wheel slows towards rest or reverses (m/s²).
+    pub brake: f64,
+}
+
+impl RampMotor {
+    /// The largest change of one wheel's rim speed in `dt`, given the change it is asked for
+    /// (`own`), its partner's (`other`) and its current rim speed.
+    pub fn rate(&self, own: f64, other: f64, current: f64) -> f64 {
+        // A change below a micrometre per second counts as holding.
+        const HOLD: f64 = 1e-6;
+        if own * current < 0.0 {
+            self.brake
+                .max(if own * other < 0.0 { self.opposed } else { 0.0 })
+        } else if own * other < 0.0 && other.abs() > HOLD {
+            self.opposed
+        } else if other.abs() <= HOLD {
+            self.single
+        } else {
+            self.paired
+        }
+    }
 }
 
 impl Default for RobotParams {
@@ -48,6 +92,9 @@ impl Default for RobotParams {
             lateral_mu: 1.0,
             restitution: 0.3,
             friction: 0.3,
+            ramp: None,
+            spin_track: None,
+            command_delay_steps: 0,
         }
     }
 }
@@ -71,6 +118,13 @@ pub struct BallParams {
     pub rolling_deceleration: f64,
     /// Coefficient of restitution against the walls.
     pub wall_restitution: f64,
+    /// Friction of the ball against walls and robots.
+    pub wall_friction: f64,
+    /// Share of a velocity given by placement that survives the first step, when a ball put
+    /// down sliding without spin starts to roll (5/7 for a solid sphere; 1 keeps it all).
+    pub placed_retention: f64,
+    /// Below this speed the ball stops (m/s); FIRASim zeroes it under 0.01 m/s.
+    pub stop_speed: f64,
 }
 
 impl Default for BallParams {
@@ -80,6 +134,9 @@ impl Default for BallParams {
             mass: 0.046,
             rolling_deceleration: 0.3,
             wall_restitution: 0.7,
+            wall_friction: 0.1,
+            placed_retention: 1.0,
+            stop_speed: 0.0,
         }
     }
 }
@@ -147,6 +204,44 @@ impl PhysicsParams {
         if self.ball.rolling_deceleration < 0.0 {
             return Err(invalid("physics.ball.rolling_deceleration", "must be >= 0"));
         }
+        if !(0.0..=1.0).contains(&self.ball.placed_retention) {
+            return Err(invalid(
+                "physics.ball.placed_retention",
+                "must be within 0..=1",
+            ));
+        }
+        if !(self.ball.stop_speed.is_finite() && self.ball.stop_speed >= 0.0) {
+            return Err(invalid("physics.ball.stop_speed", "must be >= 0"));
+        }
+        if !(self.ball.wall_friction.is_finite() && self.ball.wall_friction >= 0.0) {
+            return Err(invalid("physics.ball.wall_friction", "must be >= 0"));
+        }
+        if let Some(t) = r.spin_track {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(invalid("physics.robot.spin_track", "must be positive"));
+            }
+        }
+        if r.command_delay_steps > 60 {
+            return Err(invalid(
+                "physics.robot.command_delay_steps",
+                "must be 0..=60",
+            ));
+        }
+        if let Some(m) = &r.ramp {
+            for (name, v) in [
+                ("paired", m.paired),
+                ("single", m.single),
+                ("opposed", m.opposed),
+                ("brake", m.brake),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(invalid(
+                        format!("physics.robot.ramp.{name}"),
+                        format!("must be positive, got {v}"),
+                    ));
+                }
+            }
+        }
         Ok(())
     }
 }
@@ -155,8 +250,10 @@ struct RobotBody {
     id: RobotId,
     handle: RigidBodyHandle,
     command: WheelSpeeds,
-    /// Actual rim speeds of the motors (m/s), the state of the first-order motor model.
+    /// Actual rim speeds of the motors (m/s), the state of the motor model.
     rim: WheelSpeeds,
+    /// Commands not yet seen by the motors (the plant's dead time), oldest first.
+    delayed: std::collections::VecDeque<WheelSpeeds>,
 }
 
 /// The physical world, stepped once per 60 Hz frame.
@@ -167,6 +264,10 @@ pub struct Simulator {
     robots: Vec<RobotBody>,
     ball: RigidBodyHandle,
     frame: u64,
+    /// Seconds per [`Simulator::step`].
+    step_dt: f64,
+    /// The ball was just given a velocity without spin: the next step rolls it up.
+    ball_unspun: bool,
 }
 
 fn v2(v: Vec2) -> Vector {
@@ -181,9 +282,25 @@ impl Simulator {
     /// Builds the world with the given robots placed in a row on the centre line and the ball at
     /// the centre; use the placement API or the [`crate::Referee`] to set up a kick-off.
     pub fn new(field: FieldGeometry, params: PhysicsParams, robots: &[RobotId]) -> Self {
+        Self::with_step(field, params, robots, FRAME_DT)
+    }
+
+    /// As [`Simulator::new`], stepping `step_dt` seconds per [`Simulator::step`] (FIRASim
+    /// steps 16 ms; robosoc's match loop a 60 Hz frame). Non-positive values mean 60 Hz.
+    pub fn with_step(
+        field: FieldGeometry,
+        params: PhysicsParams,
+        robots: &[RobotId],
+        step_dt: f64,
+    ) -> Self {
+        let step_dt = if step_dt.is_finite() && step_dt > 0.0 {
+            step_dt
+        } else {
+            FRAME_DT
+        };
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = (FRAME_DT / params.substeps as f64) as Real;
+        world.integration_parameters.dt = (step_dt / params.substeps as f64) as Real;
         // Centimetre-sized bodies: scale rapier's internal tolerances down from metres.
         world.integration_parameters.length_unit = 0.1;
 
@@ -213,6 +330,7 @@ impl Simulator {
                 handle,
                 command: WheelSpeeds::STOP,
                 rim: WheelSpeeds::STOP,
+                delayed: std::collections::VecDeque::new(),
             });
         }
 
@@ -225,7 +343,7 @@ impl Simulator {
         let collider = ColliderBuilder::ball(bp.radius as Real)
             .mass(bp.mass as Real)
             .restitution(bp.wall_restitution as Real)
-            .friction(0.1)
+            .friction(bp.wall_friction as Real)
             .build();
         world
             .colliders
@@ -238,6 +356,8 @@ impl Simulator {
             robots: bodies,
             ball,
             frame: 0,
+            step_dt,
+            ball_unspun: false,
         }
     }
 
@@ -279,7 +399,12 @@ impl Simulator {
 
     /// Simulated time (s), from the frame count so it never drifts.
     pub fn time(&self) -> f64 {
-        self.frame as f64 * FRAME_DT
+        self.frame as f64 * self.step_dt
+    }
+
+    /// Seconds per step.
+    pub fn step_dt(&self) -> f64 {
+        self.step_dt
     }
 
     /// The robots, in the order given to [`Simulator::new`].
@@ -316,6 +441,7 @@ impl Simulator {
         let r = &mut self.robots[i];
         r.command = WheelSpeeds::STOP;
         r.rim = WheelSpeeds::STOP;
+        r.delayed.clear();
         let body = &mut self.world.bodies[r.handle];
         body.set_position(Pose2::new(v2(pose.position()), pose.theta as Real), true);
         body.set_linvel(Vector::ZERO, true);
@@ -323,8 +449,10 @@ impl Simulator {
         true
     }
 
-    /// Teleports the ball with the given velocity.
+    /// Teleports the ball with the given velocity (given without spin, as FIRASim does: with
+    /// `placed_retention` below 1 the first step loses the share a rolling ball cannot keep).
     pub fn place_ball(&mut self, pos: Vec2, vel: Vec2) {
+        self.ball_unspun = vel.norm_sq() > 0.0;
         let body = &mut self.world.bodies[self.ball];
         body.set_position(Pose2::new(v2(pos), 0.0), true);
         body.set_linvel(v2(vel), true);
@@ -395,7 +523,25 @@ impl Simulator {
 
     /// Advances one 60 Hz frame: `substeps` × (wheel and ball forces, then a rapier step).
     pub fn step(&mut self) {
-        let dt = FRAME_DT / self.params.substeps as f64;
+        let dt = self.step_dt / self.params.substeps as f64;
+        let delay = self.params.robot.command_delay_steps as usize;
+        for r in &mut self.robots {
+            if delay > 0 {
+                r.delayed.push_back(r.command);
+                while r.delayed.len() > delay + 1 {
+                    r.delayed.pop_front();
+                }
+            }
+        }
+        if self.ball_unspun {
+            self.ball_unspun = false;
+            let keep = self.params.ball.placed_retention;
+            if keep < 1.0 {
+                let body = &mut self.world.bodies[self.ball];
+                let v = body.linvel();
+                body.set_linvel(v * keep as Real, true);
+            }
+        }
         for _ in 0..self.params.substeps {
             self.apply_wheels(dt);
             self.apply_rolling(dt);
@@ -423,12 +569,34 @@ impl Simulator {
         let wheel_limit = rp.traction_mu * rp.mass * GRAVITY / 2.0 * dt;
         let lateral_limit = rp.lateral_mu * rp.mass * GRAVITY * dt;
         let half_base = rp.wheel_base / 2.0;
+        let delay = rp.command_delay_steps as usize;
         for r in &mut self.robots {
-            let target = r.command.saturated(rp.max_rim_speed);
+            let command = if delay > 0 {
+                // The queue holds delay + 1 commands once full; the oldest is the one due.
+                if r.delayed.len() > delay {
+                    r.delayed[0]
+                } else {
+                    WheelSpeeds::STOP
+                }
+            } else {
+                r.command
+            };
+            let target = command.saturated(rp.max_rim_speed);
             let target =
                 WheelSpeeds::new(finite_or_zero(target.left), finite_or_zero(target.right));
-            r.rim.left += (target.left - r.rim.left) * alpha;
-            r.rim.right += (target.right - r.rim.right) * alpha;
+            match &rp.ramp {
+                None => {
+                    r.rim.left += (target.left - r.rim.left) * alpha;
+                    r.rim.right += (target.right - r.rim.right) * alpha;
+                }
+                Some(m) => {
+                    let (dl, dr) = (target.left - r.rim.left, target.right - r.rim.right);
+                    let step_l = m.rate(dl, dr, r.rim.left) * dt;
+                    let step_r = m.rate(dr, dl, r.rim.right) * dt;
+                    r.rim.left += dl.clamp(-step_l, step_l);
+                    r.rim.right += dr.clamp(-step_r, step_r);
+                }
+            }
 
             let body = &mut self.world.bodies[r.handle];
             let theta = body.rotation().angle() as f64;
@@ -439,7 +607,7 @@ impl Simulator {
             let (v_f, v_l) = (v.dot(fwd), v.dot(lat));
 
             let v_target = (r.rim.left + r.rim.right) / 2.0;
-            let w_target = (r.rim.right - r.rim.left) / rp.wheel_base;
+            let w_target = (r.rim.right - r.rim.left) / track(rp, r.rim);
             let j_fwd = rp.mass * (v_target - v_f);
             let j_rot = inertia * (w_target - omega) / half_base;
             let right = (j_fwd / 2.0 + j_rot / 2.0).clamp(-wheel_limit, wheel_limit);
@@ -459,11 +627,31 @@ impl Simulator {
         let v = from_v(body.linvel());
         let speed = v.norm();
         if speed > 0.0 {
-            let new_speed = (speed - decel * dt).max(0.0);
+            let mut new_speed = (speed - decel * dt).max(0.0);
+            if new_speed < self.params.ball.stop_speed {
+                new_speed = 0.0;
+            }
             body.set_linvel(v2(v * (new_speed / speed)), true);
         }
         // The ball is a point contact on the floor: it does not keep spin from collisions.
         body.set_angvel(0.0, true);
+    }
+}
+
+/// The wheel track the rim speeds act through: `wheel_base` in straight runs and arcs, blending
+/// towards `spin_track` as the motion becomes a turn on the spot.
+fn track(rp: &RobotParams, rim: WheelSpeeds) -> f64 {
+    match rp.spin_track {
+        None => rp.wheel_base,
+        Some(spin) => {
+            let common = (rim.left + rim.right).abs() / 2.0;
+            let diff = (rim.right - rim.left).abs() / 2.0;
+            if common + diff == 0.0 {
+                return rp.wheel_base;
+            }
+            let f = diff / (common + diff);
+            rp.wheel_base + (spin - rp.wheel_base) * f * f
+        }
     }
 }
 

@@ -5,20 +5,33 @@ use serde::{Deserialize, Serialize};
 use crate::error::{invalid, Error};
 use std::fmt;
 
+use crate::rules::{Call, RuleSet, Rules};
 use crate::Simulator;
 
-/// Referee settings (a subset of the IEEE VSSS rules).
+/// Referee settings: the league's rules (VSSReferee's) by default, robosoc's original ones as
+/// `rules = "thesis"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RefereeConfig {
-    /// Length of one half (s).
+    /// The rule set: `vssref` (the league's referee) or `thesis` (goals and a stuck ball only).
+    pub rules: RuleSet,
+    /// Length of one half (s of game time: the clock stops while play is stopped).
     pub half_duration: f64,
     /// Number of halves.
     pub halves: u32,
-    /// The ball is stuck when it stays within `stuck_radius` for this long (s).
+    /// The ball is stuck after this long (s): at or below `stuck_speed` (vssref), within
+    /// `stuck_radius` (thesis). VSSReferee: 5 s.
     pub stuck_time: f64,
-    /// Radius (m) the ball must leave to count as moving.
+    /// Radius (m) the ball must leave to count as moving (thesis rules).
     pub stuck_radius: f64,
+    /// Speed (m/s) at or below which the ball counts as stuck (vssref rules; VSSReferee 0.1).
+    pub stuck_speed: f64,
+    /// How long (s) two defenders or two attackers may stay in a goal area with the ball
+    /// before the foul (vssref rules; VSSReferee 3 s).
+    pub area_time: f64,
+    /// A ball stuck in a goal area is a free ball, not a penalty, when both teams have a robot
+    /// this close (m; VSSReferee 1.5 × the 0.075 m robot).
+    pub near_ball: f64,
     /// Teams change ends at half time, as in VSSS.
     pub swap_sides_at_half: bool,
     /// Distance (m) from the ball at which the free-ball robots are placed.
@@ -48,10 +61,14 @@ pub enum PlacementMode {
 impl Default for RefereeConfig {
     fn default() -> Self {
         RefereeConfig {
+            rules: RuleSet::Vssref,
             half_duration: 300.0,
             halves: 2,
-            stuck_time: 10.0,
+            stuck_time: 5.0,
             stuck_radius: 0.05,
+            stuck_speed: 0.1,
+            area_time: 3.0,
+            near_ball: 0.1125,
             swap_sides_at_half: true,
             free_ball_distance: 0.20,
             placement: PlacementMode::Teleport,
@@ -63,6 +80,16 @@ impl Default for RefereeConfig {
 }
 
 impl RefereeConfig {
+    /// robosoc's original referee: goals, and a free ball when the ball stays within 5 cm for
+    /// 10 s.
+    pub fn thesis() -> Self {
+        RefereeConfig {
+            rules: RuleSet::Thesis,
+            stuck_time: 10.0,
+            ..RefereeConfig::default()
+        }
+    }
+
     /// Rejects settings the referee cannot run with.
     pub fn validate(&self) -> Result<(), Error> {
         if !(self.half_duration.is_finite() && self.half_duration > 0.0) {
@@ -76,6 +103,15 @@ impl RefereeConfig {
         }
         if !(self.stuck_time.is_finite() && self.stuck_time > 0.0) {
             return Err(invalid("referee.stuck_time", "must be positive"));
+        }
+        for (name, v) in [
+            ("referee.stuck_speed", self.stuck_speed),
+            ("referee.area_time", self.area_time),
+            ("referee.near_ball", self.near_ball),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(name, format!("must be >= 0, got {v}")));
+            }
         }
         if !(self.placement_timeout.is_finite() && self.placement_timeout > 0.0) {
             return Err(invalid("referee.placement_timeout", "must be positive"));
@@ -140,6 +176,11 @@ pub enum RefereeEventKind {
         /// Team taking the penalty.
         kicker: Side,
     },
+    /// Placement for a goal kick taken by `kicker` (two attackers stayed in its goal area).
+    GoalKick {
+        /// Team taking the goal kick.
+        kicker: Side,
+    },
     /// A `robots` placement ended and play resumes.
     PlacementDone {
         /// True when the timeout ran out and the referee moved the remaining robots.
@@ -176,6 +217,7 @@ impl RefereeEvent {
             RefereeEventKind::Goal { .. } => "goal",
             RefereeEventKind::FreeBall { .. } => "free_ball",
             RefereeEventKind::Penalty { .. } => "penalty",
+            RefereeEventKind::GoalKick { .. } => "goal_kick",
             RefereeEventKind::PlacementDone { .. } => "placement_done",
             RefereeEventKind::HalfEnd { .. } => "half_end",
             RefereeEventKind::FullTime => "full_time",
@@ -205,6 +247,7 @@ impl fmt::Display for RefereeEvent {
                 write!(f, "{clock} free ball at ({:.3}, {:.3})", mark.x, mark.y)
             }
             RefereeEventKind::Penalty { kicker } => write!(f, "{clock} penalty to {kicker}"),
+            RefereeEventKind::GoalKick { kicker } => write!(f, "{clock} goal kick to {kicker}"),
             RefereeEventKind::PlacementDone { timed_out } => write!(
                 f,
                 "{clock} robots placed{}, play resumes",
@@ -227,8 +270,11 @@ pub struct Referee {
     half: u32,
     home_attack: Direction,
     finished: bool,
-    stuck_anchor: Vec2,
-    stuck_since: u64,
+    rules: Rules,
+    /// Game time (s): runs only while the ball is in play.
+    game_time: f64,
+    /// Play is stopped from outside (a league stop window): no clock, no fouls.
+    stopped: bool,
     placing: Option<Placing>,
 }
 
@@ -244,15 +290,31 @@ impl Referee {
     /// A referee for a new match; home attacks +x in the first half.
     pub fn new(cfg: RefereeConfig) -> Self {
         Referee {
-            cfg,
+            cfg: cfg.clone(),
             score: Score::default(),
             half: 1,
             home_attack: Direction::PositiveX,
             finished: false,
-            stuck_anchor: Vec2::ZERO,
-            stuck_since: 0,
+            rules: Rules::new(&cfg),
+            game_time: 0.0,
+            stopped: false,
             placing: None,
         }
+    }
+
+    /// The game clock (s): simulated time with the ball in play, stopped during placements
+    /// and stop windows (VSSReferee counts its halves the same way).
+    pub fn game_time(&self) -> f64 {
+        self.game_time
+    }
+
+    /// Stops or resumes play from outside (a league stop window while teams place robots):
+    /// while stopped the clock stands and no foul is called; resuming restarts the timers.
+    pub fn set_stopped(&mut self, stopped: bool, sim: &Simulator) {
+        if self.stopped && !stopped {
+            self.rules.reset(self.game_time, sim.ball_state().pos);
+        }
+        self.stopped = stopped;
     }
 
     /// While a `robots` placement runs: every robot's target pose (world frame).
@@ -278,7 +340,7 @@ impl Referee {
             }
         }
         sim.place_ball(ball, Vec2::ZERO);
-        self.reset_stuck(ball, sim.frame());
+        self.rules.reset(self.game_time, ball);
     }
 
     /// One frame of a running placement: holds the ball, ends the placement when every robot
@@ -295,7 +357,7 @@ impl Referee {
             })
         });
         let timed_out =
-            (sim.frame() - pl.since) as f64 * robosoc_geom::FRAME_DT >= self.cfg.placement_timeout;
+            (sim.frame() - pl.since) as f64 * sim.step_dt() >= self.cfg.placement_timeout;
         if !(placed || timed_out) {
             return None;
         }
@@ -304,7 +366,7 @@ impl Referee {
             sim.place_robot(id, pose);
         }
         sim.place_ball(pl.ball, Vec2::ZERO);
-        self.reset_stuck(pl.ball, sim.frame());
+        self.rules.reset(self.game_time, pl.ball);
         Some(self.event(sim, RefereeEventKind::PlacementDone { timed_out: !placed }))
     }
 
@@ -406,13 +468,20 @@ impl Referee {
             sim.place_robot(id, frame.pose_to_world(pose));
         }
         sim.place_ball(mark, Vec2::ZERO);
-        self.reset_stuck(mark, sim.frame());
+        self.rules.reset(self.game_time, mark);
         self.event(sim, RefereeEventKind::Penalty { kicker })
     }
 
-    fn reset_stuck(&mut self, at: Vec2, frame: u64) {
-        self.stuck_anchor = at;
-        self.stuck_since = frame;
+    /// Places robots and ball for a goal kick by `kicker`: the ball at the front of its goal
+    /// area, its keeper behind it, the other robots of both teams on the set-piece table's
+    /// goal-kick places (which never collide with each other).
+    pub fn goal_kick(&mut self, sim: &mut Simulator, kicker: Side) -> RefereeEvent {
+        let robots = sim.robot_ids();
+        let targets = setpiece_placement(sim, &robots, setpiece::SetPiece::GoalKick, kicker, self);
+        let frame = self.team_frame(kicker);
+        let ball = frame.point_to_world(setpiece::goal_kick_ball(sim.field()));
+        self.arrange(sim, targets, ball);
+        self.event(sim, RefereeEventKind::GoalKick { kicker })
     }
 
     /// Applies the rules to the world after a step and returns what happened.
@@ -428,22 +497,16 @@ impl Referee {
                 return events;
             }
         }
+        if self.stopped {
+            return events;
+        }
+        self.game_time += sim.step_dt();
         let field = sim.field().clone();
-        let ball = sim.ball_state();
         let r = sim.params().ball.radius;
-
-        // Goal: the whole ball past the goal line, between the posts.
-        if ball.pos.x.abs() > field.half_length() + r && ball.pos.y.abs() < field.goal_width / 2.0 {
-            let into = if ball.pos.x > 0.0 {
-                Direction::PositiveX
-            } else {
-                Direction::NegativeX
-            };
-            let scorer = if self.attack_direction(Side::Home) == into {
-                Side::Home
-            } else {
-                Side::Away
-            };
+        let call = self
+            .rules
+            .check(self.game_time, &sim.state(), &field, r, self.home_attack);
+        if let Some(Call::Goal { scorer }) = call {
             match scorer {
                 Side::Home => self.score.home += 1,
                 Side::Away => self.score.away += 1,
@@ -457,20 +520,18 @@ impl Referee {
             return events;
         }
 
-        // Stuck ball → free ball on the mark of its quadrant.
-        if ball.pos.distance(self.stuck_anchor) > self.cfg.stuck_radius {
-            self.reset_stuck(ball.pos, sim.frame());
-        } else if (sim.frame() - self.stuck_since) as f64 * robosoc_geom::FRAME_DT
-            >= self.cfg.stuck_time
-        {
-            events.push(self.free_ball(sim, ball.pos));
+        match call {
+            Some(Call::FreeBall { mark }) => events.push(self.free_ball_at(sim, mark)),
+            Some(Call::Penalty { kicker }) => events.push(self.award_penalty(sim, kicker)),
+            Some(Call::GoalKick { kicker }) => events.push(self.goal_kick(sim, kicker)),
+            _ => {}
         }
         events
     }
 
     /// Ends the half when its time is up (full time after the last); true when it did.
     fn check_half(&mut self, sim: &mut Simulator, events: &mut Vec<RefereeEvent>) -> bool {
-        if sim.time() + 1e-9 < self.half as f64 * self.cfg.half_duration {
+        if self.game_time + 1e-9 < self.half as f64 * self.cfg.half_duration {
             return false;
         }
         self.placing = None;
@@ -503,9 +564,14 @@ impl Referee {
     /// Places the ball on the free-ball mark of the quadrant containing `near`, one robot of each
     /// team `free_ball_distance` away on its own side, and moves other robots clear.
     pub fn free_ball(&mut self, sim: &mut Simulator, near: Vec2) -> RefereeEvent {
-        let field = sim.field().clone();
-        let m = field.free_ball_mark;
+        let m = sim.field().free_ball_mark;
         let mark = Vec2::new(m.x.copysign(near.x), m.y.copysign(near.y));
+        self.free_ball_at(sim, mark)
+    }
+
+    /// A free ball on `mark` (see [`Referee::free_ball`]).
+    fn free_ball_at(&mut self, sim: &mut Simulator, mark: Vec2) -> RefereeEvent {
+        let field = sim.field().clone();
         let d = self.cfg.free_ball_distance;
         let ids = sim.robot_ids();
         let states: Vec<_> = ids.iter().filter_map(|&id| sim.robot_state(id)).collect();
@@ -560,6 +626,17 @@ pub fn kickoff_placement(
     side: Side,
     referee: &Referee,
 ) -> Vec<(RobotId, Pose)> {
+    setpiece_placement(sim, robots, setpiece::SetPiece::KickOff, side, referee)
+}
+
+/// Every robot's pose (world frame) for `piece` awarded to `side`, from the set-piece table.
+fn setpiece_placement(
+    sim: &Simulator,
+    robots: &[RobotId],
+    piece: setpiece::SetPiece,
+    side: Side,
+    referee: &Referee,
+) -> Vec<(RobotId, Pose)> {
     let sizes = setpiece::Sizes {
         robot: sim.params().robot.size,
         ball: sim.params().ball.radius,
@@ -573,13 +650,7 @@ pub fn kickoff_placement(
             .filter(|r| r.side == t)
             .map(|r| r.number)
             .collect();
-        let poses = setpiece::poses(
-            setpiece::SetPiece::KickOff,
-            t == side,
-            &numbers,
-            sim.field(),
-            sizes,
-        );
+        let poses = setpiece::poses(piece, t == side, &numbers, sim.field(), sizes);
         for (n, pose) in poses {
             out.push((RobotId::new(t, n), frame.pose_to_world(pose)));
         }

@@ -175,3 +175,34 @@ fn same_inputs_give_identical_trajectories() {
     };
     assert_eq!(run(), run());
 }
+
+#[test]
+fn firasim_profile_ramps_at_its_fitted_rate_and_turns_right_on_the_left_wheel() {
+    use robosoc_sim::RobotProfile;
+    let p = RobotProfile::firasim();
+    let id = RobotId::new(Side::Home, 0);
+    let mk = || {
+        let mut sim =
+            Simulator::with_step(FieldPreset::Vsss3v3.geometry(), p.physics(8), &[id], 0.016);
+        sim.place_robot(id, Pose::new(0.0, 0.0, 0.0));
+        sim
+    };
+    // Both wheels at 0.8 m/s: one step of dead time, then +1.257 m/s² (FIRASim: 1.25-1.26).
+    let mut sim = mk();
+    sim.set_command(id, WheelSpeeds::new(0.8, 0.8));
+    sim.step();
+    assert!(sim.robot_state(id).unwrap().vel.norm() < 1e-6, "dead time");
+    for _ in 0..10 {
+        sim.step();
+    }
+    let v = sim.robot_state(id).unwrap().vel.x;
+    assert!((v - 10.0 * 0.016 * 1.2572).abs() < 0.01, "{v}");
+    // Left wheel only: clockwise (theta decreasing), as FIRASim's recordings show.
+    let mut sim = mk();
+    sim.set_command(id, WheelSpeeds::new(0.4, 0.0));
+    for _ in 0..40 {
+        sim.step();
+    }
+    let s = sim.robot_state(id).unwrap();
+    assert!(s.omega < -4.0 && s.pose.theta < 0.0, "{s:?}");
+}

@@ -136,8 +136,8 @@ fn halves_end_swap_sides_and_finish() {
 }
 
 #[test]
-fn stuck_ball_becomes_a_free_ball_after_ten_seconds() {
-    let (mut sim, mut r) = setup(RefereeConfig::default());
+fn thesis_rules_stuck_ball_becomes_a_free_ball_after_ten_seconds() {
+    let (mut sim, mut r) = setup(RefereeConfig::thesis());
     sim.place_ball(Vec2::new(0.5, 0.3), Vec2::ZERO);
     let mut at = None;
     for _ in 0..700 {
@@ -188,4 +188,60 @@ fn penalty_placement() {
     assert!(keeper.pose.x < -0.7);
     let kicker = s.robot(RobotId::new(Side::Away, 1)).unwrap();
     assert!(kicker.pose.x > s.ball.pos.x && kicker.pose.x < s.ball.pos.x + 0.08);
+}
+
+#[test]
+fn vssref_rules_free_ball_after_five_slow_seconds_and_the_clock_stops_while_stopped() {
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    sim.place_ball(Vec2::new(-0.5, 0.3), Vec2::ZERO);
+    // A stop window from outside (teams placing robots): 10 s of simulated time pass, the
+    // clock stands still and nothing is called.
+    r.set_stopped(true, &sim);
+    for _ in 0..600 {
+        sim.step();
+        assert!(r.update(&mut sim).is_empty());
+    }
+    assert_eq!(r.game_time(), 0.0);
+    r.set_stopped(false, &sim);
+    let mut at = None;
+    for _ in 0..400 {
+        sim.step();
+        if let Some(e) = r
+            .update(&mut sim)
+            .into_iter()
+            .find(|e| matches!(e.kind, RefereeEventKind::FreeBall { .. }))
+        {
+            at = Some((e, r.game_time()));
+            break;
+        }
+    }
+    let (e, clock) = at.expect("free ball");
+    assert!(
+        (clock - 5.0).abs() < 2.0 * FRAME_DT,
+        "after {clock} s of game time"
+    );
+    // VSSReferee's quadrants: x <= 0, y > 0 is quadrant 2.
+    assert!(
+        matches!(e.kind, RefereeEventKind::FreeBall { mark } if mark == Vec2::new(-0.375, 0.40))
+    );
+}
+
+#[test]
+fn goal_kick_placement_keeps_the_teams_apart() {
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    let e = r.goal_kick(&mut sim, Side::Home);
+    assert!(matches!(
+        e.kind,
+        RefereeEventKind::GoalKick { kicker: Side::Home }
+    ));
+    let s = sim.state();
+    // Home defends -x: the ball on the front line of its goal area.
+    assert!((s.ball.pos.x + 0.60).abs() < 1e-6 && s.ball.pos.y.abs() < 1e-9);
+    for (i, a) in s.robots.iter().enumerate() {
+        for b in &s.robots[i + 1..] {
+            let d = a.pose.position().distance(b.pose.position());
+            assert!(d > 0.0825, "{:?} and {:?} {d:.3} m apart", a.id, b.id);
+        }
+        assert!(a.pose.position().distance(s.ball.pos) > 0.0375 + 0.0215);
+    }
 }

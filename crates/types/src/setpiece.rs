@@ -45,7 +45,15 @@ pub fn free_ball_taker(mark: Vec2, s: Sizes) -> Pose {
     Pose::new(mark.x - s.free_ball_distance, mark.y, 0.0)
 }
 
+/// Where the referee puts the ball for a goal kick (team frame of the kicking team): on the
+/// front line of its goal area, in the middle.
+pub fn goal_kick_ball(field: &FieldGeometry) -> Vec2 {
+    Vec2::new(-field.half_length() + field.goal_area_depth, 0.0)
+}
+
 /// The pose of every robot in `numbers` for `piece`, awarded to this team when `ours`.
+/// The two teams' poses for one set piece never come within 1.1 robot sizes of each other
+/// (VSSReferee halts and waits for a human when placements collide).
 pub fn poses(
     piece: SetPiece,
     ours: bool,
@@ -135,9 +143,10 @@ pub fn poses(
                 } else if keeper_here {
                     keeper
                 } else {
-                    // Outside the opponents' area, in front of the ball they kick.
+                    // Further up than the kickers' robots (0.2 m in x), so the two teams'
+                    // lanes never meet.
                     slot += 1;
-                    Pose::new(hl - field.goal_area_depth - 0.25, lane(slot) * 1.5, 0.0)
+                    Pose::new(hl - field.goal_area_depth - 0.45, lane(slot) * 1.5, 0.0)
                 }
             }
         };
@@ -222,5 +231,58 @@ mod tests {
         let theirs = poses(SetPiece::PenaltyKick, false, &[0, 1, 2], &f, S);
         assert!(theirs[0].1.x < -0.7);
         assert!(theirs[1].1.x > 0.0 && theirs[2].1.x > 0.0);
+    }
+
+    #[test]
+    fn the_two_teams_never_collide_for_any_set_piece() {
+        // In a real league match both teams placed robot 1 at (-0.35, 0) for a goal kick and
+        // VSSReferee halted for a human; it calls any two centres within 1.1 robots a collision.
+        for preset in [FieldPreset::Vsss3v3, FieldPreset::Vsss5v5] {
+            let f = preset.geometry();
+            let numbers: Vec<u8> = (0..preset.robots_per_team() as u8).collect();
+            let m = f.free_ball_mark;
+            let pieces = [
+                SetPiece::KickOff,
+                SetPiece::PenaltyKick,
+                SetPiece::GoalKick,
+                SetPiece::FreeKick,
+                SetPiece::FreeBall { mark: m },
+                SetPiece::FreeBall {
+                    mark: Vec2::new(-m.x, m.y),
+                },
+                SetPiece::FreeBall {
+                    mark: Vec2::new(m.x, -m.y),
+                },
+                SetPiece::FreeBall {
+                    mark: Vec2::new(-m.x, -m.y),
+                },
+            ];
+            for piece in pieces {
+                // The other team's frame is ours turned half a turn.
+                let theirs_piece = match piece {
+                    SetPiece::FreeBall { mark } => SetPiece::FreeBall { mark: -mark },
+                    p => p,
+                };
+                let ours = poses(piece, true, &numbers, &f, S);
+                let theirs: Vec<Vec2> = poses(theirs_piece, false, &numbers, &f, S)
+                    .iter()
+                    .map(|(_, p)| -p.position())
+                    .collect();
+                let all: Vec<Vec2> = ours
+                    .iter()
+                    .map(|(_, p)| p.position())
+                    .chain(theirs.iter().copied())
+                    .collect();
+                for i in 0..all.len() {
+                    for j in i + 1..all.len() {
+                        let d = all[i].distance(all[j]);
+                        assert!(
+                            d > 1.1 * S.robot,
+                            "{preset:?} {piece:?}: robots {i} and {j} {d:.3} m apart"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

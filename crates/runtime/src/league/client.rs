@@ -55,8 +55,11 @@ pub struct PlayOptions {
     pub robots: Option<usize>,
     /// Field preset until the simulator or SSL-Vision announces its geometry.
     pub field: String,
-    /// Wheel radius (m) converting our rim speeds to FIRASim's wheel rad/s.
-    pub wheel_radius: f64,
+    /// Robot profile (`firasim`, `thesis` or a TOML file): the wheel radius and the
+    /// controllers' limits (and, in the server, the simulated robots and ball).
+    pub robot: String,
+    /// Wheel radius (m) converting between wheel rad/s and rim speeds (default: the profile's).
+    pub wheel_radius: Option<f64>,
     /// Follow a VSSReferee whose commands arrive here (224.5.23.2:10003 without a value).
     pub vssref: Option<String>,
     /// Where our VSSRef_Placement answers go.
@@ -217,6 +220,8 @@ struct PlayClient {
     silent: bool,
     halted: bool,
     started: Instant,
+    /// The simulator clock of the first frame: `--seconds` counts from it.
+    first_sim_time: Option<f64>,
 }
 
 /// Runs `robosoc play` until its time is up or vision stays silent, and says what it did.
@@ -230,7 +235,10 @@ impl PlayClient {
         if let Some(c) = &a.controller {
             cfg.controller = c.clone();
         }
+        let profile = crate::config::robot_profile(&a.robot)?;
+        cfg.apply_robot(&profile);
         cfg.validate()?;
+        let wheel_radius = a.wheel_radius.unwrap_or(profile.robot.wheel_radius);
         let colour = Colour::parse(&a.team).map_err(usage)?;
         let attack = attack_of(&a.attack, colour)?;
         let ifc = iface(&a.iface)?;
@@ -239,7 +247,7 @@ impl PlayClient {
         if !(1..=11).contains(&robots) {
             return Err(usage("--robots must be 1..=11"));
         }
-        if !(a.wheel_radius.is_finite() && a.wheel_radius > 0.0) {
+        if !(wheel_radius.is_finite() && wheel_radius > 0.0) {
             return Err(usage("--wheel-radius must be > 0"));
         }
         if !(a.radio_rate.is_finite() && (1.0..=1000.0).contains(&a.radio_rate)) {
@@ -298,7 +306,7 @@ impl PlayClient {
                 let addr = udp::parse_addr("--command-addr", &a.command_addr).map_err(usage)?;
                 let sock =
                     udp::sender(addr, ifc).map_err(|e| io_fail("FIRASim command socket", e))?;
-                Box::new(FiraSink::new(sock, colour, a.wheel_radius))
+                Box::new(FiraSink::new(sock, colour, wheel_radius))
             }
             (None, false) => {
                 return Err(usage(
@@ -348,6 +356,7 @@ impl PlayClient {
             silent: false,
             halted: false,
             started: Instant::now(),
+            first_sim_time: None,
         })
     }
 
@@ -428,6 +437,7 @@ impl PlayClient {
                     self.team.on_event(match piece {
                         SetPiece::KickOff => GameEvent::KickOff { ours },
                         SetPiece::PenaltyKick => GameEvent::Penalty { ours },
+                        SetPiece::GoalKick => GameEvent::GoalKick { ours },
                         _ => GameEvent::FreeBall,
                     });
                 }
@@ -479,7 +489,7 @@ impl PlayClient {
         self.log_frame(&det, &cmds)?;
         if let Some(s) = self.opts.seconds {
             let elapsed = if self.source.simulated_clock() {
-                det.t_capture
+                det.t_capture - *self.first_sim_time.get_or_insert(det.t_capture)
             } else {
                 self.started.elapsed().as_secs_f64()
             };

@@ -3,7 +3,7 @@
 //! ([`CommandSink`]: FIRASim's command port, the radio, the simulator of `sim serve`).
 
 use prost::Message;
-use robosoc_geom::{FieldGeometry, RobotId, Side, WheelSpeeds, FRAME_DT};
+use robosoc_geom::{FieldGeometry, RobotId, Side, WheelSpeeds};
 use robosoc_league::fira::{self, Colour};
 use robosoc_league::{ssl, udp};
 use robosoc_radio::Radio;
@@ -137,14 +137,14 @@ impl WorldSource for FiraSource {
             Colour::Blue => (env.goals_blue, env.goals_yellow),
             Colour::Yellow => (env.goals_yellow, env.goals_blue),
         };
-        // The simulator's step count is its clock (60 steps a second); a simulator that leaves
-        // it unset gets frame times from our own clock instead, so the tracker never sees two
-        // frames at one instant.
+        // `step` is the simulator's clock in milliseconds (FIRASim: +16 per Environment); a
+        // simulator that leaves it unset gets frame times from our own clock instead, so the
+        // tracker never sees two frames at one instant.
         if env.step > 0 {
             self.step_clock = true;
         }
         let t = if self.step_clock {
-            env.step as f64 * FRAME_DT
+            env.step as f64 / 1000.0
         } else {
             self.started.elapsed().as_secs_f64()
         };

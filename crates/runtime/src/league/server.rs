@@ -43,6 +43,8 @@ pub struct ServeOptions {
     pub kickoff_jitter_mm: f64,
     /// Match length (s of simulated time).
     pub duration: f64,
+    /// Simulated milliseconds per step, one Environment each (FIRASim: 16).
+    pub step_ms: u32,
     /// Synchronous mode: advance one step once every outside team has sent a command packet
     /// (one step per packet with a single client), as reinforcement-learning users ask
     /// FIRASim for; without it the server steps at 60 Hz of the wall clock.
@@ -62,8 +64,11 @@ pub struct ServeOptions {
     pub command_addr: String,
     /// Interface address for multicast.
     pub iface: String,
-    /// Wheel radius (m) converting FIRASim's wheel rad/s to our rim speeds.
-    pub wheel_radius: f64,
+    /// Robot profile (`firasim`, `thesis` or a TOML file): the wheel radius and the
+    /// controllers' limits (and, in the server, the simulated robots and ball).
+    pub robot: String,
+    /// Wheel radius (m) converting between wheel rad/s and rim speeds (default: the profile's).
+    pub wheel_radius: Option<f64>,
     /// Publish VSSRef commands for outside teams (224.5.23.2:10003 without a value) and take
     /// their placements.
     pub vssref: Option<String>,
@@ -141,6 +146,8 @@ struct BuiltinTeam {
 /// The server between its steps.
 struct FiraServer {
     a: ServeOptions,
+    /// Converts the wire's wheel rad/s to rim speeds.
+    wheel_radius: f64,
     field: FieldGeometry,
     robots: Vec<RobotId>,
     sim: Simulator,
@@ -187,6 +194,7 @@ pub fn run_sim_serve(a: ServeOptions) -> Result<ServeSummary> {
                 RefereeEventKind::KickOff { .. }
                     | RefereeEventKind::FreeBall { .. }
                     | RefereeEventKind::Penalty { .. }
+                    | RefereeEventKind::GoalKick { .. }
             )
         }) {
             for b in &mut server.builtin {
@@ -211,6 +219,9 @@ impl FiraServer {
             ));
         }
         let mut cfg = load_config(&a.config)?;
+        let profile = crate::config::robot_profile(&a.robot)?;
+        cfg.apply_robot(&profile);
+        let wheel_radius = a.wheel_radius.unwrap_or(profile.robot.wheel_radius);
         cfg.field_preset = a.field.clone();
         cfg.field = None;
         cfg.seed = a.seed;
@@ -221,7 +232,7 @@ impl FiraServer {
         if !(a.duration.is_finite() && a.duration > 0.0) {
             return Err(usage("--duration must be > 0"));
         }
-        if !(a.wheel_radius.is_finite() && a.wheel_radius > 0.0) {
+        if !(wheel_radius.is_finite() && wheel_radius > 0.0) {
             return Err(usage("--wheel-radius must be > 0"));
         }
         let field: FieldGeometry = cfg.field_geometry()?;
@@ -231,7 +242,11 @@ impl FiraServer {
             .iter()
             .flat_map(|&s| (0..n as u8).map(move |k| RobotId::new(s, k)))
             .collect();
-        let mut sim = Simulator::new(field.clone(), cfg.physics.clone(), &robots);
+        if !(1..=100).contains(&a.step_ms) {
+            return Err(usage("--step-ms must be within 1..=100"));
+        }
+        let step_dt = a.step_ms as f64 / 1000.0;
+        let mut sim = Simulator::with_step(field.clone(), cfg.physics.clone(), &robots, step_dt);
         let mut referee = Referee::new(cfg.referee.clone());
         let events = referee.start(&mut sim);
 
@@ -310,7 +325,9 @@ impl FiraServer {
             None => None,
         };
         let server = FiraServer {
-            frames: (a.duration / robosoc_geom::FRAME_DT).round() as u64,
+            // The halves run on game time, which stands while play is stopped; the step
+            // budget only guards against a match that never ends.
+            frames: (4.0 * a.duration / step_dt).round() as u64 + 1,
             noise: SeededNoise::new(a.seed),
             field,
             robots,
@@ -332,6 +349,7 @@ impl FiraServer {
             started: Instant::now(),
             last_env: Vec::new(),
             last_publish: Instant::now(),
+            wheel_radius,
             a,
         };
         Ok((server, events))
@@ -341,7 +359,7 @@ impl FiraServer {
     /// tick (real time), or just what is waiting (fast).
     fn gather_commands(&mut self) -> Result<()> {
         let tick = self.started
-            + Duration::from_secs_f64((self.sim.frame() + 1) as f64 * robosoc_geom::FRAME_DT);
+            + Duration::from_secs_f64((self.sim.frame() + 1) as f64 * self.sim.step_dt());
         let mut heard: Vec<Colour> = Vec::new();
         let wait_from = Instant::now();
         for c in &self.heard_before {
@@ -403,7 +421,7 @@ impl FiraServer {
                 b.team.reset();
             }
         }
-        let w = fira::packet_wheels(&p, self.a.wheel_radius);
+        let w = fira::packet_wheels(&p, self.wheel_radius);
         let mut colours: Vec<Colour> = w.iter().map(|(id, _)| Colour::of(id.side)).collect();
         colours.sort_by_key(|c| c.name());
         colours.dedup();
@@ -480,7 +498,7 @@ impl FiraServer {
         }
         let score = self.referee.score();
         let env = fira::environment(
-            self.sim.frame() as u32,
+            fira::step_ms(self.sim.frame(), self.sim.step_dt()),
             state,
             &self.field,
             score.home,
@@ -535,13 +553,14 @@ impl FiraServer {
         }
         self.stopped_for -= 1;
         if self.stopped_for == 0 {
+            self.referee.set_stopped(false, &self.sim);
             if let Some((rs, _)) = &self.vssref {
                 let c = vssref::command(
                     vssref::Foul::GameOn,
                     None,
                     vssref::Quadrant::NoQuadrant,
                     self.half(),
-                    self.sim.time(),
+                    self.half_clock(),
                 );
                 if udp::send(rs, &c.encode_to_vec()).is_ok() {
                     self.sum.referee_commands += 1;
@@ -643,17 +662,23 @@ impl FiraServer {
                     Some(Colour::of(kicker)),
                     vssref::Quadrant::NoQuadrant,
                 ),
+                RefereeEventKind::GoalKick { kicker } => (
+                    vssref::Foul::GoalKick,
+                    Some(Colour::of(kicker)),
+                    vssref::Quadrant::NoQuadrant,
+                ),
                 RefereeEventKind::HalfEnd { .. } | RefereeEventKind::FullTime => {
                     (vssref::Foul::Halt, None, vssref::Quadrant::NoQuadrant)
                 }
                 _ => continue,
             };
-            let c = vssref::command(foul, team, quadrant, self.half(), e.time);
+            let c = vssref::command(foul, team, quadrant, self.half(), self.half_clock());
             if udp::send(rs, &c.encode_to_vec()).is_ok() {
                 self.sum.referee_commands += 1;
             }
             if foul != vssref::Foul::Halt {
                 self.stopped_for = self.a.placement_steps.max(1);
+                self.referee.set_stopped(true, &self.sim);
             }
         }
     }
@@ -674,10 +699,22 @@ impl FiraServer {
             state.ball.pos.x += self.noise.gauss(noise_m);
             state.ball.pos.y += self.noise.gauss(noise_m);
         }
-        let env = fira::environment(self.sim.frame() as u32, &state, &self.field, s.home, s.away);
+        let env = fira::environment(
+            fira::step_ms(self.sim.frame(), self.sim.step_dt()),
+            &state,
+            &self.field,
+            s.home,
+            s.away,
+        );
         let bytes = env.encode_to_vec();
         let _ = udp::send(&self.out, &bytes);
         bytes
+    }
+
+    /// VSSRef's timestamp: the seconds of game time elapsed in this half.
+    fn half_clock(&self) -> f64 {
+        let cfg = self.referee.config();
+        (self.referee.game_time() - (self.referee.half() - 1) as f64 * cfg.half_duration).max(0.0)
     }
 
     fn finish(mut self) -> Result<ServeSummary> {
