@@ -63,7 +63,8 @@ def main():
                           "chaser", "--duration", "5", "--vision-addr", vaddr, "--command-addr",
                           "127.0.0.1:0", "--vssref", raddr, "--placement-addr", "127.0.0.1:0", "--json"],
                          stdout=subprocess.DEVNULL)
-    steps, last = 0, None
+    # Environment.step is FIRASim's simulated time in milliseconds, +16 per packet at 62.5 Hz.
+    steps, last, stamps = 0, None, []
     s.settimeout(5.0)
     try:
         while True:
@@ -72,7 +73,8 @@ def main():
             e.ParseFromString(data)
             steps += 1
             last = e
-            if e.step >= 300:
+            stamps.append(e.step)
+            if steps >= 300:
                 break
     except socket.timeout:
         pass
@@ -86,11 +88,13 @@ def main():
             fouls.append(pb["vssref_common"].Foul.Name(c.foul))
     except socket.timeout:
         pass
-    print("FIRASim: %d Environment packets up to step %d, field %.2f x %.2f m, %d + %d robots; "
+    print("FIRASim: %d Environment packets up to step %d ms, field %.2f x %.2f m, %d + %d robots; "
           "VSSRef: %s" % (steps, last.step if last else -1, last.field.length if last else 0,
                           last.field.width if last else 0, len(last.frame.robots_blue) if last else 0,
                           len(last.frame.robots_yellow) if last else 0, ", ".join(fouls)))
-    ok &= last is not None and last.step == 300 and abs(last.field.length - 1.5) < 1e-9
+    ok &= last is not None and steps == 300 and abs(last.field.length - 1.5) < 1e-9
+    # --fast outruns this reader, so the kernel drops datagrams: steps rise by multiples of 16.
+    ok &= all(b > a and (b - a) % 16 == 0 for a, b in zip(stamps, stamps[1:]))
     ok &= "KICKOFF" in fouls and "GAME_ON" in fouls
     if not ok:
         print("decode_live: FAILED")

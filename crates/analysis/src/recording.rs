@@ -242,9 +242,18 @@ impl Recording {
         // Every robot seen, with its samples indexed by frame.
         let mut robots: Vec<RobotSeries> = Vec::new();
         let mut ball: Vec<Option<Sample>> = vec![None; n];
+        // Frames after a hand placement are left out: the jump is not motion, and a gap this
+        // long is neither interpolated nor bridged by the plausibility check.
+        let mut blank_until = 0usize;
         for f in frames {
             let i = (f.frame_number - first) as usize;
             if i >= n {
+                continue;
+            }
+            if f.repositioned {
+                blank_until = i + robosoc_log::positions::PLACEMENT_GAP as usize;
+            }
+            if i < blank_until {
                 continue;
             }
             let mut put = |key: (i32, u32), s: Sample| {

@@ -193,6 +193,46 @@ pub fn environment_to_detection(env: &Environment, ours: Colour, time: f64) -> D
     }
 }
 
+/// The world an `Environment` describes (blue as robosoc's home team), for a referee that
+/// sees both teams; values that are not finite are dropped, a missing ball is at the centre.
+pub fn environment_world(env: &Environment, frame: u64, time: f64) -> WorldState {
+    let f = env.frame.clone().unwrap_or_default();
+    let robot = |side: Side, r: &Robot| -> Option<robosoc_geom::RobotState> {
+        ([r.x, r.y, r.orientation].iter().all(|v| v.is_finite()) && r.robot_id < 256).then(|| {
+            robosoc_geom::RobotState {
+                id: RobotId::new(side, r.robot_id as u8),
+                pose: Pose::new(r.x, r.y, robosoc_geom::normalize_angle(r.orientation)),
+                vel: Vec2::new(r.vx, r.vy),
+                omega: r.vorientation,
+            }
+        })
+    };
+    let mut robots: Vec<robosoc_geom::RobotState> = f
+        .robots_blue
+        .iter()
+        .filter_map(|r| robot(Side::Home, r))
+        .chain(f.robots_yellow.iter().filter_map(|r| robot(Side::Away, r)))
+        .collect();
+    robots.sort_by_key(|r| r.id);
+    let ball = f
+        .ball
+        .filter(|b| [b.x, b.y, b.vx, b.vy].iter().all(|v| v.is_finite()))
+        .map(|b| robosoc_geom::BallState {
+            pos: Vec2::new(b.x, b.y),
+            vel: Vec2::new(b.vx, b.vy),
+        })
+        .unwrap_or(robosoc_geom::BallState {
+            pos: Vec2::ZERO,
+            vel: Vec2::ZERO,
+        });
+    WorldState {
+        frame,
+        time,
+        robots,
+        ball,
+    }
+}
+
 /// The field an `Environment` describes, applied to `base` (our markings and walls stay;
 /// length, width and goal come from the simulator). `None` when it sent no usable field.
 pub fn field_geometry(f: &Field, base: &FieldGeometry) -> Option<FieldGeometry> {

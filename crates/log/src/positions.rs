@@ -35,7 +35,7 @@ const MAGIC: &[u8; 8] = b"RSPOSv1\0";
 pub const BALL: (i32, u32) = (-1, 0);
 
 /// Tracked poses by object and frame.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct PositionIndex {
     /// Frame numbers, increasing (gaps where the recording has none).
     pub frame_numbers: Vec<u64>,
@@ -43,7 +43,23 @@ pub struct PositionIndex {
     pub objects: Vec<(i32, u32)>,
     /// Per object, per frame: (x, y, theta) when seen.
     pub poses: Vec<Vec<Option<[f64; 3]>>>,
+    /// While pushing: frames before this number are left out (after a hand placement).
+    blank_until: u64,
 }
+
+/// Two indexes are equal when they hold the same poses; the pushing state is not content.
+impl PartialEq for PositionIndex {
+    fn eq(&self, other: &Self) -> bool {
+        self.frame_numbers == other.frame_numbers
+            && self.objects == other.objects
+            && self.poses == other.poses
+    }
+}
+
+/// Frames left out of the statistics from a frame marked `repositioned` on: longer than the
+/// default interpolation gap (6 frames) plus the plausibility window (2), so a placement's
+/// jump is never taken for motion. The index and the frames leave out the same frames.
+pub const PLACEMENT_GAP: u64 = 10;
 
 impl PositionIndex {
     /// Adds one frame's visible tracked poses.
@@ -52,6 +68,12 @@ impl PositionIndex {
         self.frame_numbers.push(f.frame_number);
         for p in &mut self.poses {
             p.push(None);
+        }
+        if f.repositioned {
+            self.blank_until = f.frame_number + PLACEMENT_GAP;
+        }
+        if f.frame_number < self.blank_until {
+            return;
         }
         let mut put = |key: (i32, u32), v: [f64; 3]| {
             let i = match self.objects.iter().position(|k| *k == key) {

@@ -27,6 +27,15 @@ pub struct RoleSettings {
     pub sensor_hysteresis_cm: f64,
     /// Behavioural hysteresis on leaving DD or AA (cm).
     pub behavioural_hysteresis_cm: f64,
+    /// Hysteresis on which field robot covers the upper half (cm; 0 = the thesis's y order).
+    /// On FIRASim's slow robots the plain order swapped attacker and defender ~38 times a
+    /// minute.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub swap_hysteresis_cm: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for RoleSettings {
@@ -37,6 +46,7 @@ impl Default for RoleSettings {
             overlap_pct: 5.0,
             sensor_hysteresis_cm: 3.0,
             behavioural_hysteresis_cm: 5.0,
+            swap_hysteresis_cm: 0.0,
         }
     }
 }
@@ -194,6 +204,7 @@ impl StbcParams {
                 sensor: r.sensor_hysteresis_cm,
                 behavioural: r.behavioural_hysteresis_cm,
                 y_half: width / 2.0,
+                swap_margin: r.swap_hysteresis_cm,
             },
             defence: self.defence.resolve(ZoneParams::defence(length)),
             offence: self.offence.resolve(ZoneParams::offence(length)),

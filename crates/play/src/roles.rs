@@ -32,6 +32,10 @@ pub struct RoleParams {
     pub behavioural: f64,
     /// y of the centre line (Y_HALF).
     pub y_half: f64,
+    /// Hysteresis on which field robot covers the upper half (cm): the two swap sides only
+    /// when the lower one is this much higher (0: the thesis's plain y order).
+    #[serde(default)]
+    pub swap_margin: f64,
 }
 
 impl Default for RoleParams {
@@ -56,6 +60,7 @@ impl RoleParams {
             sensor: 3.0,
             behavioural: 5.0,
             y_half: width / 2.0,
+            swap_margin: 0.0,
         }
     }
 }

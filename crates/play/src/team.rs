@@ -44,6 +44,8 @@ pub struct StbcTeam {
     params: StbcParams,
     goalie: Option<Goalie>,
     roles: Option<RoleSelector>,
+    /// The field robots covering the upper half last cycle (for the swap hysteresis).
+    upper: Vec<RobotId>,
     robots: Vec<FieldRobot>,
     /// Penalty against us: (ball position when first seen in cm, frames since the award).
     penalty: Option<(Option<(f64, f64)>, u32)>,
@@ -56,6 +58,7 @@ impl StbcTeam {
             params,
             goalie: None,
             roles: None,
+            upper: Vec::new(),
             robots: Vec::new(),
             penalty: None,
         }
@@ -159,6 +162,7 @@ impl Strategy for StbcTeam {
         self.goalie = None;
         self.roles = None;
         self.robots.clear();
+        self.upper.clear();
         self.penalty = None;
     }
 
@@ -304,12 +308,26 @@ impl Strategy for StbcTeam {
         sel.params = rp;
         let ((r1, r2), _) = sel.step(b);
         let roles_path = sel.machine().path();
+        // Rank by height; last cycle's upper robots keep half the margin in hand, so two
+        // robots side by side do not trade roles at every step.
+        let margin = rp.swap_margin / 100.0;
         let mut ordered: Vec<(RobotId, f64)> = field_ids
             .iter()
-            .map(|&id| (id, pose(id).map_or(0.0, |p| p.y)))
+            .map(|&id| {
+                let y = pose(id).map_or(0.0, |p| p.y);
+                let bias = if margin == 0.0 || self.upper.is_empty() {
+                    0.0
+                } else if self.upper.contains(&id) {
+                    margin / 2.0
+                } else {
+                    -margin / 2.0
+                };
+                (id, y + bias)
+            })
             .collect();
         ordered.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
         let upper = ordered.len().div_ceil(2);
+        self.upper = ordered[..upper].iter().map(|(id, _)| *id).collect();
         let (def, off) = (res.defence, res.offence);
         // Evaluate in id order; each robot sees the state its teammates were given this cycle.
         let mut kicking: Vec<(RobotId, f64)> = Vec::new();

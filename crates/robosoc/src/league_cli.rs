@@ -76,9 +76,14 @@ pub struct PlayArgs {
     /// Exit when no vision arrives for this many seconds (after the first frame).
     #[arg(long)]
     pub quit_after_silence: Option<f64>,
-    /// Link loss: stop every robot when no vision arrives for this long (ms).
+    /// Link loss: stop every robot when no vision arrives for this long (ms), and again every
+    /// 100 ms until it returns.
     #[arg(long, default_value_t = 250)]
     pub stop_after_ms: u64,
+    /// Hysteresis on which field robot covers the upper half (cm, stbc): attacker and defender
+    /// trade places only when clearly crossed (0: the thesis's plain y order).
+    #[arg(long, default_value_t = 10.0)]
+    pub role_hysteresis_cm: f64,
     /// Match configuration TOML (tracking, motion and strategy parameters).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -115,6 +120,7 @@ impl PlayArgs {
             seconds: self.seconds,
             quit_after_silence: self.quit_after_silence,
             stop_after_ms: self.stop_after_ms,
+            role_hysteresis_cm: self.role_hysteresis_cm,
             config: self.config,
             log: self.log,
         }
@@ -172,6 +178,10 @@ pub struct SimServeArgs {
     /// Simulated milliseconds per step, one Environment each (FIRASim's 16 by default).
     #[arg(long, default_value_t = 16)]
     pub step_ms: u32,
+    /// No referee, as FIRASim: robots start on its start line, nothing scores or restarts
+    /// play (run `robosoc referee` beside it for a league match).
+    #[arg(long)]
+    pub no_referee: bool,
     /// Synchronous mode: advance one step once every outside team has sent a command packet
     /// (one step per packet with a single client), as reinforcement-learning users ask
     /// FIRASim for; without it the server steps at 60 Hz of the wall clock.
@@ -240,6 +250,7 @@ impl SimServeArgs {
             noise_deg: self.noise_deg,
             kickoff_jitter_mm: self.kickoff_jitter_mm,
             step_ms: self.step_ms,
+            referee: !self.no_referee,
             duration: self.duration,
             sync: self.sync,
             sync_timeout_ms: self.sync_timeout_ms,
@@ -308,4 +319,94 @@ pub fn run_sim_calibrate(a: SimCalibrateArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", out.display())))?;
     }
     print_report(a.json, &report, |r| format!("{r}\n"))
+}
+
+/// `robosoc referee`
+#[derive(Args)]
+pub struct RefereeArgs {
+    /// FIRASim's vision (Environment) address.
+    #[arg(long, default_value = fira::DEFAULT_VISION_ADDR)]
+    pub vision_addr: String,
+    /// FIRASim's command address (our Replacement packets go there).
+    #[arg(long, default_value = fira::DEFAULT_COMMAND_ADDR)]
+    pub command_addr: String,
+    /// Where VSSRef_Command is published.
+    #[arg(long, default_value = vssref::DEFAULT_COMMAND_ADDR)]
+    pub referee_addr: String,
+    /// Where the teams' VSSRef_Placement arrive.
+    #[arg(long, default_value = vssref::DEFAULT_PLACEMENT_ADDR)]
+    pub placement_addr: String,
+    /// Interface address for multicast.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub iface: String,
+    /// Field preset until the simulator announces its geometry.
+    #[arg(long, default_value = "vsss-3v3")]
+    pub field: String,
+    /// Robot profile (robot size and ball radius of the placements).
+    #[arg(long, default_value = "firasim", value_name = "NAME|FILE")]
+    pub robot: String,
+    /// Match configuration TOML (its [referee] section: rules = "vssref" | "thesis", times).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Length of a half (s of game time; the clock runs only in GAME_ON).
+    #[arg(long, value_name = "SECS")]
+    pub half: Option<f64>,
+    /// Number of halves.
+    #[arg(long)]
+    pub halves: Option<u32>,
+    /// Placement window after a foul (s; VSSReferee: 4), and the STOP that follows.
+    #[arg(long, default_value_t = 4.0)]
+    pub transition: f64,
+    /// Placement window after a goal (s; VSSReferee: 8).
+    #[arg(long, default_value_t = 8.0)]
+    pub goal_transition: f64,
+    /// The team that kicks off the first half (the other kicks off the second).
+    #[arg(long, default_value = "blue", value_parser = ["blue", "yellow"])]
+    pub first_kickoff: String,
+    /// End the match when no Environment arrives for this long (s).
+    #[arg(long, default_value_t = 5.0)]
+    pub quit_after_silence: f64,
+    /// Write the match as a robosoc log (MCAP): both teams, the events and the score, for
+    /// `robosoc stats`, `plot` and `serve`.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `robosoc referee`.
+pub fn run_referee(a: RefereeArgs) -> Result<(), Failure> {
+    let json = a.json;
+    let opts = league::RefereeOptions {
+        vision_addr: a.vision_addr,
+        command_addr: a.command_addr,
+        referee_addr: a.referee_addr,
+        placement_addr: a.placement_addr,
+        iface: a.iface,
+        field: a.field,
+        robot: a.robot,
+        config: a.config,
+        half_duration: a.half,
+        halves: a.halves,
+        transition: a.transition,
+        goal_transition: a.goal_transition,
+        first_kickoff: a.first_kickoff,
+        quit_after_silence: a.quit_after_silence,
+        log: a.log,
+    };
+    let sum = league::run_referee(opts)?;
+    print_report(json, &sum, |s| {
+        format!(
+            "robosoc referee: blue {} – {} yellow, {:.1} s of game time in {:.1} s simulated ({:.0} % in play), {} collisions, longest stuck ball {:.1} s{}\n",
+            s.goals_blue,
+            s.goals_yellow,
+            s.game_time_s,
+            s.sim_time_s,
+            100.0 * s.game_on_share,
+            s.collisions,
+            s.longest_stuck_s,
+            if s.full_time { ", full time" } else { ", cut short" }
+        )
+    })
 }

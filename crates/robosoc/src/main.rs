@@ -115,6 +115,12 @@ enum Command {
     /// The radio link to real robots: a UDP-to-serial bridge and a test sender.
     #[command(subcommand)]
     Radio(crate::radio_cli::RadioCommand),
+    /// A headless league referee for FIRASim: VSSReferee's rules, VSSRef commands, the teams'
+    /// placements, replacements, the score, the game clock and a log of the match.
+    #[command(
+        after_help = "Example (FIRASim, or robosoc sim serve --fira --no-referee, and two teams with --vssref):\n  robosoc referee --half 300 --log match.mcap"
+    )]
+    Referee(crate::league_cli::RefereeArgs),
     /// Measure simulation and rendering speed on this machine (Markdown table).
     #[command(after_help = "Example:\n  robosoc bench --quick")]
     Bench(BenchArgs),
@@ -154,6 +160,7 @@ fn main() -> ExitCode {
         Command::Sim(SimCommand::Serve(a)) => crate::league_cli::run_sim_serve(*a),
         Command::Sim(SimCommand::Calibrate(a)) => crate::league_cli::run_sim_calibrate(a),
         Command::Radio(c) => crate::radio_cli::run(c),
+        Command::Referee(a) => crate::league_cli::run_referee(a),
         Command::Watch(a) => crate::watch_cli::run(a),
         Command::Import(c) => crate::stats_cli::run_import(c),
         Command::Experiment(c) => crate::play_cli::run_experiment(c),

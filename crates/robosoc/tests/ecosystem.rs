@@ -392,7 +392,18 @@ fn fira_client_against_a_fake_simulator() {
     // Silence: the stop batch arrives.
     let (n, _) = sim.recv_from(&mut buf).expect("stop after silence");
     let stop = Packet::decode(&buf[..n]).unwrap();
+    // ...and again while the silence lasts: FIRASim keeps a command in force, so one lost stop
+    // datagram must not leave a robot driving.
+    let (n, _) = sim.recv_from(&mut buf).expect("the stop repeated");
+    let again = Packet::decode(&buf[..n]).unwrap();
+    assert!(again
+        .cmd
+        .unwrap()
+        .robot_commands
+        .iter()
+        .all(|c| (c.wheel_left, c.wheel_right) == (0.0, 0.0)));
     let (p, _) = finish(client);
+    assert!(p["stops_repeated"].as_u64().unwrap() >= 3, "{p}");
     assert_eq!(p["bad_packets"], 3, "{p}");
     let frames = p["frames"].as_u64().unwrap();
     assert!((31..=32).contains(&frames), "{p}");
@@ -402,8 +413,8 @@ fn fira_client_against_a_fake_simulator() {
         assert_eq!(cmds.iter().map(|c| c.id).collect::<Vec<_>>(), vec![0, 1, 2]);
         for c in cmds {
             assert!(c.yellowteam);
-            // Rim speeds of at most ~2 m/s on 26 mm wheels.
-            assert!(c.wheel_left.abs() <= 2.0 / 0.026 && c.wheel_right.abs() <= 2.0 / 0.026);
+            // Rim speeds of at most ~2 m/s on FIRASim's 20 mm wheels.
+            assert!(c.wheel_left.abs() <= 2.0 / 0.020 && c.wheel_right.abs() <= 2.0 / 0.020);
         }
     }
     assert!(
@@ -1288,4 +1299,176 @@ fn sim_serve_checks_robot_ids_against_the_team_size_not_the_datagram_length() {
             "{size}-byte datagrams: robot 1 from {a:?} to {b:?}"
         );
     }
+}
+
+/// Done means: `robosoc referee` runs a league match on a FIRASim-like server (no referee of
+/// its own, FIRASim's start line) between two `play --fira --vssref` clients — the opening
+/// kick-off, restarts by VSSReferee's rules with the teams' own placements, a second half,
+/// the clock on game time, no stall longer than the stuck-ball rule, the score in its log.
+#[test]
+fn a_headless_referee_runs_a_league_match_on_a_firasim_like_server() {
+    let v = format!("224.0.0.1:{}", port());
+    let c = addr(port());
+    let r = format!("224.5.23.2:{}", port());
+    let pl = addr(port());
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("referee.mcap");
+    let log_s = log.to_str().unwrap().to_string();
+    let server = spawn(&[
+        "sim",
+        "serve",
+        "--fira",
+        "--no-referee",
+        "--sync",
+        "--duration",
+        "600",
+        "--vision-addr",
+        &v,
+        "--command-addr",
+        &c,
+        "--json",
+    ]);
+    thread::sleep(Duration::from_millis(200));
+    let team = |colour: &str, strategy: &str| {
+        spawn(&[
+            "play",
+            "--fira",
+            "--team",
+            colour,
+            "--strategy",
+            strategy,
+            "--vision-addr",
+            &v,
+            "--command-addr",
+            &c,
+            "--vssref",
+            &r,
+            "--placement-addr",
+            &pl,
+            "--quit-after-silence",
+            "1",
+            "--json",
+        ])
+    };
+    let blue = team("blue", "stbc");
+    let yellow = team("yellow", "chaser");
+    thread::sleep(Duration::from_millis(200));
+    let referee = spawn(&[
+        "referee",
+        "--half",
+        "15",
+        "--halves",
+        "2",
+        "--transition",
+        "1",
+        "--goal-transition",
+        "2",
+        "--vision-addr",
+        &v,
+        "--command-addr",
+        &c,
+        "--referee-addr",
+        &r,
+        "--placement-addr",
+        &pl,
+        "--log",
+        &log_s,
+        "--json",
+    ]);
+    let (s, err) = finish(referee);
+    drop(server);
+    let (b, _) = finish(blue);
+    let (y, _) = finish(yellow);
+    assert_eq!(s["full_time"], true, "{err}");
+    assert!((s["game_time_s"].as_f64().unwrap() - 30.0).abs() < 0.05);
+    // The clock stood in every window and stop: more simulated than game time.
+    assert!(s["sim_time_s"].as_f64().unwrap() > 30.0 + 2.0 * 2.0);
+    let cmds = &s["commands"];
+    assert!(cmds["KICKOFF"].as_u64().unwrap() >= 2, "{s}");
+    assert_eq!(cmds["HALT"], 1);
+    assert_eq!(cmds["GAME_ON"], cmds["STOP"]);
+    // Both teams placed their own robots every time, never onto each other.
+    let n_fouls = cmds["STOP"].as_u64().unwrap();
+    assert_eq!(s["placements"]["blue"].as_u64(), Some(n_fouls));
+    assert_eq!(s["placements"]["yellow"].as_u64(), Some(n_fouls));
+    assert_eq!(s["collisions"], 0);
+    // The stuck-ball rule bounds every stall.
+    assert!(s["longest_stuck_s"].as_f64().unwrap() <= 5.0 + 0.05, "{s}");
+    // The clients keep the referee's score (FIRASim's stays 0).
+    let (gb, gy) = (s["goals_blue"].as_u64(), s["goals_yellow"].as_u64());
+    assert_eq!(
+        (b["goals_for"].as_u64(), b["goals_against"].as_u64()),
+        (gb, gy)
+    );
+    assert_eq!(
+        (y["goals_for"].as_u64(), y["goals_against"].as_u64()),
+        (gy, gb)
+    );
+    // The referee's log: both teams, events, the score, placements marked; stats reads it.
+    let l = robosoc_log::read_log(&log).unwrap();
+    let last = l.frames.last().unwrap();
+    assert_eq!(
+        (Some(last.score_home as u64), Some(last.score_away as u64)),
+        (gb, gy)
+    );
+    let kinds: Vec<&str> = l
+        .frames
+        .iter()
+        .flat_map(|f| f.events.iter().map(|e| e.kind.as_str()))
+        .collect();
+    assert_eq!(kinds.iter().filter(|k| **k == "half_start").count(), 2);
+    assert!(kinds.contains(&"kick_off") && kinds.contains(&"full_time"));
+    assert!(l.frames.iter().any(|f| f.repositioned));
+    assert_eq!(last.truth_robots.len(), 6);
+    let (code, out, e) = common::robosoc(&["stats", &log_s, "--json"]);
+    assert_eq!(code, 0, "{e}");
+    assert!(out.contains("distance_m"));
+}
+
+/// `Environment.step` is FIRASim's simulated time in milliseconds (+16 a packet): `--seconds`
+/// counts it from the first frame. Read as a frame count at 60 Hz, `--seconds 0.32` stopped
+/// after 2 packets (and `--seconds 120` after 4.7 s of a real match).
+#[test]
+fn play_counts_seconds_in_firasims_milliseconds() {
+    let sim = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let vision = port();
+    let client = spawn(&[
+        "play",
+        "--fira",
+        "--team",
+        "blue",
+        "--vision-addr",
+        &addr(vision),
+        "--command-addr",
+        &addr(sim.local_addr().unwrap().port()),
+        "--seconds",
+        "0.32",
+        "--quit-after-silence",
+        "2",
+        "--json",
+    ]);
+    sim.set_read_timeout(Some(Duration::from_millis(300)))
+        .unwrap();
+    let to = addr(vision);
+    let mut buf = [0u8; 2048];
+    // Wait until the client answers, starting the clock far from 0 as a running FIRASim does.
+    let mut step = 500_000u32;
+    loop {
+        sim.send_to(&env(step, (0.0, 0.0)), &to).unwrap();
+        if sim.recv_from(&mut buf).is_ok() {
+            break;
+        }
+        step += 16;
+        assert!(step < 500_000 + 16 * 60, "the client never answered");
+    }
+    for _ in 0..40 {
+        step += 16;
+        sim.send_to(&env(step, (0.0, 0.0)), &to).unwrap();
+        if sim.recv_from(&mut buf).is_err() {
+            break;
+        }
+    }
+    let (p, _) = finish(client);
+    let frames = p["frames"].as_u64().unwrap();
+    assert!((20..=22).contains(&frames), "0.32 s of 16 ms steps: {p}");
 }

@@ -31,6 +31,8 @@ pub struct Match {
     predictions: Vec<Prediction>,
     events: Vec<RefereeEvent>,
     pending_events: Vec<RefereeEvent>,
+    /// The referee placed robots in the last frame (the next frame marks it too).
+    placed_last_frame: bool,
     timings: TimingStats,
     hasher: TrajectoryHasher,
     frames_total: u64,
@@ -146,6 +148,7 @@ impl Match {
             predictions: Vec::new(),
             events: Vec::new(),
             pending_events: Vec::new(),
+            placed_last_frame: false,
             timings: TimingStats::new(),
             hasher: TrajectoryHasher::new(),
             started: None,
@@ -411,7 +414,7 @@ impl Match {
 
         // 7. Referee.
         let new_events = self.referee.update(&mut self.sim);
-        if new_events.iter().any(|e| {
+        let placed = new_events.iter().any(|e| {
             matches!(
                 e.kind,
                 RefereeEventKind::KickOff { .. }
@@ -420,7 +423,10 @@ impl Match {
                     | RefereeEventKind::GoalKick { .. }
                     | RefereeEventKind::PlacementDone { .. }
             )
-        }) {
+        });
+        // This frame's truth is from before the placement, the next one's from after it.
+        let repositioned = placed || std::mem::replace(&mut self.placed_last_frame, placed);
+        if placed {
             // Teleported robots must not look like impossible jumps to the tracker.
             self.tracker.reset();
             self.predictions.clear();
@@ -473,6 +479,7 @@ impl Match {
             score_away: score.away,
             half,
             changes: Vec::new(),
+            repositioned,
         };
         self.hasher.add(&out);
         self.previous_truth = Some(truth);

@@ -32,4 +32,4 @@ pub use error::Error;
 pub use physics::{BallParams, PhysicsParams, RampMotor, RobotParams, Simulator};
 pub use profile::RobotProfile;
 pub use referee::{PlacementMode, Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score};
-pub use rules::{Call, RuleSet, Rules};
+pub use rules::{Call, RuleParams, RuleSet, Rules};

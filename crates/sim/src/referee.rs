@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{invalid, Error};
 use std::fmt;
 
-use crate::rules::{Call, RuleSet, Rules};
+use crate::rules::{Call, RuleParams, RuleSet, Rules};
 use crate::Simulator;
 
 /// Referee settings: the league's rules (VSSReferee's) by default, robosoc's original ones as
@@ -87,6 +87,18 @@ impl RefereeConfig {
             rules: RuleSet::Thesis,
             stuck_time: 10.0,
             ..RefereeConfig::default()
+        }
+    }
+
+    /// The thresholds of its rules.
+    pub fn rule_params(&self) -> RuleParams {
+        RuleParams {
+            rules: self.rules,
+            stuck_time: self.stuck_time,
+            stuck_radius: self.stuck_radius,
+            stuck_speed: self.stuck_speed,
+            area_time: self.area_time,
+            near_ball: self.near_ball,
         }
     }
 
@@ -295,7 +307,7 @@ impl Referee {
             half: 1,
             home_attack: Direction::PositiveX,
             finished: false,
-            rules: Rules::new(&cfg),
+            rules: Rules::new(&cfg.rule_params()),
             game_time: 0.0,
             stopped: false,
             placing: None,
@@ -596,7 +608,11 @@ impl Referee {
                 ball: sim.params().ball.radius,
                 free_ball_distance: d,
             };
-            let pose = setpiece::free_ball_taker(frame.point_to_team(mark), sizes);
+            let at = frame.point_to_team(mark);
+            let pose = match self.cfg.rules {
+                RuleSet::Thesis => setpiece::free_ball_taker(at, sizes),
+                RuleSet::Vssref => setpiece::free_ball_taker_angled(at, sizes),
+            };
             targets.push((taker.id, frame.pose_to_world(pose)));
             for s in &team {
                 if s.id == taker.id {

@@ -20,8 +20,6 @@
 use robosoc_geom::{Direction, FieldGeometry, Side, Vec2, WorldState};
 use serde::{Deserialize, Serialize};
 
-use crate::referee::RefereeConfig;
-
 /// Which rules the referee applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -36,6 +34,23 @@ pub enum RuleSet {
 impl RuleSet {
     /// Names accepted in configurations.
     pub const NAMES: [&'static str; 2] = ["vssref", "thesis"];
+}
+
+/// The thresholds the rules use (the referee's settings of the same names).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RuleParams {
+    /// The rule set.
+    pub rules: RuleSet,
+    /// Stuck-ball time (s).
+    pub stuck_time: f64,
+    /// Radius the ball must leave to count as moving (m; thesis rules).
+    pub stuck_radius: f64,
+    /// Speed at or below which the ball is stuck (m/s; vssref rules).
+    pub stuck_speed: f64,
+    /// Time two defenders or attackers may stay in a goal area with the ball (s).
+    pub area_time: f64,
+    /// Both teams this close to a ball stuck in an area make it a free ball (m).
+    pub near_ball: f64,
 }
 
 /// A decision that stops play.
@@ -73,7 +88,7 @@ enum BallZone {
 /// The rules' timers between calls.
 #[derive(Debug, Clone)]
 pub struct Rules {
-    cfg: RefereeConfig,
+    cfg: RuleParams,
     stuck_anchor: Vec2,
     stuck_since: f64,
     zone: BallZone,
@@ -115,8 +130,8 @@ pub fn quadrant_mark(field: &FieldGeometry, p: Vec2) -> Vec2 {
 }
 
 impl Rules {
-    /// Rules with the referee's settings; timers start at `now` with the ball at `ball`.
-    pub fn new(cfg: &RefereeConfig) -> Self {
+    /// Rules with these thresholds (a referee's: `RefereeConfig::rule_params`).
+    pub fn new(cfg: &RuleParams) -> Self {
         Rules {
             cfg: cfg.clone(),
             stuck_anchor: Vec2::ZERO,

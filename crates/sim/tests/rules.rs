@@ -34,7 +34,7 @@ fn world(ball: Vec2, ball_vel: Vec2, robots: Vec<RobotState>) -> WorldState {
 /// Runs the rules for `seconds` of game time on a fixed world; the first call and its time.
 fn run(cfg: &RefereeConfig, w: &WorldState, seconds: f64) -> Option<(Call, f64)> {
     let field = FieldPreset::Vsss3v3.geometry();
-    let mut rules = Rules::new(cfg);
+    let mut rules = Rules::new(&cfg.rule_params());
     rules.reset(0.0, w.ball.pos);
     let steps = (seconds / DT).round() as usize;
     for k in 1..=steps {

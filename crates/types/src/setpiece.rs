@@ -45,6 +45,24 @@ pub fn free_ball_taker(mark: Vec2, s: Sizes) -> Pose {
     Pose::new(mark.x - s.free_ball_distance, mark.y, 0.0)
 }
 
+/// Angle (rad) between a free-ball taker's approach and the field's long axis.
+pub const FREE_BALL_ANGLE: f64 = std::f64::consts::PI / 6.0;
+
+/// The free-ball taker of the league's set pieces: the rule distance from the mark on its own
+/// side but 30° towards the near wall, facing the mark. Head on, both takers squeezed the ball
+/// between them and the referee called the same free ball every 7 s (38 times in a row in a
+/// league match); from the wall side the push carries the ball out towards the middle.
+pub fn free_ball_taker_angled(mark: Vec2, s: Sizes) -> Pose {
+    let side = if mark.y >= 0.0 { 1.0 } else { -1.0 };
+    let d = s.free_ball_distance;
+    let (sin, cos) = FREE_BALL_ANGLE.sin_cos();
+    Pose::new(
+        mark.x - d * cos,
+        mark.y + side * d * sin,
+        -side * FREE_BALL_ANGLE,
+    )
+}
+
 /// Where the referee puts the ball for a goal kick (team frame of the kicking team): on the
 /// front line of its goal area, in the middle.
 pub fn goal_kick_ball(field: &FieldGeometry) -> Vec2 {
@@ -101,7 +119,7 @@ pub fn poses(
                     keeper
                 } else if slot == 0 {
                     slot = 1;
-                    free_ball_taker(mark, s)
+                    free_ball_taker_angled(mark, s)
                 } else {
                     slot += 1;
                     let x = (mark.x - s.free_ball_distance - 0.15).clamp(-hl + 0.1, hl - 0.1);
@@ -191,7 +209,12 @@ mod tests {
         let f = FieldPreset::Vsss3v3.geometry();
         let mark = Vec2::new(0.375, -0.40);
         let p = poses(SetPiece::FreeBall { mark }, false, &[0, 1, 2], &f, S);
-        assert!((p[1].1.x - (0.375 - 0.20)).abs() < 1e-12 && p[1].1.y == -0.40);
+        // The rule distance from the mark, on our side, 30° towards the near wall, facing it.
+        let t = p[1].1;
+        assert!((t.position().distance(mark) - 0.20).abs() < 1e-12);
+        assert!(t.x < mark.x && t.y < mark.y, "{t:?}");
+        let to_mark = (mark - t.position()).angle();
+        assert!((to_mark - t.theta).abs() < 1e-12 && (t.theta - FREE_BALL_ANGLE).abs() < 1e-12);
         for (_, q) in &p {
             assert!(f.contains(q.position()), "{q:?}");
             assert!(q.position().distance(mark) >= 0.2 - 1e-9);

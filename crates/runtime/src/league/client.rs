@@ -70,6 +70,9 @@ pub struct PlayOptions {
     pub quit_after_silence: Option<f64>,
     /// Link loss: stop every robot when no vision arrives for this long (ms).
     pub stop_after_ms: u64,
+    /// Hysteresis on which field robot covers the upper half (cm; stbc), so attacker and
+    /// defender do not trade places at every step when side by side.
+    pub role_hysteresis_cm: f64,
     /// Match configuration TOML (tracking, motion and strategy parameters).
     pub config: Option<PathBuf>,
     /// Write our side of the match as a robosoc log (MCAP): detections, tracked world, every
@@ -122,10 +125,20 @@ pub struct PlaySummary {
     pub link_losses: u64,
     /// Times the world jumped (set pieces) and the team started over.
     pub resets: u64,
-    /// Last score seen (FIRASim): ours.
+    /// Our goals: the referee's (a kick-off for the other team during play is our goal, as
+    /// VSSReferee awards it) when we follow one, else the simulator's score.
     pub goals_for: u32,
-    /// Last score seen (FIRASim): theirs.
+    /// Their goals.
     pub goals_against: u32,
+    /// Stop commands repeated while vision was lost (a lost datagram must not leave a robot
+    /// driving: FIRASim keeps the last command in force).
+    pub stops_repeated: u64,
+    /// Role changes of our field robots (attacker ↔ defender), all robots together.
+    pub role_changes: u64,
+    /// The same per minute of the simulator's clock.
+    pub role_changes_per_minute: f64,
+    /// Frames logged as repositioned (a teleport seen in the data or a set piece placed).
+    pub repositioned_frames: u64,
     /// Referee commands handled, by foul.
     pub referee_commands: BTreeMap<String, u64>,
     /// Placements sent to the referee.
@@ -219,6 +232,18 @@ struct PlayClient {
     last_vision: Option<Instant>,
     silent: bool,
     halted: bool,
+    /// The score the referee's commands imply (ours, theirs), once a referee spoke.
+    referee_score: Option<(u32, u32)>,
+    /// The last referee command (foul, half), to tell a goal's kick-off from a half's.
+    last_command: Option<(i32, i32)>,
+    /// When the last repeated stop went out.
+    last_stop: Option<Instant>,
+    /// Each field robot's last role (true = attacker).
+    roles: BTreeMap<u8, bool>,
+    /// The previous frame's positions, to see teleports.
+    previous: Vec<(u8, bool, f64, f64)>,
+    /// The next frame is marked repositioned (a set piece was placed).
+    placed: bool,
     started: Instant,
     /// The simulator clock of the first frame: `--seconds` counts from it.
     first_sim_time: Option<f64>,
@@ -256,7 +281,16 @@ impl PlayClient {
             ));
         }
         let base = preset.geometry();
-        let team_cfg = our_team(&cfg, &a.strategy, a.controller.as_deref());
+        let mut team_cfg = our_team(&cfg, &a.strategy, a.controller.as_deref());
+        if !(a.role_hysteresis_cm.is_finite() && (0.0..=100.0).contains(&a.role_hysteresis_cm)) {
+            return Err(usage("--role-hysteresis-cm must be within 0..=100"));
+        }
+        // Only stbc has role selection to damp.
+        if a.role_hysteresis_cm > 0.0 && a.strategy == "stbc" {
+            let mut p = team_cfg.params.clone().unwrap_or_default();
+            p.roles.swap_hysteresis_cm = a.role_hysteresis_cm;
+            team_cfg.params = Some(p);
+        }
         let team = TeamPipeline::new(
             &cfg,
             &team_cfg,
@@ -355,6 +389,12 @@ impl PlayClient {
             last_vision: None,
             silent: false,
             halted: false,
+            referee_score: None,
+            last_command: None,
+            last_stop: None,
+            roles: BTreeMap::new(),
+            previous: Vec::new(),
+            placed: false,
             started: Instant::now(),
             first_sim_time: None,
         })
@@ -414,10 +454,19 @@ impl PlayClient {
                 .referee_commands
                 .entry(vssref::foul_name(c.foul).to_string())
                 .or_default() += 1;
+            let (ours, theirs) = count_goal(
+                &mut self.referee_score,
+                &mut self.last_command,
+                self.colour,
+                &c,
+            );
+            self.sum.goals_for = ours;
+            self.sum.goals_against = theirs;
             let frame = self.team.team_frame();
             match referee_action(&c, self.colour, self.team.field(), frame) {
                 RefereeAction::Resume => {
                     self.halted = false;
+                    self.placed = true;
                     self.team.reset();
                     self.team.on_event(GameEvent::PlayResumes);
                 }
@@ -459,9 +508,16 @@ impl PlayClient {
         if let Some(g) = f.field {
             self.set_field(g);
         }
-        if let Some((ours, theirs)) = f.score {
-            self.sum.goals_for = ours;
-            self.sum.goals_against = theirs;
+        match (self.referee_score, f.score) {
+            (Some((ours, theirs)), _) => {
+                self.sum.goals_for = ours;
+                self.sum.goals_against = theirs;
+            }
+            (None, Some((ours, theirs))) => {
+                self.sum.goals_for = ours;
+                self.sum.goals_against = theirs;
+            }
+            (None, None) => {}
         }
         let mut det = f.detection;
         // Our own frame count: outside counters (per camera, or a simulator's step) may jump
@@ -479,6 +535,7 @@ impl PlayClient {
             Mode::Play
         };
         let cmds = self.team.step(&det, mode);
+        self.count_roles(&cmds, det.t_capture);
         match self.sink.send(now, &cmds) {
             Ok(true) => self.sum.commands_sent += 1,
             Ok(false) => {}
@@ -506,6 +563,7 @@ impl PlayClient {
         det: &robosoc_types::DetectionFrame,
         cmds: &[TeamCommand],
     ) -> Result<()> {
+        let repositioned = self.repositioned(det);
         let Some(path) = &self.opts.log else {
             return Ok(());
         };
@@ -542,6 +600,7 @@ impl PlayClient {
                     .collect(),
                 score_home: self.sum.goals_for,
                 score_away: self.sum.goals_against,
+                repositioned,
                 ..proto::Frame::default()
             };
             w.write_frame(&f).map_err(|e| Error::Log(e.to_string()))?;
@@ -555,19 +614,81 @@ impl PlayClient {
             return Flow::Go;
         };
         let quiet = t.elapsed();
-        if quiet > Duration::from_millis(self.opts.stop_after_ms) && !self.silent {
-            self.silent = true;
-            self.sum.link_losses += 1;
-            eprintln!(
-                "robosoc play: no vision for {} ms: stopping every robot",
-                self.opts.stop_after_ms
-            );
-            self.stop_now();
+        if quiet > Duration::from_millis(self.opts.stop_after_ms) {
+            if !self.silent {
+                self.silent = true;
+                self.sum.link_losses += 1;
+                eprintln!(
+                    "robosoc play: no vision for {} ms: stopping every robot",
+                    self.opts.stop_after_ms
+                );
+                self.stop_now();
+                self.last_stop = Some(Instant::now());
+            } else if self
+                .last_stop
+                .is_none_or(|t| t.elapsed() >= Duration::from_millis(100))
+            {
+                // Again every 100 ms until vision returns: one lost datagram must not leave
+                // a robot driving on its last command.
+                self.stop_now();
+                self.sum.stops_repeated += 1;
+                self.last_stop = Some(Instant::now());
+            }
         }
         match self.opts.quit_after_silence {
             Some(q) if quiet.as_secs_f64() > q => Flow::Stop,
             _ => Flow::Go,
         }
+    }
+
+    /// Counts attacker/defender changes of our field robots (their behaviour machine's name
+    /// in the state path).
+    fn count_roles(&mut self, cmds: &[TeamCommand], t: f64) {
+        for c in cmds {
+            let attacker = c.state_path.contains("/Attacker");
+            if !attacker && !c.state_path.contains("/Defender") {
+                continue;
+            }
+            if let Some(prev) = self.roles.insert(c.id.number, attacker) {
+                if prev != attacker {
+                    self.sum.role_changes += 1;
+                }
+            }
+        }
+        let t0 = *self.first_sim_time.get_or_insert(t);
+        if t - t0 > 1.0 {
+            self.sum.role_changes_per_minute = self.sum.role_changes as f64 * 60.0 / (t - t0);
+        }
+    }
+
+    /// Whether this frame shows robots or ball moved by hand: any of them jumped further than
+    /// 0.1 m since the last frame (6 m/s at FIRASim's rate), or a set piece was just placed.
+    fn repositioned(&mut self, det: &robosoc_types::DetectionFrame) -> bool {
+        let mut now: Vec<(u8, bool, f64, f64)> = det
+            .robots_home
+            .iter()
+            .filter_map(|r| r.robot_id.map(|id| (id as u8, true, r.x, r.y)))
+            .chain(
+                det.robots_away
+                    .iter()
+                    .filter_map(|r| r.robot_id.map(|id| (id as u8, false, r.x, r.y))),
+            )
+            .collect();
+        if let Some(b) = det.balls.first() {
+            now.push((255, false, b.x, b.y));
+        }
+        let jumped = now.iter().any(|&(id, home, x, y)| {
+            self.previous
+                .iter()
+                .find(|p| p.0 == id && p.1 == home)
+                .is_some_and(|p| (p.2 - x).hypot(p.3 - y) > 0.1)
+        });
+        self.previous = now;
+        let marked = jumped || std::mem::take(&mut self.placed);
+        if marked {
+            self.sum.repositioned_frames += 1;
+        }
+        marked
     }
 
     /// Stops go out at once, outside the radio's rate limit (which they must not reset).
@@ -579,6 +700,31 @@ impl PlayClient {
             Err(e) => eprintln!("robosoc play: sending the stop: {e}"),
         }
     }
+}
+
+/// The score a referee's commands imply, (ours, theirs) after `c`: VSSReferee gives the
+/// kick-off to the team that conceded, so a KICKOFF during play, in the same half, is a goal
+/// for the other team (a new half's kick-off comes with a new half number).
+pub fn count_goal(
+    score: &mut Option<(u32, u32)>,
+    last: &mut Option<(i32, i32)>,
+    ours: Colour,
+    c: &vssref::VssRefCommand,
+) -> (u32, u32) {
+    let s = score.get_or_insert((0, 0));
+    if c.foul == vssref::Foul::Kickoff as i32 {
+        if let Some((foul, half)) = *last {
+            if foul == vssref::Foul::GameOn as i32 && half == c.game_half {
+                match vssref::command_team(c) {
+                    Some(t) if t == ours => s.1 += 1,
+                    Some(_) => s.0 += 1,
+                    None => {}
+                }
+            }
+        }
+    }
+    *last = Some((c.foul, c.game_half));
+    *s
 }
 
 #[cfg(test)]
@@ -643,5 +789,40 @@ mod tests {
                 other => panic!("{other:?}"),
             }
         }
+    }
+
+    #[test]
+    fn the_client_keeps_the_referees_score() {
+        // FIRASim's goals stay 0; VSSReferee's kick-offs tell who conceded.
+        let (mut score, mut last) = (None, None);
+        let mut feed = |foul: Foul, team: Option<Colour>, half: Half| {
+            let c = command(foul, team, Quadrant::NoQuadrant, half, 0.0);
+            count_goal(&mut score, &mut last, Colour::Blue, &c)
+        };
+        assert_eq!(
+            feed(Foul::Kickoff, Some(Colour::Blue), Half::FirstHalf),
+            (0, 0)
+        );
+        feed(Foul::Stop, None, Half::FirstHalf);
+        feed(Foul::GameOn, None, Half::FirstHalf);
+        // Yellow kicks off during play: we scored.
+        assert_eq!(
+            feed(Foul::Kickoff, Some(Colour::Yellow), Half::FirstHalf),
+            (1, 0)
+        );
+        feed(Foul::Stop, None, Half::FirstHalf);
+        feed(Foul::GameOn, None, Half::FirstHalf);
+        assert_eq!(
+            feed(Foul::Kickoff, Some(Colour::Blue), Half::FirstHalf),
+            (1, 1)
+        );
+        feed(Foul::GameOn, None, Half::FirstHalf);
+        // The second half's kick-off is not a goal; a free ball is not either.
+        assert_eq!(
+            feed(Foul::Kickoff, Some(Colour::Yellow), Half::SecondHalf),
+            (1, 1)
+        );
+        feed(Foul::GameOn, None, Half::SecondHalf);
+        assert_eq!(feed(Foul::FreeBall, None, Half::SecondHalf), (1, 1));
     }
 }

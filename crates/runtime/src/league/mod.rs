@@ -7,16 +7,20 @@
 //! - [`server`]: `robosoc sim serve --fira` — our physics and referee behind FIRASim's
 //!   protocol, with built-in teams on the same pipeline, a synchronous mode, seeded noise and
 //!   VSSRef commands for outside teams;
+//! - [`referee`]: `robosoc referee` — a headless league referee on FIRASim's world (VSSRef
+//!   commands, teams' placements, replacements, score, clock, log);
 //! - [`io`]: the sources and sinks.
 //!
 //! Protocol details live in `robosoc_league::{fira, ssl, vssref}` and `robosoc_radio`.
 
 pub mod client;
 pub mod io;
+pub mod referee;
 pub mod server;
 
 pub use client::{our_team, referee_action, run_play, PlayOptions, PlaySummary, RefereeAction};
 pub use io::{CommandSink, FiraSink, FiraSource, Polled, SourceFrame, SslSource, WorldSource};
+pub use referee::{run_referee, RefereeOptions, RefereeSummary};
 pub use server::{builtin_team, run_sim_serve, ServeOptions, ServeSummary};
 
 use robosoc_geom::Direction;

@@ -15,8 +15,8 @@
 
 use prost::Message;
 use robosoc_geom::{
-    BallState, Direction, FieldGeometry, FieldPreset, Pose, RobotId, RobotState, Side, TeamFrame,
-    Vec2, WorldState,
+    BallState, Direction, FieldGeometry, FieldPreset, Pose, RobotId, Side, TeamFrame, Vec2,
+    WorldState,
 };
 use robosoc_league::fira::{self, Colour};
 use robosoc_league::{udp, vssref};
@@ -180,45 +180,6 @@ fn frame_of(side: Side) -> TeamFrame {
     })
 }
 
-/// The world an Environment describes, blue as home.
-pub fn environment_world(env: &fira::Environment, frame: u64, time: f64) -> WorldState {
-    let f = env.frame.clone().unwrap_or_default();
-    let robot = |side: Side, r: &fira::Robot| -> Option<RobotState> {
-        ([r.x, r.y, r.orientation].iter().all(|v| v.is_finite()) && r.robot_id < 256).then(|| {
-            RobotState {
-                id: RobotId::new(side, r.robot_id as u8),
-                pose: Pose::new(r.x, r.y, robosoc_geom::normalize_angle(r.orientation)),
-                vel: Vec2::new(r.vx, r.vy),
-                omega: r.vorientation,
-            }
-        })
-    };
-    let mut robots: Vec<RobotState> = f
-        .robots_blue
-        .iter()
-        .filter_map(|r| robot(Side::Home, r))
-        .chain(f.robots_yellow.iter().filter_map(|r| robot(Side::Away, r)))
-        .collect();
-    robots.sort_by_key(|r| r.id);
-    let ball = f
-        .ball
-        .filter(|b| [b.x, b.y, b.vx, b.vy].iter().all(|v| v.is_finite()))
-        .map(|b| BallState {
-            pos: Vec2::new(b.x, b.y),
-            vel: Vec2::new(b.vx, b.vy),
-        })
-        .unwrap_or(BallState {
-            pos: Vec2::ZERO,
-            vel: Vec2::ZERO,
-        });
-    WorldState {
-        frame,
-        time,
-        robots,
-        ball,
-    }
-}
-
 /// Runs `robosoc referee` until full time (or silence) and says what happened.
 pub fn run_referee(a: RefereeOptions) -> Result<RefereeSummary> {
     let mut r = LeagueReferee::new(a)?;
@@ -271,16 +232,12 @@ impl LeagueReferee {
                     .flat_map(|&s| (0..n as u8).map(move |k| RobotId::new(s, k)))
                     .collect();
                 let mut meta = crate::match_loop::metadata(
-                    &cfg,
-                    &field,
-                    &robots,
-                    None,
-                    "firasim",
-                    "exact",
-                    "outside",
+                    &cfg, &field, &robots, None, "firasim", "exact", "outside",
                 );
                 meta.home_team = "blue".into();
                 meta.away_team = "yellow".into();
+                // FIRASim's 16 ms steps.
+                meta.frame_rate = 62.5;
                 Some(LogWriter::create(path, &meta).map_err(|e| Error::Log(e.to_string()))?)
             }
             None => None,
@@ -291,7 +248,7 @@ impl LeagueReferee {
                 ball: cfg.physics.ball.radius,
                 free_ball_distance: cfg.referee.free_ball_distance,
             },
-            rules: Rules::new(&cfg.referee),
+            rules: Rules::new(&cfg.referee.rule_params()),
             cfg: cfg.referee.clone(),
             field,
             vision,
@@ -359,7 +316,10 @@ impl LeagueReferee {
             let t = if env.step > 0 {
                 env.step as f64 / 1000.0
             } else {
-                wall_clock.get_or_insert_with(Instant::now).elapsed().as_secs_f64()
+                wall_clock
+                    .get_or_insert_with(Instant::now)
+                    .elapsed()
+                    .as_secs_f64()
             };
             if let Some(f) = env
                 .field
@@ -378,7 +338,7 @@ impl LeagueReferee {
             self.t = t;
             self.t0.get_or_insert(t);
             self.frame += 1;
-            self.world = environment_world(&env, self.frame, t);
+            self.world = fira::environment_world(&env, self.frame, t);
             self.step(dt)?;
             self.log_frame()?;
             if matches!(self.phase, Phase::Over) {
@@ -467,7 +427,7 @@ impl LeagueReferee {
                 half: self.half,
                 home_attack: HOME_ATTACK,
             });
-            let side = if self.half % 2 == 0 {
+            let side = if self.half.is_multiple_of(2) {
                 self.kickoff_first.other()
             } else {
                 self.kickoff_first

@@ -45,6 +45,10 @@ pub struct ServeOptions {
     pub duration: f64,
     /// Simulated milliseconds per step, one Environment each (FIRASim: 16).
     pub step_ms: u32,
+    /// Run our referee (goals, restarts, halves); off, the server is like FIRASim, which has
+    /// none: no score, nothing restarts play, and the match lasts `duration` of simulated
+    /// time — for an outside referee such as `robosoc referee`.
+    pub referee: bool,
     /// Synchronous mode: advance one step once every outside team has sent a command packet
     /// (one step per packet with a single client), as reinforcement-learning users ask
     /// FIRASim for; without it the server steps at 60 Hz of the wall clock.
@@ -148,6 +152,8 @@ struct FiraServer {
     a: ServeOptions,
     /// Converts the wire's wheel rad/s to rim speeds.
     wheel_radius: f64,
+    /// Robots or ball were moved by hand since the last logged frame.
+    repositioned: bool,
     field: FieldGeometry,
     robots: Vec<RobotId>,
     sim: Simulator,
@@ -179,6 +185,9 @@ pub fn run_sim_serve(a: ServeOptions) -> Result<ServeSummary> {
     let (mut server, events) = FiraServer::new(a)?;
     server.after_step(&events);
     while server.sim.frame() < server.frames && !server.referee.finished() {
+        if !server.a.referee && server.sim.time() + 1e-9 >= server.a.duration {
+            break;
+        }
         server.gather_commands()?;
         server.take_placements()?;
         let state = server.sim.state();
@@ -186,7 +195,11 @@ pub fn run_sim_serve(a: ServeOptions) -> Result<ServeSummary> {
         let commands = server.apply_commands();
         server.count_down_stop();
         server.sim.step();
-        let events = server.referee.update(&mut server.sim);
+        let events = if server.a.referee {
+            server.referee.update(&mut server.sim)
+        } else {
+            Vec::new()
+        };
         server.log_step(&state, commands, &events)?;
         if events.iter().any(|e| {
             matches!(
@@ -248,7 +261,12 @@ impl FiraServer {
         let step_dt = a.step_ms as f64 / 1000.0;
         let mut sim = Simulator::with_step(field.clone(), cfg.physics.clone(), &robots, step_dt);
         let mut referee = Referee::new(cfg.referee.clone());
-        let events = referee.start(&mut sim);
+        let events = if a.referee {
+            referee.start(&mut sim)
+        } else {
+            firasim_start(&mut sim);
+            Vec::new()
+        };
 
         // Built-in teams play on the exact state, as an outside client of FIRASim would see it.
         let mut builtin = Vec::new();
@@ -320,6 +338,7 @@ impl FiraServer {
                 );
                 meta.home_team = a.blue.clone();
                 meta.away_team = a.yellow.clone();
+                meta.frame_rate = 1000.0 / a.step_ms as f64;
                 Some(LogWriter::create(p, &meta).map_err(|e| Error::Log(e.to_string()))?)
             }
             None => None,
@@ -350,6 +369,7 @@ impl FiraServer {
             last_env: Vec::new(),
             last_publish: Instant::now(),
             wheel_radius,
+            repositioned: false,
             a,
         };
         Ok((server, events))
@@ -411,6 +431,7 @@ impl FiraServer {
         };
         if let Some(pl) = fira::packet_placement(&p) {
             self.sum.replacements += 1;
+            self.repositioned = true;
             for (id, pose) in pl.robots {
                 self.sim.place_robot(id, pose);
             }
@@ -482,6 +503,7 @@ impl FiraServer {
                                 }
                             }
                             self.sum.placements += 1;
+                            self.repositioned = true;
                         }
                     }
                 }
@@ -589,6 +611,17 @@ impl FiraServer {
         };
         let (truth_robots, truth_ball) = record::truth(state);
         let score = self.referee.score();
+        // The referee's own placements happen after this step's state; mark the next frame.
+        let placed = events.iter().any(|e| {
+            matches!(
+                e.kind,
+                RefereeEventKind::KickOff { .. }
+                    | RefereeEventKind::FreeBall { .. }
+                    | RefereeEventKind::Penalty { .. }
+                    | RefereeEventKind::GoalKick { .. }
+            )
+        });
+        let repositioned = std::mem::replace(&mut self.repositioned, placed);
         let f = proto::Frame {
             frame_number: state.frame,
             sim_time: state.time,
@@ -605,6 +638,7 @@ impl FiraServer {
             score_home: score.home,
             score_away: score.away,
             half: self.referee.half(),
+            repositioned,
             ..proto::Frame::default()
         };
         w.write_frame(&f).map_err(|e| Error::Log(e.to_string()))
@@ -729,6 +763,34 @@ impl FiraServer {
         self.sum.goals_yellow = s.away;
         Ok(self.sum)
     }
+}
+
+/// Where FIRASim puts the robots when it starts (`src/sslworld.cpp`): on the line y = 0 in the
+/// half each team attacks, facing +x — blue at x = 0.25, 0.5, 0.7 in Division B (3 v 3), at
+/// (0.3, 0), (0.45, ±0.2), (0.7, 0), (1.1, 0) in Division A; yellow mirrored; the ball on the
+/// centre spot. Without a referee nothing moves them apart.
+fn firasim_start(sim: &mut Simulator) {
+    let five = [
+        (0.30, 0.0),
+        (0.45, 0.2),
+        (0.45, -0.2),
+        (0.70, 0.0),
+        (1.10, 0.0),
+    ];
+    let three = [(0.25, 0.0), (0.50, 0.0), (0.70, 0.0)];
+    let big = sim.field().length > 2.0;
+    for id in sim.robot_ids() {
+        let k = id.number as usize;
+        let (x, y) = if big {
+            five.get(k).copied()
+        } else {
+            three.get(k).copied()
+        }
+        .unwrap_or((0.1 * (k as f64 + 1.0), 0.3));
+        let sign = if id.side == Side::Home { 1.0 } else { -1.0 };
+        sim.place_robot(id, robosoc_geom::Pose::new(sign * x, y, 0.0));
+    }
+    sim.place_ball(Vec2::ZERO, Vec2::ZERO);
 }
 
 /// A built-in team of `sim serve`: the configuration's team `side` — its own parameter set and
