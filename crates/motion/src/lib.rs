@@ -12,6 +12,9 @@
 //!   ([`tiered`], [`controllers`]);
 //! - `turn-move-turn` [Fig 6.16] and `polar` (Astolfi's ρ, α, β controller) — baselines;
 //! - `proportional` — the simple go-to controller the `chaser` team has used from the start.
+//!
+//! [`stall`] is a filter on any controller's output: a robot that drives without moving backs
+//! off (the league's simulator lets robots lock against walls and each other).
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
@@ -19,11 +22,13 @@
 pub mod controllers;
 mod error;
 pub mod profile;
+pub mod stall;
 pub mod tiered;
 
 pub use controllers::{ControllerKind, ThesisController, ThesisParams};
 pub use error::Error;
 pub use profile::{CrossEffect, ProfileParams};
+pub use stall::{StallGuard, StallParams};
 
 use robosoc_geom::{angle_diff, normalize_angle, Vec2, WheelSpeeds};
 pub use robosoc_types::Intent;

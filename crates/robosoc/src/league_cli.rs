@@ -84,6 +84,11 @@ pub struct PlayArgs {
     /// trade places only when clearly crossed (0: the thesis's plain y order).
     #[arg(long, default_value_t = 10.0)]
     pub role_hysteresis_cm: f64,
+    /// Send the controllers' wheel speeds unchanged, even to a robot that pushes without
+    /// moving (by default it backs off after 0.8 s within 2 cm: FIRASim's robots lock against
+    /// walls and each other).
+    #[arg(long)]
+    pub no_stall_escape: bool,
     /// Match configuration TOML (tracking, motion and strategy parameters).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -121,6 +126,7 @@ impl PlayArgs {
             quit_after_silence: self.quit_after_silence,
             stop_after_ms: self.stop_after_ms,
             role_hysteresis_cm: self.role_hysteresis_cm,
+            stall_escape: (!self.no_stall_escape).then(robosoc_motion::StallParams::default),
             config: self.config,
             log: self.log,
         }

@@ -1472,3 +1472,75 @@ fn play_counts_seconds_in_firasims_milliseconds() {
     let frames = p["frames"].as_u64().unwrap();
     assert!((20..=22).contains(&frames), "0.32 s of 16 ms steps: {p}");
 }
+
+/// A robot whose wheels drive but which does not move (FIRASim lets robots lock against a wall
+/// ball and each other) backs off after 0.8 s of the simulator's clock, then drives again;
+/// `--no-stall-escape` pushes on for ever, as the client did before.
+#[test]
+fn a_robot_that_pushes_without_moving_backs_off() {
+    let run = |extra: &[&str]| {
+        let sim = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let vision = port();
+        let mut args = vec![
+            "play",
+            "--fira",
+            "--team",
+            "yellow",
+            "--strategy",
+            "chaser",
+            "--vision-addr",
+        ];
+        let v = addr(vision);
+        let c = sim.local_addr().unwrap().to_string();
+        args.push(&v);
+        args.extend(["--command-addr", &c, "--quit-after-silence", "1", "--json"]);
+        args.extend(extra);
+        let client = spawn(&args);
+        sim.set_read_timeout(Some(Duration::from_millis(1000)))
+            .unwrap();
+        let mut buf = [0u8; 2048];
+        // Until the client answers; then 2 s of FIRASim steps (16 ms) with nothing moving.
+        let mut k = 0u32;
+        loop {
+            sim.send_to(&env(16 * k, (-0.4, 0.0)), &v).unwrap();
+            k += 1;
+            if sim.recv_from(&mut buf).is_ok() {
+                break;
+            }
+            assert!(k < 30, "the client never answered");
+        }
+        let mut wheels = Vec::new();
+        for _ in 0..125 {
+            sim.send_to(&env(16 * k, (-0.4, 0.0)), &v).unwrap();
+            k += 1;
+            let (n, _) = sim.recv_from(&mut buf).expect("a command packet per frame");
+            let p = Packet::decode(&buf[..n]).unwrap();
+            let c = p.cmd.unwrap().robot_commands;
+            let r1 = c.iter().find(|c| c.id == 1).unwrap();
+            wheels.push((r1.wheel_left, r1.wheel_right));
+        }
+        let (summary, _) = finish(client);
+        (wheels, summary)
+    };
+    let (wheels, summary) = run(&[]);
+    // The chaser drives robot 1 straight at the ball ahead of it.
+    assert!(
+        wheels[..20].iter().all(|w| w.0 > 0.0 && w.1 > 0.0),
+        "{wheels:?}"
+    );
+    let back = wheels
+        .iter()
+        .position(|w| w.0 < 0.0 && w.1 < 0.0)
+        .expect("the stalled robot backs off");
+    // 0.8 s of simulated time is 50 steps of 16 ms (plus the frames before counting began).
+    assert!((45..=56).contains(&back), "backed off at frame {back}");
+    let forward_again = wheels[back..].iter().position(|w| w.0 > 0.0 && w.1 > 0.0);
+    assert!(
+        forward_again.is_some_and(|k| (20..=30).contains(&k)),
+        "back-off of 0.4 s, then it drives again: {forward_again:?}"
+    );
+    assert!(summary["stall_escapes"].as_u64().unwrap() >= 2, "{summary}");
+    let (wheels, summary) = run(&["--no-stall-escape"]);
+    assert!(wheels.iter().all(|w| w.0 > 0.0 && w.1 > 0.0));
+    assert_eq!(summary["stall_escapes"], 0);
+}

@@ -8,6 +8,7 @@ use robosoc_league::fira::Colour;
 use robosoc_league::udp;
 use robosoc_league::vssref::{self, VssRefCommand};
 use robosoc_log::{proto, record, LogWriter};
+use robosoc_motion::StallGuard;
 use robosoc_play::setpiece::{self, SetPiece, Sizes};
 use robosoc_play::GameEvent;
 use robosoc_radio::{self as radio, Radio, RadioFormat};
@@ -73,6 +74,9 @@ pub struct PlayOptions {
     /// Hysteresis on which field robot covers the upper half (cm; stbc), so attacker and
     /// defender do not trade places at every step when side by side.
     pub role_hysteresis_cm: f64,
+    /// Back a robot off when its wheels drive but it does not move (see
+    /// `robosoc_motion::stall`); `None` sends the controllers' commands unchanged.
+    pub stall_escape: Option<robosoc_motion::StallParams>,
     /// Match configuration TOML (tracking, motion and strategy parameters).
     pub config: Option<PathBuf>,
     /// Write our side of the match as a robosoc log (MCAP): detections, tracked world, every
@@ -139,6 +143,8 @@ pub struct PlaySummary {
     pub role_changes_per_minute: f64,
     /// Frames logged as repositioned (a teleport seen in the data or a set piece placed).
     pub repositioned_frames: u64,
+    /// Back-offs of robots that pushed without moving (stall escape).
+    pub stall_escapes: u64,
     /// Referee commands handled, by foul.
     pub referee_commands: BTreeMap<String, u64>,
     /// Placements sent to the referee.
@@ -247,6 +253,8 @@ struct PlayClient {
     started: Instant,
     /// The simulator clock of the first frame: `--seconds` counts from it.
     first_sim_time: Option<f64>,
+    /// Per robot number, the stall watch (when the escape is on).
+    stall: BTreeMap<u8, StallGuard>,
 }
 
 /// Runs `robosoc play` until its time is up or vision stays silent, and says what it did.
@@ -397,6 +405,7 @@ impl PlayClient {
             placed: false,
             started: Instant::now(),
             first_sim_time: None,
+            stall: BTreeMap::new(),
         })
     }
 
@@ -534,7 +543,9 @@ impl PlayClient {
         } else {
             Mode::Play
         };
-        let cmds = self.team.step(&det, mode);
+        let repositioned = self.repositioned(&det);
+        let mut cmds = self.team.step(&det, mode);
+        self.escape_stalls(&mut cmds, det.t_capture, repositioned);
         self.count_roles(&cmds, det.t_capture);
         match self.sink.send(now, &cmds) {
             Ok(true) => self.sum.commands_sent += 1,
@@ -543,7 +554,7 @@ impl PlayClient {
             Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => {}
             Err(e) => eprintln!("robosoc play: sending commands: {e}"),
         }
-        self.log_frame(&det, &cmds)?;
+        self.log_frame(&det, &cmds, repositioned)?;
         if let Some(s) = self.opts.seconds {
             let elapsed = if self.source.simulated_clock() {
                 det.t_capture - *self.first_sim_time.get_or_insert(det.t_capture)
@@ -562,8 +573,8 @@ impl PlayClient {
         &mut self,
         det: &robosoc_types::DetectionFrame,
         cmds: &[TeamCommand],
+        repositioned: bool,
     ) -> Result<()> {
-        let repositioned = self.repositioned(det);
         let Some(path) = &self.opts.log else {
             return Ok(());
         };
@@ -638,6 +649,37 @@ impl PlayClient {
         match self.opts.quit_after_silence {
             Some(q) if quiet.as_secs_f64() > q => Flow::Stop,
             _ => Flow::Go,
+        }
+    }
+
+    /// A robot whose wheels drive but which stays put backs off (the watch restarts after a
+    /// placement, and while halted nothing drives); the state path says so in the log.
+    fn escape_stalls(&mut self, cmds: &mut [TeamCommand], t: f64, repositioned: bool) {
+        let Some(params) = self.opts.stall_escape else {
+            return;
+        };
+        let Some(world) = self.team.last_tracked() else {
+            return;
+        };
+        for c in cmds.iter_mut() {
+            let g = self
+                .stall
+                .entry(c.id.number)
+                .or_insert_with(|| StallGuard::new(params));
+            if repositioned || self.halted {
+                g.reset();
+                continue;
+            }
+            let Some(r) = world.robot(c.id) else {
+                g.reset();
+                continue;
+            };
+            let before = g.escapes();
+            c.wheels = g.filter(t, r.pose, c.wheels);
+            self.sum.stall_escapes += g.escapes() - before;
+            if g.escaping(t) {
+                c.state_path.push_str("/StallEscape");
+            }
         }
     }
 
