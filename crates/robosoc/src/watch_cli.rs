@@ -303,9 +303,8 @@ async fn watch(a: &WatchArgs, url: &str, sets: Vec<SetParam>) -> Result<WatchSum
                             })
                             .collect();
                         println!(
-                            "{:02}:{:05.2} frame {:>6}  {}-{}  {}",
-                            (t / 60.0) as u64,
-                            t % 60.0,
+                            "{} frame {:>6}  {}-{}  {}",
+                            robosoc_sim::clock(t),
                             f.frame_number,
                             f.score_home,
                             f.score_away,

@@ -31,5 +31,7 @@ pub use camera::{
 pub use error::Error;
 pub use physics::{BallParams, PhysicsParams, RampMotor, RobotParams, Simulator};
 pub use profile::RobotProfile;
-pub use referee::{PlacementMode, Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score};
+pub use referee::{
+    clock, PlacementMode, Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score,
+};
 pub use rules::{Call, RuleParams, RuleSet, Rules};

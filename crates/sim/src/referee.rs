@@ -237,10 +237,16 @@ impl RefereeEvent {
     }
 }
 
+/// A match clock as `mm:ss.cc`, rounded to the hundredth first so a clock summed from 16 ms
+/// steps (59.999999… s) reads 01:00.00, not 00:60.00.
+pub fn clock(t: f64) -> String {
+    let cs = (t.max(0.0) * 100.0).round() as u64;
+    format!("{:02}:{:02}.{:02}", cs / 6000, cs / 100 % 60, cs % 100)
+}
+
 impl fmt::Display for RefereeEvent {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let t = self.time;
-        let clock = format!("{:02}:{:05.2}", (t / 60.0) as u64, t % 60.0);
+        let clock = clock(self.time);
         match self.kind {
             RefereeEventKind::HalfStart { half, home_attack } => write!(
                 f,

@@ -142,6 +142,12 @@ impl Rules {
         }
     }
 
+    /// How long the stuck-ball timer has run at `now` (s): the ball slow (or, under the
+    /// thesis's rules, within the stuck radius) and in the same zone since then.
+    pub fn stuck_for(&self, now: f64) -> f64 {
+        (now - self.stuck_since).max(0.0)
+    }
+
     /// Restarts every timer (VSSReferee resets its checkers after each command it sends).
     pub fn reset(&mut self, now: f64, ball: Vec2) {
         self.stuck_anchor = ball;

@@ -245,3 +245,16 @@ fn goal_kick_placement_keeps_the_teams_apart() {
         assert!(a.pose.position().distance(s.ball.pos) > 0.0375 + 0.0215);
     }
 }
+
+/// The match clock rounds before it splits minutes from seconds: a game clock summed from
+/// 16 ms steps reaches 59.999999… s at the end of a 60 s half, which once printed "00:60.00".
+#[test]
+fn the_clock_reads_a_minute_as_one_minute() {
+    let t: f64 = (0..3750).map(|_| 0.016).sum();
+    assert!(t < 60.0, "the sum falls short of 60 s: {t}");
+    assert_eq!(robosoc_sim::clock(t), "01:00.00");
+    assert_eq!(robosoc_sim::clock(119.999_999_9), "02:00.00");
+    assert_eq!(robosoc_sim::clock(37.45), "00:37.45");
+    assert_eq!(robosoc_sim::clock(0.0), "00:00.00");
+    assert_eq!(robosoc_sim::clock(3599.994), "59:59.99");
+}

@@ -176,3 +176,32 @@ fn the_thesis_rules_have_no_area_fouls() {
     assert!(matches!(call, Call::FreeBall { .. }));
     assert!((t - 10.0).abs() < 2.0 * DT);
 }
+
+/// The stuck-ball timer restarts when a slow ball crosses into a goal area (VSSReferee's
+/// checker does), so a ball crept along the end wall into the area is slow for longer than 5 s
+/// before its call; `stuck_for` is the timer itself, never past the 5 s.
+#[test]
+fn a_slow_ball_entering_a_goal_area_restarts_the_stuck_timer() {
+    let field = FieldPreset::Vsss3v3.geometry();
+    let cfg = RefereeConfig::default();
+    let mut rules = Rules::new(&cfg.rule_params());
+    rules.reset(0.0, Vec2::new(-0.729, -0.45));
+    // 3.5 cm/s up the end wall: outside the area (|y| ≥ 0.35) for 2.9 s, then inside.
+    let v = Vec2::new(0.0, 0.035);
+    let mut call = None;
+    let mut longest: f64 = 0.0;
+    for k in 1..=1000 {
+        let t = k as f64 * DT;
+        let w = world(Vec2::new(-0.729, -0.45 + 0.035 * t), v, far_robots());
+        call = rules.check(t, &w, &field, BALL_R, Direction::PositiveX);
+        longest = longest.max(rules.stuck_for(t));
+        if let Some(c) = call {
+            call = Some(c);
+            // Slow for ~7.9 s in all, the call 5 s after the area was entered.
+            assert!((t - 7.86).abs() < 0.1, "called at {t}");
+            break;
+        }
+    }
+    assert_eq!(call, Some(Call::Penalty { kicker: Side::Away }));
+    assert!(longest <= cfg.stuck_time + DT, "{longest}");
+}

@@ -88,9 +88,15 @@ pub struct RefereeSummary {
     pub placements: BTreeMap<String, u64>,
     /// Set pieces where the teams' placements collided and the defaults were used.
     pub collisions: u64,
-    /// Longest stretch of GAME_ON with the ball at or below the stuck speed (s): the stuck-ball
-    /// rule bounds it.
+    /// Longest run of the stuck-ball timer in GAME_ON (s): the rule ends each at its 5 s with
+    /// a free ball (or a penalty).
     pub longest_stuck_s: f64,
+    /// Longest stretch of GAME_ON with the ball at or below the stuck speed (s). It may exceed
+    /// the rule's 5 s: the timer restarts when the ball moves into or out of a goal area (as
+    /// VSSReferee's does), e.g. a ball pushed slowly along the end wall into the area.
+    pub longest_slow_ball_s: f64,
+    /// Game time (s) at which that stretch ended.
+    pub longest_slow_ball_end_s: f64,
     /// Share of the simulated time spent in GAME_ON.
     pub game_on_share: f64,
     /// True when the last half ended (not cut short by silence).
@@ -392,7 +398,10 @@ impl LeagueReferee {
         // The stall measure: how long the ball stays slow in play.
         if self.world.ball.vel.norm() <= self.cfg.stuck_speed {
             let s = *self.stuck_since.get_or_insert(self.game_time);
-            self.sum.longest_stuck_s = self.sum.longest_stuck_s.max(self.game_time - s);
+            if self.game_time - s > self.sum.longest_slow_ball_s {
+                self.sum.longest_slow_ball_s = self.game_time - s;
+                self.sum.longest_slow_ball_end_s = self.game_time;
+            }
         } else {
             self.stuck_since = None;
         }
@@ -403,6 +412,10 @@ impl LeagueReferee {
             self.sizes.ball,
             HOME_ATTACK,
         );
+        self.sum.longest_stuck_s = self
+            .sum
+            .longest_stuck_s
+            .max(self.rules.stuck_for(self.game_time));
         if let Some(Call::Goal { scorer }) = call {
             match scorer {
                 Side::Home => self.score.home += 1,
