@@ -491,13 +491,21 @@ impl Referee {
     }
 
     /// Places robots and ball for a goal kick by `kicker`: the ball at the front of its goal
-    /// area, its keeper behind it, the other robots of both teams on the set-piece table's
+    /// area (VSSReferee's rules: beside the area's corner on the ball's side), its keeper in the
+    /// area, the other robots of both teams on the set-piece table's
     /// goal-kick places (which never collide with each other).
     pub fn goal_kick(&mut self, sim: &mut Simulator, kicker: Side) -> RefereeEvent {
         let robots = sim.robot_ids();
         let targets = setpiece_placement(sim, &robots, setpiece::SetPiece::GoalKick, kicker, self);
         let frame = self.team_frame(kicker);
-        let ball = frame.point_to_world(setpiece::goal_kick_ball(sim.field()));
+        let spot = match self.cfg.rules {
+            RuleSet::Thesis => setpiece::goal_kick_ball(sim.field()),
+            RuleSet::Vssref => {
+                let upper = frame.point_to_team(sim.state().ball.pos).y >= 0.0;
+                setpiece::goal_kick_ball_vssref(sim.field(), sim.params().ball.radius, upper)
+            }
+        };
+        let ball = frame.point_to_world(spot);
         self.arrange(sim, targets, ball);
         self.event(sim, RefereeEventKind::GoalKick { kicker })
     }

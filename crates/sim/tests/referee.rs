@@ -235,8 +235,15 @@ fn goal_kick_placement_keeps_the_teams_apart() {
         RefereeEventKind::GoalKick { kicker: Side::Home }
     ));
     let s = sim.state();
-    // Home defends -x: the ball on the front line of its goal area.
-    assert!((s.ball.pos.x + 0.60).abs() < 1e-6 && s.ball.pos.y.abs() < 1e-9);
+    // Home defends -x: the ball on the front line of its goal area, beside its corner as
+    // VSSReferee places it (y = ±(0.375 − r)), on the side the ball was on (the centre: +y).
+    assert!((s.ball.pos.x + 0.60).abs() < 1e-6, "{:?}", s.ball.pos);
+    let r_ball = sim.params().ball.radius;
+    assert!(
+        (s.ball.pos.y - (0.375 - r_ball)).abs() < 1e-6,
+        "{:?}",
+        s.ball.pos
+    );
     for (i, a) in s.robots.iter().enumerate() {
         for b in &s.robots[i + 1..] {
             let d = a.pose.position().distance(b.pose.position());
@@ -244,6 +251,27 @@ fn goal_kick_placement_keeps_the_teams_apart() {
         }
         assert!(a.pose.position().distance(s.ball.pos) > 0.0375 + 0.0215);
     }
+}
+
+/// VSSReferee's goal-kick spot follows the ball's side, for either kicker; the thesis's rules
+/// keep the middle of the area's front line.
+#[test]
+fn goal_kick_ball_goes_beside_the_area_corner_on_the_balls_side() {
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    sim.place_ball(Vec2::new(0.6, -0.2), Vec2::ZERO);
+    r.goal_kick(&mut sim, Side::Away);
+    // Away defends +x; the ball was in the lower half (y < 0).
+    let b = sim.state().ball.pos;
+    let r_ball = sim.params().ball.radius;
+    assert!(
+        (b.x - 0.60).abs() < 1e-6 && (b.y + 0.375 - r_ball).abs() < 1e-6,
+        "{b:?}"
+    );
+    let (mut sim, mut r) = setup(RefereeConfig::thesis());
+    sim.place_ball(Vec2::new(0.6, -0.2), Vec2::ZERO);
+    r.goal_kick(&mut sim, Side::Away);
+    let b = sim.state().ball.pos;
+    assert!((b.x - 0.60).abs() < 1e-6 && b.y.abs() < 1e-9, "{b:?}");
 }
 
 /// The match clock rounds before it splits minutes from seconds: a game clock summed from

@@ -69,6 +69,24 @@ pub fn goal_kick_ball(field: &FieldGeometry) -> Vec2 {
     Vec2::new(-field.half_length() + field.goal_area_depth, 0.0)
 }
 
+/// VSSReferee's lateral offset of the goal-kick ball on the 3 v 3 field (m): its replacer puts
+/// the ball at y = ±(0.375 − ball radius), beside the goal area's front corner.
+pub const VSSREF_GOAL_KICK_Y: f64 = 0.375;
+
+/// Where VSSReferee puts the ball for a goal kick (team frame of the kicking team): on the goal
+/// area's front line, at y = ±(0.375 m − one ball radius) on the 3 v 3 field (`upper` picks
+/// +y), in the middle on the 5 v 5 field. VSSReferee draws the side at random; our referees
+/// take the side the ball was on when the foul was called, so a seed replays.
+pub fn goal_kick_ball_vssref(field: &FieldGeometry, ball_radius: f64, upper: bool) -> Vec2 {
+    let x = -field.half_length() + field.goal_area_depth;
+    // VSSReferee's 5 v 5 test is its division flag; the 5 v 5 field is 2.2 m long.
+    if field.length > 2.0 {
+        return Vec2::new(x, 0.0);
+    }
+    let y = VSSREF_GOAL_KICK_Y - ball_radius;
+    Vec2::new(x, if upper { y } else { -y })
+}
+
 /// The pose of every robot in `numbers` for `piece`, awarded to this team when `ours`.
 /// The two teams' poses for one set piece never come within 1.1 robot sizes of each other
 /// (VSSReferee halts and waits for a human when placements collide).
@@ -190,6 +208,27 @@ mod tests {
         ball: 0.02135,
         free_ball_distance: 0.20,
     };
+
+    /// VSSReferee's replacer: x = ±(length/2 − 0.15), y = ±(0.375 − r) on the 3 v 3 field,
+    /// y = 0 on the 5 v 5.
+    #[test]
+    fn vssref_goal_kick_ball_is_beside_the_area_corner_in_3v3_and_central_in_5v5() {
+        let f = FieldPreset::Vsss3v3.geometry();
+        assert_eq!(
+            goal_kick_ball_vssref(&f, 0.0215, true),
+            Vec2::new(-0.60, 0.3535)
+        );
+        assert_eq!(
+            goal_kick_ball_vssref(&f, 0.0215, false),
+            Vec2::new(-0.60, -0.3535)
+        );
+        let f5 = FieldPreset::Vsss5v5.geometry();
+        let b = goal_kick_ball_vssref(&f5, 0.0215, true);
+        assert!(
+            (b.x + 1.1 - f5.goal_area_depth).abs() < 1e-12 && b.y == 0.0,
+            "{b:?}"
+        );
+    }
 
     #[test]
     fn kick_off_keeper_in_goal_kicker_behind_ball_rest_outside_circle() {

@@ -481,7 +481,15 @@ impl LeagueReferee {
             }
             Some(Call::GoalKick { kicker }) => {
                 self.event(RefereeEventKind::GoalKick { kicker });
-                let ball = frame_of(kicker).point_to_world(setpiece::goal_kick_ball(&self.field));
+                // VSSReferee's ball spot, on the side of the field the ball was on (as seen
+                // from the kicking team: the away team's frame is turned half a circle).
+                let frame = frame_of(kicker);
+                let upper = frame.point_to_team(self.world.ball.pos).y >= 0.0;
+                let ball = frame.point_to_world(setpiece::goal_kick_ball_vssref(
+                    &self.field,
+                    self.sizes.ball,
+                    upper,
+                ));
                 self.open_window(
                     SetUp {
                         piece: SetPiece::GoalKick,
