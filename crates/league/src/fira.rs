@@ -79,6 +79,9 @@ impl Colour {
     }
 }
 
+/// FIRASim's physics step (s): its `DeltaTime` of 16 ms, one `Environment` per step.
+pub const STEP_S: f64 = 0.016;
+
 /// FIRASim's `Environment.step` after `steps` steps of `dt` seconds: its simulated time in
 /// milliseconds, truncated as FIRASim computes it (`int(steps · DeltaTime · 1000)`, so 16 ms
 /// steps read 16, 32, … with an occasional millisecond less).

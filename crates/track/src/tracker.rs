@@ -36,6 +36,9 @@ pub struct TrackConfig {
     /// Consecutive out-of-gate detections after which the track restarts at the new place (the
     /// object really is there: it was moved by hand or the earlier track was wrong).
     pub reacquire_after: u32,
+    /// Time between frames (s): the thesis's camera gives 1/60 s; FIRASim steps 16 ms, and a
+    /// filter that assumed 1/60 s there reported every speed 4 % low.
+    pub frame_dt: f64,
 }
 
 impl Default for TrackConfig {
@@ -51,6 +54,7 @@ impl Default for TrackConfig {
             max_ball_speed: 8.0,
             gate_margin: 0.03,
             reacquire_after: 4,
+            frame_dt: FRAME_DT,
         }
     }
 }
@@ -85,6 +89,12 @@ impl TrackConfig {
                 reason: "must be at least 1".into(),
             });
         }
+        if !(self.frame_dt.is_finite() && self.frame_dt > 0.0 && self.frame_dt <= 1.0) {
+            return Err(Error::InvalidParameter {
+                name: "tracking.frame_dt".into(),
+                reason: format!("must be in (0, 1] s, got {}", self.frame_dt),
+            });
+        }
         Ok(())
     }
 }
@@ -103,8 +113,8 @@ struct Track {
 }
 
 impl Track {
-    fn new(p: FilterParams, at: Vec2, frame: u64) -> Self {
-        let mut pos = GhkFilter::new(p, FRAME_DT);
+    fn new(p: FilterParams, at: Vec2, frame: u64, dt: f64) -> Self {
+        let mut pos = GhkFilter::new(p, dt);
         pos.update(at);
         Track {
             pos,
@@ -140,12 +150,12 @@ impl Track {
     /// Largest believable distance from the last accepted detection at `frame`.
     fn gate(&self, frame: u64, max_speed: f64, margin: f64) -> f64 {
         let frames = frame.saturating_sub(self.seen_frame).max(1) as f64;
-        margin + max_speed * FRAME_DT * frames
+        margin + max_speed * self.pos.dt() * frames
     }
 
     fn accept(&mut self, at: Vec2, frame: u64, p: FilterParams) {
         if self.lost {
-            *self = Track::new(p, at, frame);
+            *self = Track::new(p, at, frame, self.pos.dt());
             return;
         }
         self.pos.update(at);
@@ -218,13 +228,13 @@ impl GhTracker {
 
     fn new_robot(&mut self, id: RobotId, at: Vec2, theta: Option<f64>, frame: u64) -> usize {
         let h = self.cfg.heading;
-        let mut heading = AngleFilter::new(h.g, h.h, FRAME_DT);
+        let mut heading = AngleFilter::new(h.g, h.h, self.cfg.frame_dt);
         if let Some(t) = theta {
             heading.update(t);
         }
         self.robots.push(RobotTrack {
             id,
-            track: Track::new(self.params(id.side), at, frame),
+            track: Track::new(self.params(id.side), at, frame, self.cfg.frame_dt),
             heading,
             updated: true,
         });
@@ -239,7 +249,7 @@ impl GhTracker {
         let was_lost = r.track.lost;
         r.track.accept(at, frame, p);
         if was_lost {
-            r.heading = AngleFilter::new(h.g, h.h, FRAME_DT);
+            r.heading = AngleFilter::new(h.g, h.h, self.cfg.frame_dt);
         }
         match theta {
             Some(t) => {
@@ -372,7 +382,7 @@ impl GhTracker {
         };
         let best = Vec2::new(first.x, first.y);
         let Some(t) = &mut self.ball else {
-            self.ball = Some(Track::new(p, best, frame));
+            self.ball = Some(Track::new(p, best, frame, self.cfg.frame_dt));
             return;
         };
         if t.lost {
@@ -515,6 +525,39 @@ mod tests {
             robots_away: away,
             ..Default::default()
         }
+    }
+
+    /// FIRASim's frames are 16 ms apart: with `frame_dt` set so, a ball at 1 m/s reads 1 m/s
+    /// (the 1/60 s default read it as 0.96 m/s), and so do robots.
+    #[test]
+    fn frame_dt_sets_the_time_base_of_every_velocity() {
+        let v = 1.0;
+        let run = |dt: f64| {
+            let mut t = GhTracker::new(TrackConfig {
+                frame_dt: dt,
+                ..TrackConfig::default()
+            });
+            let mut w = TrackedWorld::default();
+            for n in 0..120u64 {
+                let x = -0.5 + v * n as f64 * 0.016;
+                w = t.update(&frame(
+                    n,
+                    vec![ball(x, 0.1)],
+                    vec![robot(Some(1), x, -0.2, Some(0.0))],
+                ));
+            }
+            let r = w.robots.iter().find(|r| r.id.number == 1).unwrap().vel.x;
+            (w.ball.unwrap().vel.x, r)
+        };
+        let (b, r) = run(0.016);
+        assert!((b - 1.0).abs() < 1e-6 && (r - 1.0).abs() < 1e-6, "{b} {r}");
+        let (b, _) = run(FRAME_DT);
+        assert!((b - 0.96).abs() < 1e-6, "{b}");
+        let bad = TrackConfig {
+            frame_dt: 0.0,
+            ..TrackConfig::default()
+        };
+        assert!(bad.validate().is_err());
     }
 
     #[test]

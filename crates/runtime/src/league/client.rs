@@ -270,6 +270,11 @@ impl PlayClient {
         }
         let profile = crate::config::robot_profile(&a.robot)?;
         cfg.apply_robot(&profile);
+        // FIRASim's frames are one 16 ms step apart, not a 60 Hz camera's 1/60 s (unless the
+        // configuration says otherwise).
+        if a.fira && cfg.tracker.frame_dt == robosoc_geom::FRAME_DT {
+            cfg.tracker.frame_dt = robosoc_league::fira::STEP_S;
+        }
         cfg.validate()?;
         let wheel_radius = a.wheel_radius.unwrap_or(profile.robot.wheel_radius);
         let colour = Colour::parse(&a.team).map_err(usage)?;

@@ -259,6 +259,10 @@ impl FiraServer {
             return Err(usage("--step-ms must be within 1..=100"));
         }
         let step_dt = a.step_ms as f64 / 1000.0;
+        // The built-in teams track frames one step apart.
+        if cfg.tracker.frame_dt == robosoc_geom::FRAME_DT {
+            cfg.tracker.frame_dt = step_dt;
+        }
         let mut sim = Simulator::with_step(field.clone(), cfg.physics.clone(), &robots, step_dt);
         let mut referee = Referee::new(cfg.referee.clone());
         let events = if a.referee {
