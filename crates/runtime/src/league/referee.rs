@@ -8,8 +8,9 @@
 //! a placement window (4 s, 8 s after a goal) in which teams send their placements, the
 //! placement (the teams' robots where they asked, the referee's defaults for any robot not
 //! placed, the ball on the foul's spot), STOP for 4 s, then GAME_ON. The clock runs only in
-//! GAME_ON. Unlike VSSReferee it needs no display and no human: it starts the first half by
-//! itself (so FIRASim's start line, where robots face each other on y = 0, never deadlocks),
+//! GAME_ON. Unlike VSSReferee it needs no display and no human: it starts each half at once
+//! (VSSReferee waits 60 transition times, 240 s, unless someone clicks Start; and starting
+//! play is what breaks FIRASim's start line, where robots face each other on y = 0),
 //! counts its clock in the simulator's time (Environment.step) rather than the wall's, and when
 //! placements collide it applies its defaults for both teams instead of halting for a click.
 
