@@ -24,6 +24,7 @@ mod error;
 pub mod profile;
 pub mod stall;
 pub mod tiered;
+pub mod univector;
 
 pub use controllers::{ControllerKind, ThesisController, ThesisParams};
 pub use error::Error;
