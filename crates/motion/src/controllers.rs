@@ -467,6 +467,18 @@ impl MotionController for ThesisController {
                 heading,
                 final_speed,
             } => return self.go_to_pose(robot, target, heading, final_speed),
+            Intent::Navigate {
+                target,
+                guide,
+                speed,
+            } => crate::navigate(
+                robot,
+                target,
+                guide,
+                speed,
+                self.params.polar.wheel_base,
+                self.params.pd.v_wmax,
+            ),
             Intent::Shoot { ball, target } => targeting_law(
                 &self.params.shoot,
                 robot.pose.position(),

@@ -37,6 +37,27 @@ use robosoc_types::TrackedRobot;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 
+/// The `Navigate` intent for any controller: the univector follower with Kim et al.'s field,
+/// on this robot's wheel base and wheel limit.
+pub fn navigate(
+    robot: &TrackedRobot,
+    target: Vec2,
+    guide: f64,
+    speed: f64,
+    wheel_base: f64,
+    max_wheel: f64,
+) -> WheelSpeeds {
+    let c = univector::UnivectorController {
+        field: univector::UnivectorParams::default(),
+        follow: univector::FollowParams {
+            wheel_base,
+            max_wheel,
+            ..univector::FollowParams::default()
+        },
+    };
+    c.wheels(robot.pose, robot.vel, target, guide, speed, &[])
+}
+
 /// The motion stage: one call per robot per frame.
 pub trait MotionController: Send {
     /// Short name for logs and reports.
@@ -138,6 +159,13 @@ impl MotionController for ProportionalController {
             Intent::Stop => (0.0, 0.0),
             Intent::Wheels(w) => return w.saturated(p.max_wheel_speed),
             Intent::Face { angle } => (0.0, p.k_heading * angle_diff(angle, theta)),
+            Intent::Navigate {
+                target,
+                guide,
+                speed,
+            } => {
+                return navigate(robot, target, guide, speed, p.wheel_base, p.max_wheel_speed);
+            }
             Intent::GoToPose { target, .. } | Intent::Shoot { ball: target, .. } => {
                 return self.wheels(
                     robot,
@@ -186,6 +214,31 @@ mod tests {
             visible: true,
             missing_frames: 0,
             health: Default::default(),
+        }
+    }
+    /// Every controller answers `Navigate` with the univector follower on its own wheel base
+    /// and limit: forward when lined up behind the target, turning towards the field when not.
+    #[test]
+    fn every_controller_navigates_by_the_univector_field() {
+        let intent = Intent::Navigate {
+            target: Vec2::new(0.4, 0.0),
+            guide: 0.0,
+            speed: 1.0,
+        };
+        for name in CONTROLLER_NAMES {
+            let mut c = make_controller(
+                name,
+                &ProportionalParams::default(),
+                &ThesisParams::default(),
+            )
+            .unwrap();
+            let w = c.wheels(&robot(0.0, 0.0, 0.0), &intent);
+            assert!(
+                w.left > 0.3 && (w.left - w.right).abs() < 0.05,
+                "{name}: {w:?}"
+            );
+            let w = c.wheels(&robot(0.0, 0.0, 1.2), &intent);
+            assert!(w.left > w.right, "{name}: {w:?}");
         }
     }
 

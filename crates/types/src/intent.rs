@@ -32,6 +32,16 @@ pub enum Intent {
         /// Speed on arrival (m/s).
         final_speed: f64,
     },
+    /// Follow the univector field to `target`, arriving heading `guide` without stopping
+    /// (Kim et al.'s move-to-goal field; `motion::univector`).
+    Navigate {
+        /// Target point (m), e.g. the ball.
+        target: Vec2,
+        /// Heading to arrive with (rad), e.g. ball → goal.
+        guide: f64,
+        /// Cruise speed (m/s).
+        speed: f64,
+    },
     /// Come round behind the ball and push it towards `target` (the targeting law).
     Shoot {
         /// Ball position (m).
@@ -50,6 +60,7 @@ impl Intent {
             Intent::GoTo { .. } => "go_to",
             Intent::Face { .. } => "face",
             Intent::GoToPose { .. } => "go_to_pose",
+            Intent::Navigate { .. } => "navigate",
             Intent::Shoot { .. } => "shoot",
         }
     }
