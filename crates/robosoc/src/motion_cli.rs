@@ -23,6 +23,131 @@ pub enum MotionCommand {
     /// The thesis's tuning procedure (RAC, RLC, RCEC sweeps) and an automatic search.
     #[command(after_help = "Example:\n  robosoc motion tune --out tuned.toml")]
     Tune(TuneArgs),
+    /// The univector field's heading on a grid of points (CSV: x, y, heading in rad): Kim et
+    /// al.'s move-to-goal field for a target and guide heading, with still obstacles.
+    #[command(
+        after_help = "Example:\n  robosoc motion field --target 0.3,0.1 --guide 0.0 --step 0.05 --obstacle 0.1,0.2 > field.csv"
+    )]
+    Field(FieldArgs),
+}
+
+/// `robosoc motion field`
+#[derive(Args)]
+pub struct FieldArgs {
+    /// Target point X,Y (m), e.g. the ball.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    target: String,
+    /// Heading to arrive with (rad), e.g. ball → goal.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    guide: f64,
+    /// A still obstacle X,Y (m); repeat for more.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    obstacle: Vec<String>,
+    /// Grid spacing (m) over the rectangle.
+    #[arg(long, default_value_t = 0.05)]
+    step: f64,
+    /// Rectangle XMIN,YMIN,XMAX,YMAX (m) [default: the 3 v 3 field].
+    #[arg(long, value_name = "XMIN,YMIN,XMAX,YMAX", allow_hyphen_values = true)]
+    area: Option<String>,
+    /// The field's parameters as TOML (de, kr, k0, dmin, delta; defaults: Kim et al.'s).
+    #[arg(long)]
+    params: Option<PathBuf>,
+}
+
+fn numbers(s: &str, n: usize, what: &str) -> Result<Vec<f64>, Failure> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            Failure::usage(format!(
+                "{what}: expected {n} numbers separated by commas, got '{s}'"
+            ))
+        })?;
+    if v.len() != n || v.iter().any(|x| !x.is_finite()) {
+        return Err(Failure::usage(format!(
+            "{what}: expected {n} finite numbers separated by commas, got '{s}'"
+        )));
+    }
+    Ok(v)
+}
+
+fn run_field(a: FieldArgs) -> Result<(), Failure> {
+    use robosoc_geom::Vec2;
+    use robosoc_motion::univector::{composed, Obstacle, UnivectorParams};
+    use std::io::Write;
+    let t = numbers(&a.target, 2, "--target")?;
+    let target = Vec2::new(t[0], t[1]);
+    if !a.guide.is_finite() {
+        return Err(Failure::usage("--guide must be a finite angle (rad)"));
+    }
+    let obstacles = a
+        .obstacle
+        .iter()
+        .map(|o| {
+            numbers(o, 2, "--obstacle").map(|v| Obstacle {
+                pos: Vec2::new(v[0], v[1]),
+                vel: Vec2::ZERO,
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let r = match &a.area {
+        Some(s) => numbers(s, 4, "--area")?,
+        None => vec![-0.75, -0.65, 0.75, 0.65],
+    };
+    if r[2] <= r[0] || r[3] <= r[1] {
+        return Err(Failure::usage(
+            "--area: XMAX must exceed XMIN and YMAX exceed YMIN",
+        ));
+    }
+    if !(a.step.is_finite() && a.step > 0.0) {
+        return Err(Failure::usage("--step must be > 0"));
+    }
+    // A hair of slack so an edge that is a whole number of steps away is on the grid.
+    let nx = ((r[2] - r[0]) / a.step + 1e-9).floor() as u64 + 1;
+    let ny = ((r[3] - r[1]) / a.step + 1e-9).floor() as u64 + 1;
+    if nx.saturating_mul(ny) > 4_000_000 {
+        return Err(Failure::usage(format!(
+            "--step {} gives {} points; at most 4 000 000",
+            a.step,
+            nx.saturating_mul(ny)
+        )));
+    }
+    let u: UnivectorParams = match &a.params {
+        None => UnivectorParams::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                Failure::runtime(format!("cannot read parameters {}: {e}", p.display()))
+            })?;
+            toml::from_str(&text).map_err(|e| {
+                Failure::usage(format!(
+                    "parameters {}: {}",
+                    p.display(),
+                    e.to_string().trim().replace('\n', " ")
+                ))
+            })?
+        }
+    };
+    u.validate().map_err(Failure::usage)?;
+    let out = std::io::stdout();
+    let mut w = std::io::BufWriter::new(out.lock());
+    let mut emit = || -> std::io::Result<()> {
+        writeln!(w, "x,y,heading")?;
+        for j in 0..ny {
+            for i in 0..nx {
+                let p = Vec2::new(r[0] + i as f64 * a.step, r[1] + j as f64 * a.step);
+                let h = composed(p, Vec2::ZERO, target, a.guide, &obstacles, &u);
+                writeln!(w, "{:.6},{:.6},{:.9}", p.x, p.y, h)?;
+            }
+        }
+        w.flush()
+    };
+    match emit() {
+        Ok(()) => Ok(()),
+        // A closed pipe (`| head`) ends the output quietly.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(Failure::runtime(format!("writing the field: {e}"))),
+    }
 }
 
 /// `robosoc motion tune`
@@ -108,6 +233,7 @@ fn load_params(p: &Option<PathBuf>) -> Result<ThesisParams, Failure> {
 /// Runs a `motion` command; errors carry the exit code (2 = usage, 1 = runtime).
 pub fn run(cmd: MotionCommand) -> Result<(), Failure> {
     match cmd {
+        MotionCommand::Field(a) => return run_field(a),
         MotionCommand::Trial(a) => {
             if a.runs == 0 {
                 return Err(Failure::usage("--runs must be at least 1"));

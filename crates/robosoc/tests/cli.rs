@@ -575,3 +575,44 @@ fn the_same_bad_config_gives_the_same_exit_code_in_every_command() {
         }
     }
 }
+
+/// `motion field` prints the univector field on a grid: a header, one row per point, the
+/// heading along the guide behind the target; bad numbers are usage errors (exit 2).
+#[test]
+fn motion_field_prints_the_univector_grid() {
+    let (code, out, err) = robosoc(&[
+        "motion",
+        "field",
+        "--target",
+        "0.2,0",
+        "--guide",
+        "0",
+        "--step",
+        "0.1",
+        "--area",
+        "-0.3,-0.2,0.3,0.2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "x,y,heading");
+    assert_eq!(lines.len(), 1 + 7 * 5);
+    // (−0.1, 0): behind the target on the guide line, heading 0.
+    let row = lines
+        .iter()
+        .find(|l| l.starts_with("-0.100000,0.000000,"))
+        .expect("the point behind the target");
+    let h: f64 = row.rsplit(',').next().unwrap().parse().unwrap();
+    assert!(h.abs() < 1e-6, "{row}");
+    for bad in [
+        vec!["--target", "0.2"],
+        vec!["--target", "0.2,nan"],
+        vec!["--target", "0,0", "--step", "0"],
+        vec!["--target", "0,0", "--area", "1,1,0,0"],
+    ] {
+        let mut args = vec!["motion", "field"];
+        args.extend(bad.iter());
+        let (code, _, err) = robosoc(&args);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        assert!(err.contains("error"), "{err}");
+    }
+}
