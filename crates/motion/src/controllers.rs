@@ -256,6 +256,7 @@ pub struct ThesisController {
     kind: ControllerKind,
     params: ThesisParams,
     robots: Vec<(RobotId, PerRobot)>,
+    obstacles: Vec<crate::univector::Obstacle>,
 }
 
 impl ThesisController {
@@ -271,6 +272,7 @@ impl ThesisController {
             kind,
             params,
             robots: Vec::new(),
+            obstacles: Vec::new(),
         }
     }
 
@@ -443,6 +445,11 @@ impl MotionController for ThesisController {
         self.kind.name()
     }
 
+    fn set_obstacles(&mut self, obstacles: &[crate::univector::Obstacle]) {
+        self.obstacles.clear();
+        self.obstacles.extend_from_slice(obstacles);
+    }
+
     fn wheels(&mut self, robot: &TrackedRobot, intent: &Intent) -> WheelSpeeds {
         let theta = robot.pose.theta;
         let prev = self.state(robot.id).prev_theta.unwrap_or(theta);
@@ -478,6 +485,7 @@ impl MotionController for ThesisController {
                 speed,
                 self.params.polar.wheel_base,
                 self.params.pd.v_wmax,
+                &self.obstacles,
             ),
             Intent::Shoot { ball, target } => targeting_law(
                 &self.params.shoot,

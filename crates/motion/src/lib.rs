@@ -39,6 +39,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The `Navigate` intent for any controller: the univector follower with Kim et al.'s field,
 /// on this robot's wheel base and wheel limit.
+/// Obstacles within 1 cm of the robot are the robot itself and are left out.
 pub fn navigate(
     robot: &TrackedRobot,
     target: Vec2,
@@ -46,6 +47,7 @@ pub fn navigate(
     speed: f64,
     wheel_base: f64,
     max_wheel: f64,
+    obstacles: &[univector::Obstacle],
 ) -> WheelSpeeds {
     let c = univector::UnivectorController {
         field: univector::UnivectorParams::default(),
@@ -55,7 +57,13 @@ pub fn navigate(
             ..univector::FollowParams::default()
         },
     };
-    c.wheels(robot.pose, robot.vel, target, guide, speed, &[])
+    let me = robot.pose.position();
+    let others: Vec<univector::Obstacle> = obstacles
+        .iter()
+        .filter(|o| o.pos.distance(me) > 0.01)
+        .copied()
+        .collect();
+    c.wheels(robot.pose, robot.vel, target, guide, speed, &others)
 }
 
 /// The motion stage: one call per robot per frame.
@@ -73,6 +81,10 @@ pub trait MotionController: Send {
     fn virtual_target(&self, _robot: robosoc_geom::RobotId) -> Option<Vec2> {
         None
     }
+    /// This frame's robots (the same frame as the robots' states) that `Navigate` steers
+    /// round; set before the frame's `wheels` calls. Controllers without obstacle avoidance
+    /// ignore it.
+    fn set_obstacles(&mut self, _obstacles: &[univector::Obstacle]) {}
 }
 
 /// Controllers that can be chosen by name.
@@ -138,18 +150,27 @@ impl Default for ProportionalParams {
 pub struct ProportionalController {
     /// Parameters.
     pub params: ProportionalParams,
+    obstacles: Vec<univector::Obstacle>,
 }
 
 impl ProportionalController {
     /// A controller with the given parameters.
     pub fn new(params: ProportionalParams) -> Self {
-        ProportionalController { params }
+        ProportionalController {
+            params,
+            obstacles: Vec::new(),
+        }
     }
 }
 
 impl MotionController for ProportionalController {
     fn name(&self) -> &str {
         "proportional"
+    }
+
+    fn set_obstacles(&mut self, obstacles: &[univector::Obstacle]) {
+        self.obstacles.clear();
+        self.obstacles.extend_from_slice(obstacles);
     }
 
     fn wheels(&mut self, robot: &TrackedRobot, intent: &Intent) -> WheelSpeeds {
@@ -164,7 +185,15 @@ impl MotionController for ProportionalController {
                 guide,
                 speed,
             } => {
-                return navigate(robot, target, guide, speed, p.wheel_base, p.max_wheel_speed);
+                return navigate(
+                    robot,
+                    target,
+                    guide,
+                    speed,
+                    p.wheel_base,
+                    p.max_wheel_speed,
+                    &self.obstacles,
+                );
             }
             Intent::GoToPose { target, .. } | Intent::Shoot { ball: target, .. } => {
                 return self.wheels(
@@ -216,6 +245,43 @@ mod tests {
             health: Default::default(),
         }
     }
+    /// `set_obstacles` makes `Navigate` steer round a robot in the way (and the robot itself,
+    /// in the list too, is not an obstacle to itself).
+    #[test]
+    fn navigate_steers_round_the_obstacles_it_is_given() {
+        let intent = Intent::Navigate {
+            target: Vec2::new(0.4, 0.0),
+            guide: 0.0,
+            speed: 1.0,
+        };
+        let me = robot(0.0, 0.0, 0.0);
+        let blocker = univector::Obstacle {
+            pos: Vec2::new(0.06, 0.01),
+            vel: Vec2::ZERO,
+        };
+        let itself = univector::Obstacle {
+            pos: Vec2::ZERO,
+            vel: Vec2::ZERO,
+        };
+        for name in CONTROLLER_NAMES {
+            let mut c = make_controller(
+                name,
+                &ProportionalParams::default(),
+                &ThesisParams::default(),
+            )
+            .unwrap();
+            c.set_obstacles(&[itself]);
+            let free = c.wheels(&me, &intent);
+            c.set_obstacles(&[itself, blocker]);
+            let round = c.wheels(&me, &intent);
+            // The blocker sits ahead and a little to the left: turn right (left wheel faster).
+            assert!(
+                round.left - round.right > free.left - free.right + 0.05,
+                "{name}: {free:?} {round:?}"
+            );
+        }
+    }
+
     /// Every controller answers `Navigate` with the univector follower on its own wheel base
     /// and limit: forward when lined up behind the target, turning towards the field when not.
     #[test]
