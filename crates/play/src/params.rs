@@ -130,6 +130,38 @@ impl Default for AvoidSettings {
     }
 }
 
+/// How a kicker comes round to the ball before its shot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Approach {
+    /// The thesis's CShoot: drive to the behind position, stop, turn an end to the ball, then
+    /// the targeting law [§4.5].
+    #[default]
+    Thesis,
+    /// Follow the univector field to the ball with the guide ball → target, arriving aligned
+    /// and driving through it (`motion::univector`); CShoot's states still decide when.
+    Univector,
+}
+
+/// The kicker's approach.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShootSettings {
+    /// `thesis` or `univector`.
+    pub approach: Approach,
+    /// Cruise speed of the univector approach (m/s).
+    pub speed: f64,
+}
+
+impl Default for ShootSettings {
+    fn default() -> Self {
+        Self {
+            approach: Approach::Thesis,
+            speed: 1.0,
+        }
+    }
+}
+
 /// A named parameter set of the `stbc` team.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -148,6 +180,8 @@ pub struct StbcParams {
     pub formation: FormationSettings,
     /// Obstacle avoidance.
     pub avoid: AvoidSettings,
+    /// The kicker's approach to the ball.
+    pub shoot: ShootSettings,
 }
 
 impl Default for StbcParams {
@@ -160,6 +194,7 @@ impl Default for StbcParams {
             offence: ZoneSettings::default(),
             formation: FormationSettings::default(),
             avoid: AvoidSettings::default(),
+            shoot: ShootSettings::default(),
         }
     }
 }
@@ -253,6 +288,7 @@ impl StbcParams {
             ("avoid.in_way_cm", self.avoid.in_way_cm, false),
             ("avoid.clear_cm", self.avoid.clear_cm, false),
             ("avoid.side_offset_cm", self.avoid.side_offset_cm, false),
+            ("shoot.speed", self.shoot.speed, false),
         ];
         for (name, v, signed) in nums {
             if !v.is_finite() || (!signed && v < 0.0) {

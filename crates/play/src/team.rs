@@ -21,7 +21,7 @@
 
 use crate::cshoot::{self, behind_position, shoot_inputs};
 use crate::goalie::{Goalie, GoalieCommand, GoalieField, GoalieInput, GoalieParams};
-use crate::params::StbcParams;
+use crate::params::{Approach, StbcParams};
 use crate::roles::{Role, RoleSelector};
 use crate::stbc::{join_paths, StateMachine};
 use crate::strategy::{GameEvent, Strategy, TeamContext};
@@ -537,6 +537,15 @@ impl Strategy for StbcTeam {
                                 go((b.0 - 12.0, b.1 + off_wall), 0.0)
                             }
                         }
+                        _ if self.params.shoot.approach == Approach::Univector => {
+                            // Round to the ball along the univector field, arriving on the
+                            // ball → target line and going straight through it.
+                            Intent::Navigate {
+                                target: ball.pos,
+                                guide: aim,
+                                speed: self.params.shoot.speed,
+                            }
+                        }
                         _ => {
                             let p_behind = behind_position(b, target);
                             let d = (p_behind.0 - me.0).hypot(p_behind.1 - me.1);
@@ -604,5 +613,109 @@ impl Strategy for StbcTeam {
             });
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ShootSettings;
+    use robosoc_geom::{FieldPreset, Pose, Side, Vec2};
+    use robosoc_track::{TrackedBall, TrackedRobot, TrackedWorld};
+
+    fn world(robots: &[(u8, Vec2, f64)], ball: Vec2) -> TrackedWorld {
+        TrackedWorld {
+            frame: 0,
+            time: 0.0,
+            robots: robots
+                .iter()
+                .map(|&(n, p, th)| TrackedRobot {
+                    id: RobotId::new(Side::Home, n),
+                    pose: Pose::new(p.x, p.y, th),
+                    vel: Vec2::ZERO,
+                    omega: 0.0,
+                    visible: true,
+                    missing_frames: 0,
+                    health: Default::default(),
+                })
+                .collect(),
+            ball: Some(TrackedBall {
+                pos: ball,
+                vel: Vec2::ZERO,
+                visible: true,
+                missing_frames: 0,
+                health: Default::default(),
+            }),
+        }
+    }
+
+    /// With `shoot.approach = "univector"` the kicker going round to the ball follows the
+    /// univector field (Navigate, guide towards the goal) where the thesis's CShoot drives to
+    /// the behind point; the thesis's approach stays the default.
+    #[test]
+    fn the_univector_approach_replaces_go_behind() {
+        let field = FieldPreset::Vsss3v3.geometry();
+        let ball = Vec2::new(0.3, 0.05);
+        // Robot 1 beside the ball, off its line to the goal and not facing it: CShoot goes
+        // behind.
+        let w = world(
+            &[
+                (0, Vec2::new(-0.7, 0.0), 1.57),
+                (1, Vec2::new(0.15, 0.25), 1.0),
+                (2, Vec2::new(-0.3, -0.3), 0.0),
+            ],
+            ball,
+        );
+        let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
+        let ctx = TeamContext {
+            side: Side::Home,
+            world: &w,
+            field: &field,
+            robots: &ids,
+            robot_size: 0.075,
+            ball_radius: 0.021,
+        };
+        let run = |params: StbcParams| {
+            let mut team = StbcTeam::new(params);
+            let mut last = Vec::new();
+            for _ in 0..5 {
+                last = team.decide(&ctx);
+            }
+            last
+        };
+        let uv = StbcParams {
+            shoot: ShootSettings {
+                approach: Approach::Univector,
+                speed: 0.9,
+            },
+            ..StbcParams::default()
+        };
+        let with = run(uv);
+        let navigating: Vec<&Decision> = with
+            .iter()
+            .filter(|d| matches!(d.intent, Intent::Navigate { .. }))
+            .collect();
+        assert!(!navigating.is_empty(), "{with:?}");
+        for d in navigating {
+            let Intent::Navigate {
+                target,
+                guide,
+                speed,
+            } = d.intent
+            else {
+                unreachable!()
+            };
+            assert!(target.distance(ball) < 1e-9 && (speed - 0.9).abs() < 1e-12);
+            // Guide from the ball towards the opponents' half (the goal or a clearance).
+            assert!(guide.cos() > 0.0, "{guide}");
+            assert!(d.state_path.contains("CShoot"), "{}", d.state_path);
+        }
+        let without = run(StbcParams::default());
+        assert!(without
+            .iter()
+            .all(|d| !matches!(d.intent, Intent::Navigate { .. })));
+        // The TOML spelling.
+        let p = StbcParams::from_toml("[shoot]\napproach = \"univector\"\nspeed = 0.9\n").unwrap();
+        assert_eq!(p.shoot.approach, Approach::Univector);
     }
 }
