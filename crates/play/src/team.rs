@@ -539,9 +539,13 @@ impl Strategy for StbcTeam {
                         }
                         _ if self.params.shoot.approach == Approach::Univector => {
                             // Round to the ball along the univector field, arriving on the
-                            // ball → target line and going straight through it.
+                            // ball → target line and going straight through it. The field's
+                            // target is where the robot's centre is when its front touches the
+                            // ball: a spiral about the ball's own centre swung the robot's
+                            // body through the ball.
+                            let reach = ctx.robot_size / 2.0 + ctx.ball_radius;
                             Intent::Navigate {
-                                target: ball.pos,
+                                target: ball.pos - Vec2::new(aim.cos(), aim.sin()) * reach,
                                 guide: aim,
                                 speed: self.params.shoot.speed,
                             }
@@ -705,7 +709,10 @@ mod tests {
             else {
                 unreachable!()
             };
-            assert!(target.distance(ball) < 1e-9 && (speed - 0.9).abs() < 1e-12);
+            // The contact point behind the ball on the guide line.
+            let reach = 0.075 / 2.0 + 0.021;
+            let want = ball - Vec2::new(guide.cos(), guide.sin()) * reach;
+            assert!(target.distance(want) < 1e-9 && (speed - 0.9).abs() < 1e-12);
             // Guide from the ball towards the opponents' half (the goal or a clearance).
             assert!(guide.cos() > 0.0, "{guide}");
             assert!(d.state_path.contains("CShoot"), "{}", d.state_path);
