@@ -23,6 +23,14 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A univector-field parameter outside its valid range (e.g. `de`).
+    #[error("univector.{name} {reason}")]
+    InvalidUnivector {
+        /// The offending value.
+        name: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The profile's turn thresholds are out of order (need 0 <= theta_a < theta_b).
     #[error("motion profile: need 0 <= theta_a < theta_b")]
     ProfileThetaOrder,

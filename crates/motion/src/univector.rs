@@ -16,6 +16,7 @@
 //!
 //! Angles in rad, counter-clockwise, normalised to (−π, π]; lengths in m.
 
+use crate::Error;
 use robosoc_geom::{angle_diff, normalize_angle, Pose, Vec2, WheelSpeeds};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
@@ -52,19 +53,25 @@ impl Default for UnivectorParams {
 
 impl UnivectorParams {
     /// Checks every value is finite and positive (K0 may be 0).
-    pub fn validate(&self) -> Result<(), String> {
-        for (n, v) in [
+    pub fn validate(&self) -> Result<(), Error> {
+        for (name, v) in [
             ("de", self.de),
             ("kr", self.kr),
             ("dmin", self.dmin),
             ("delta", self.delta),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("univector.{n} must be > 0, got {v}"));
+                return Err(Error::InvalidUnivector {
+                    name,
+                    reason: format!("must be > 0, got {v}"),
+                });
             }
         }
         if !(self.k0.is_finite() && self.k0 >= 0.0) {
-            return Err(format!("univector.k0 must be >= 0, got {}", self.k0));
+            return Err(Error::InvalidUnivector {
+                name: "k0",
+                reason: format!("must be >= 0, got {}", self.k0),
+            });
         }
         Ok(())
     }
