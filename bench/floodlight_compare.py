@@ -31,6 +31,10 @@ def run(cmd):
     return out.stdout
 
 
+# robosoc_log::positions::PLACEMENT_GAP: frames left out from a repositioned frame on.
+PLACEMENT_GAP = 10
+
+
 def positions(robosoc, log, tmp):
     """Per player (team, id) → array (frames, 2) of tracked positions, NaN where unseen."""
     out = os.path.join(tmp, os.path.basename(log) + "-csv")
@@ -48,11 +52,24 @@ def positions(robosoc, log, tmp):
             frames = max(frames, frame + 1)
             key = (c[col["team"]], int(c[col["id"]]))
             rows.setdefault(key, []).append((frame, float(c[col["x"]]), float(c[col["y"]])))
+    # robosoc leaves out the frames from each hand placement on (PLACEMENT_GAP of them, the
+    # log's `repositioned` marks): give floodlight the same positions.
+    blank = set()
+    moved = os.path.join(out, "repositioned.csv")
+    if os.path.exists(moved):
+        with open(moved) as f:
+            f.readline()
+            until = -1
+            for line in f:
+                r = int(line)
+                until = max(until, r + PLACEMENT_GAP)
+                blank.update(range(r, until))
     series = {}
     for key, pts in rows.items():
         a = np.full((frames, 2), np.nan)
         for frame, x, y in pts:
-            a[frame] = (x, y)
+            if frame not in blank:
+                a[frame] = (x, y)
         series[key] = a
     return series
 
@@ -130,6 +147,8 @@ def compare(name, robosoc, log, rate, tmp):
 
     def clean(a):
         step = np.hypot(*np.diff(a, axis=0).T) * rate
+        if np.isnan(step).all():
+            return False
         return np.nanmax(step) <= limit and not np.isnan(a[0]).any()
     complete = {k: a for k, a in series.items() if clean(a)}
     fl = floodlight_stats(complete, rate)

@@ -102,7 +102,8 @@ fn ball_row(f: &Frame, b: &BallState) -> String {
 }
 
 /// Writes the frames as tidy CSV files in `dir` (one row per object per frame):
-/// `detections.csv`, `tracked.csv`, `truth.csv`, `commands.csv`, `events.csv`, `timings.csv`.
+/// `detections.csv`, `tracked.csv`, `truth.csv`, `commands.csv`, `events.csv`, `changes.csv`,
+/// `timings.csv`, `repositioned.csv`.
 /// Returns the paths written.
 pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError> {
     std::fs::create_dir_all(dir)
@@ -132,7 +133,14 @@ pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError>
         "timings.csv",
         "frame,render,vision,tracking,strategy,motion,physics,referee,total",
     )?;
+    // Frames where robots or ball were moved by hand (set pieces, replacements): statistics
+    // leave out `positions::PLACEMENT_GAP` frames from each, and an outside tool needs the
+    // same list to compare like with like.
+    let mut moved = Csv::create(dir, "repositioned.csv", "frame")?;
     for f in frames {
+        if f.repositioned {
+            moved.line(&f.frame_number.to_string())?;
+        }
         if let Some(d) = &f.detection {
             for b in &d.balls {
                 det.line(&format!(
@@ -231,7 +239,7 @@ pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError>
         }
     }
     let mut written = Vec::new();
-    for c in [det, tracked, truth, cmds, events, changes, timings] {
+    for c in [det, tracked, truth, cmds, events, changes, timings, moved] {
         written.push(c.path.clone());
         c.finish()?;
     }

@@ -118,3 +118,32 @@ fn a_log_cut_before_its_index_has_none_and_a_damaged_index_is_an_error() {
     std::fs::write(&junk, vec![7u8; 100]).unwrap();
     assert_eq!(read_position_index(&junk).unwrap(), None);
 }
+
+/// A frame marked `repositioned` (a hand placement) and the `PLACEMENT_GAP − 1` after it are
+/// left out of the index, a second mark inside the gap extends it, and the CSV export lists the
+/// marked frames (`repositioned.csv`) so an outside tool can leave out the same ones.
+#[test]
+fn placements_blank_the_index_and_are_exported() {
+    use robosoc_log::positions::PLACEMENT_GAP;
+    let mut frames: Vec<Frame> = (0..60).map(frame).collect();
+    frames[20].repositioned = true;
+    frames[25].repositioned = true;
+    let ix = index_of(&frames);
+    let b = ix.objects.iter().position(|k| *k == BALL).unwrap();
+    let home0 = ix
+        .objects
+        .iter()
+        .position(|k| *k == (Team::Home as i32, 0))
+        .unwrap();
+    for n in 0..60usize {
+        let blanked = (20..25 + PLACEMENT_GAP as usize).contains(&n);
+        assert_eq!(ix.poses[home0][n].is_none(), blanked, "frame {n}");
+        if blanked {
+            assert!(ix.poses[b][n].is_none());
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    robosoc_log::export_csv(&frames, dir.path()).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("repositioned.csv")).unwrap();
+    assert_eq!(text, "frame\n20\n25\n");
+}
