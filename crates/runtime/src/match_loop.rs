@@ -415,14 +415,7 @@ impl Match {
         // 7. Referee.
         let new_events = self.referee.update(&mut self.sim);
         let placed = new_events.iter().any(|e| {
-            matches!(
-                e.kind,
-                RefereeEventKind::KickOff { .. }
-                    | RefereeEventKind::FreeBall { .. }
-                    | RefereeEventKind::Penalty { .. }
-                    | RefereeEventKind::GoalKick { .. }
-                    | RefereeEventKind::PlacementDone { .. }
-            )
+            e.kind.is_set_piece() || matches!(e.kind, RefereeEventKind::PlacementDone { .. })
         });
         // This frame's truth is from before the placement, the next one's from after it.
         let repositioned = placed || std::mem::replace(&mut self.placed_last_frame, placed);

@@ -323,16 +323,21 @@ impl TeamPipeline {
         };
         let decided = Instant::now();
         // Every robot on the field is an obstacle for `Navigate` (each controller leaves out
-        // the robot it is steering).
-        let obstacles: Vec<robosoc_motion::univector::Obstacle> = view
-            .robots
+        // the robot it is steering); only built on a frame that navigates.
+        if decisions
             .iter()
-            .map(|r| robosoc_motion::univector::Obstacle {
-                pos: r.pose.position(),
-                vel: r.vel,
-            })
-            .collect();
-        self.motion.set_obstacles(&obstacles);
+            .any(|d| matches!(d.intent, Intent::Navigate { .. }))
+        {
+            let obstacles: Vec<robosoc_motion::univector::Obstacle> = view
+                .robots
+                .iter()
+                .map(|r| robosoc_motion::univector::Obstacle {
+                    pos: r.pose.position(),
+                    vel: r.vel,
+                })
+                .collect();
+            self.motion.set_obstacles(&obstacles);
+        }
         let mut out: Vec<TeamCommand> = decisions
             .into_iter()
             .map(|d| TeamCommand {

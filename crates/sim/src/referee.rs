@@ -220,6 +220,20 @@ pub struct RefereeEvent {
     pub score: Score,
 }
 
+impl RefereeEventKind {
+    /// A restart the referee sets up by placing robots and ball: kick-off, free ball, penalty
+    /// or goal kick.
+    pub fn is_set_piece(&self) -> bool {
+        matches!(
+            self,
+            RefereeEventKind::KickOff { .. }
+                | RefereeEventKind::FreeBall { .. }
+                | RefereeEventKind::Penalty { .. }
+                | RefereeEventKind::GoalKick { .. }
+        )
+    }
+}
+
 impl RefereeEvent {
     /// Short machine-friendly name of the event kind.
     pub fn name(&self) -> &'static str {

@@ -201,15 +201,7 @@ pub fn run_sim_serve(a: ServeOptions) -> Result<ServeSummary> {
             Vec::new()
         };
         server.log_step(&state, commands, &events)?;
-        if events.iter().any(|e| {
-            matches!(
-                e.kind,
-                RefereeEventKind::KickOff { .. }
-                    | RefereeEventKind::FreeBall { .. }
-                    | RefereeEventKind::Penalty { .. }
-                    | RefereeEventKind::GoalKick { .. }
-            )
-        }) {
+        if events.iter().any(|e| e.kind.is_set_piece()) {
             for b in &mut server.builtin {
                 b.team.reset();
                 for e in &events {
@@ -616,15 +608,7 @@ impl FiraServer {
         let (truth_robots, truth_ball) = record::truth(state);
         let score = self.referee.score();
         // The referee's own placements happen after this step's state; mark the next frame.
-        let placed = events.iter().any(|e| {
-            matches!(
-                e.kind,
-                RefereeEventKind::KickOff { .. }
-                    | RefereeEventKind::FreeBall { .. }
-                    | RefereeEventKind::Penalty { .. }
-                    | RefereeEventKind::GoalKick { .. }
-            )
-        });
+        let placed = events.iter().any(|e| e.kind.is_set_piece());
         let repositioned = std::mem::replace(&mut self.repositioned, placed);
         let f = proto::Frame {
             frame_number: state.frame,
