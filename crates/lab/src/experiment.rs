@@ -1,7 +1,7 @@
 //! The strategy issue's evaluations (all seeded): the `stbc` keeper's save rate against shots
 //! at 0.5–2.0 m/s with the whole camera → vision → tracking → strategy → motion loop (and with
-//! the tracker's filtering and prediction off, the thesis's Fig 5.43 failure case), team
-//! strength over many seeded matches, and the cost of the strategy stage per frame.
+//! the tracker's filtering and prediction off, the thesis's Fig 5.43 failure case) and the cost
+//! of the strategy stage per frame (team strength is in [`crate::strength`]).
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -174,107 +174,6 @@ pub fn saves_text(r: &SavesReport) -> String {
     s
 }
 
-/// One match of the strength experiment.
-#[derive(Debug, Clone, Serialize)]
-pub struct MatchResult {
-    /// Seed.
-    pub seed: u64,
-    /// Home goals.
-    pub home: u32,
-    /// Away goals.
-    pub away: u32,
-}
-
-/// Team strength over seeded matches.
-#[derive(Debug, Clone, Serialize)]
-pub struct StrengthReport {
-    /// Home team.
-    pub home: String,
-    /// Away team.
-    pub away: String,
-    /// Field preset.
-    pub field: String,
-    /// Simulated seconds per match.
-    pub duration_s: f64,
-    /// Every match.
-    pub matches: Vec<MatchResult>,
-    /// Home wins / draws / losses.
-    pub wins: u32,
-    /// Draws.
-    pub draws: u32,
-    /// Losses.
-    pub losses: u32,
-    /// Home win rate (%).
-    pub win_rate_pct: f64,
-    /// Mean home goals per match.
-    pub goals_for: f64,
-    /// Mean away goals per match.
-    pub goals_against: f64,
-    /// Mean goal difference per match.
-    pub goal_difference: f64,
-}
-
-/// Plays `seeds` matches of `duration` s from seed `first`.
-pub fn strength(base: &MatchConfig, seeds: u64, first: u64) -> crate::Result<StrengthReport> {
-    if seeds == 0 {
-        return Err("--seeds must be at least 1".into());
-    }
-    let mut matches = Vec::new();
-    for seed in first..first + seeds {
-        let mut cfg = base.clone();
-        cfg.seed = seed;
-        let mut m = Match::new(cfg)?;
-        while !m.finished() {
-            m.step();
-        }
-        let s = m.score();
-        matches.push(MatchResult {
-            seed,
-            home: s.home,
-            away: s.away,
-        });
-    }
-    let n = matches.len() as f64;
-    let wins = matches.iter().filter(|r| r.home > r.away).count() as u32;
-    let draws = matches.iter().filter(|r| r.home == r.away).count() as u32;
-    let gf = matches.iter().map(|r| r.home as f64).sum::<f64>() / n;
-    let ga = matches.iter().map(|r| r.away as f64).sum::<f64>() / n;
-    Ok(StrengthReport {
-        home: base.team(Side::Home).strategy.clone(),
-        away: base.team(Side::Away).strategy.clone(),
-        field: base.field_preset.clone(),
-        duration_s: base.duration.unwrap_or(base.referee.half_duration * 2.0),
-        wins,
-        draws,
-        losses: matches.len() as u32 - wins - draws,
-        win_rate_pct: 100.0 * wins as f64 / n,
-        goals_for: gf,
-        goals_against: ga,
-        goal_difference: gf - ga,
-        matches,
-    })
-}
-
-/// The strength report as text.
-pub fn strength_text(r: &StrengthReport) -> String {
-    let mut s = format!(
-        "{} vs {} on {}, {} matches of {:.0} s\n",
-        r.home,
-        r.away,
-        r.field,
-        r.matches.len(),
-        r.duration_s
-    );
-    for m in &r.matches {
-        s.push_str(&format!("  seed {:>3}: {}-{}\n", m.seed, m.home, m.away));
-    }
-    s.push_str(&format!(
-        "won {} drawn {} lost {} (win rate {:.0} %); goals per match {:.2} for, {:.2} against, difference {:+.2}\n",
-        r.wins, r.draws, r.losses, r.win_rate_pct, r.goals_for, r.goals_against, r.goal_difference
-    ));
-    s
-}
-
 /// Strategy cost on one field.
 #[derive(Debug, Clone, Serialize)]
 pub struct StrategyTiming {
@@ -353,24 +252,9 @@ mod tests {
     }
 
     #[test]
-    fn strength_adds_up() {
-        let base = MatchConfig {
-            teams: [TeamConfig::new("stbc"), TeamConfig::new("idle")],
-            duration: Some(20.0),
-            ..MatchConfig::default()
-        };
-        let r = strength(&base, 2, 1).unwrap();
-        assert_eq!(r.matches.len(), 2);
-        assert_eq!(r.wins + r.draws + r.losses, 2);
-        let gf: u32 = r.matches.iter().map(|m| m.home).sum();
-        assert!((r.goals_for - gf as f64 / 2.0).abs() < 1e-12);
-    }
-
-    #[test]
     fn bad_arguments_are_refused() {
         assert!(saves(&[], 1, 0, "gh", VisionKind::Ideal, None).is_err());
         assert!(saves(&[9.0], 1, 0, "gh", VisionKind::Ideal, None).is_err());
         assert!(saves(&[1.0], 0, 0, "gh", VisionKind::Ideal, None).is_err());
-        assert!(strength(&MatchConfig::default(), 0, 0).is_err());
     }
 }

@@ -6,7 +6,8 @@
 //! - [`motion_trial`]: the motion-control trials and tuning of ch. 6 (Figs 6.33–6.43, Tables
 //!   6.2/6.3);
 //! - [`scenario`]: formation, about-turn, placement and obstacle scenarios (ch. 4);
-//! - [`experiment`]: keeper saves, team strength over seeds, strategy timing;
+//! - [`experiment`]: keeper saves and strategy timing; [`strength`]: team strength over seeds
+//!   (whole matches on all cores, with goal credits, stuck-ball share and role flips);
 //! - [`vision`]: Table 3.1 reproduced, accuracy against ground truth, adaptive thresholds;
 //! - [`calibrate`]: the `firasim` robot profile fitted to recordings of the league simulator;
 //! - [`sim_bench`]: simulation and rendering speed; [`live_bench`]: the live stream under load.
@@ -23,6 +24,7 @@ pub mod live_bench;
 pub mod motion_trial;
 pub mod scenario;
 pub mod sim_bench;
+pub mod strength;
 pub mod vision;
 
 pub use error::{Error, Result};

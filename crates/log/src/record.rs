@@ -188,7 +188,7 @@ pub fn event(e: &RefereeEvent, half: u32) -> proto::RefereeEvent {
             };
         }
         RefereeEventKind::KickOff { side } => p.team = team(side),
-        RefereeEventKind::Goal { scorer } => p.team = team(scorer),
+        RefereeEventKind::Goal { scorer, .. } => p.team = team(scorer),
         RefereeEventKind::FreeBall { mark } => {
             p.x = mark.x;
             p.y = mark.y;

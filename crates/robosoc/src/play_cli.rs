@@ -49,7 +49,7 @@ pub enum ExperimentCommand {
     Saves(SavesArgs),
     /// Team strength: seeded matches, goals for / against and win rate.
     #[command(
-        after_help = "Example:\n  robosoc experiment strength --home stbc --away chaser --seeds 20 --duration 300"
+        after_help = "Example:\n  robosoc experiment strength --home stbc --away chaser --seeds 40 --robot thesis --json"
     )]
     Strength(StrengthArgs),
     /// The stbc team's strategy time per frame on the 3 v 3 and 5 v 5 fields.
@@ -97,17 +97,42 @@ pub struct StrengthArgs {
     #[arg(long, default_value = "chaser", value_parser = robosoc_play::STRATEGY_NAMES)]
     away: String,
     /// Matches (seeds first-seed, first-seed + 1, …).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 40)]
     seeds: u64,
     /// First seed.
     #[arg(long, default_value_t = 1)]
     first_seed: u64,
-    /// Simulated seconds per match.
-    #[arg(long, default_value_t = 300.0)]
+    /// Game seconds per match, both halves together (each half is half of it, with the change
+    /// of ends between).
+    #[arg(long, default_value_t = 600.0)]
     duration: f64,
+    /// Robot profile: thesis, firasim or a TOML file.
+    #[arg(long, default_value = "firasim")]
+    robot: String,
+    /// Rule set: vssref (the league's VSSReferee) or thesis.
+    #[arg(long, default_value = "vssref", value_parser = robosoc_sim::RuleSet::NAMES)]
+    rules: String,
+    /// Vision position noise, standard deviation (mm); the configuration's when absent.
+    #[arg(long, value_name = "MM")]
+    noise_mm: Option<f64>,
+    /// Vision heading noise, standard deviation (degrees); the configuration's when absent.
+    #[arg(long, value_name = "DEG")]
+    noise_deg: Option<f64>,
+    /// Probability that an object is missing from a frame.
+    #[arg(long, value_name = "P")]
+    drop: Option<f64>,
+    /// The home team's stbc parameter set (TOML).
+    #[arg(long, value_name = "FILE")]
+    home_params: Option<std::path::PathBuf>,
+    /// The away team's stbc parameter set (TOML).
+    #[arg(long, value_name = "FILE")]
+    away_params: Option<std::path::PathBuf>,
     /// Field preset.
     #[arg(long, default_value = "vsss-3v3")]
     field: String,
+    /// Threads playing matches at once (0: every core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
     /// Configuration file (TOML) the matches start from.
     #[arg(long, value_name = "FILE")]
     config: Option<std::path::PathBuf>,
@@ -162,18 +187,10 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
             crate::report::print_report(a.json, &r, ex::saves_text)
         }
         ExperimentCommand::Strength(a) => {
-            let mut cfg = match &a.config {
-                Some(p) => robosoc_runtime::config::MatchConfig::load(p)?,
-                None => robosoc_runtime::config::MatchConfig::default(),
-            };
-            cfg.team_mut(robosoc_geom::Side::Home).strategy = a.home;
-            cfg.team_mut(robosoc_geom::Side::Away).strategy = a.away;
-            cfg.field_preset = a.field;
-            cfg.field = None;
-            cfg.duration = Some(a.duration);
-            cfg.validate()?;
-            let r = ex::strength(&cfg, a.seeds, a.first_seed).map_err(Failure::usage)?;
-            crate::report::print_report(a.json, &r, ex::strength_text)
+            let cfg = strength_config(&a)?;
+            let r = robosoc_lab::strength::strength(&cfg, &a.robot, a.seeds, a.first_seed, a.jobs)
+                .map_err(Failure::usage)?;
+            crate::report::print_report(a.json, &r, robosoc_lab::strength::strength_text)
         }
         ExperimentCommand::Timing(a) => {
             if !(a.secs.is_finite() && a.secs > 0.0) {
@@ -184,4 +201,51 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
             crate::report::print_report(a.json, &r, ex::timing_text)
         }
     }
+}
+
+/// The match configuration `experiment strength` plays: the file's (or the defaults), with
+/// the command line's teams, field, robot, rules, noise and length.
+fn strength_config(a: &StrengthArgs) -> Result<robosoc_runtime::config::MatchConfig, Failure> {
+    use robosoc_geom::Side;
+    use robosoc_runtime::config::{read_params, robot_profile, MatchConfig};
+    let mut cfg = match &a.config {
+        Some(p) => MatchConfig::load(p)?,
+        None => MatchConfig::default(),
+    };
+    cfg.team_mut(Side::Home).strategy = a.home.clone();
+    cfg.team_mut(Side::Away).strategy = a.away.clone();
+    if let Some(p) = &a.home_params {
+        cfg.team_mut(Side::Home).params = Some(read_params(p)?);
+    }
+    if let Some(p) = &a.away_params {
+        cfg.team_mut(Side::Away).params = Some(read_params(p)?);
+    }
+    cfg.field_preset = a.field.clone();
+    cfg.field = None;
+    if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 7200.0) {
+        return Err(Failure::usage("--duration must be between 0 and 7200 s"));
+    }
+    if a.rules != cfg.referee.rules.name() {
+        // Each rule set brings its own thresholds (the thesis's stuck ball takes 10 s).
+        cfg.referee = if a.rules == "thesis" {
+            robosoc_sim::RefereeConfig::thesis()
+        } else {
+            robosoc_sim::RefereeConfig::default()
+        };
+    }
+    cfg.referee.half_duration = a.duration / cfg.referee.halves.max(1) as f64;
+    let profile = robot_profile(&a.robot)?;
+    cfg.apply_robot(&profile);
+    let ideal = &mut cfg.vision.ideal;
+    if let Some(mm) = a.noise_mm {
+        ideal.position_sigma = mm / 1000.0;
+    }
+    if let Some(deg) = a.noise_deg {
+        ideal.angle_sigma = deg.to_radians();
+    }
+    if let Some(p) = a.drop {
+        ideal.drop_probability = p;
+    }
+    cfg.validate()?;
+    Ok(cfg)
 }

@@ -186,6 +186,16 @@ impl Match {
         self.referee.score()
     }
 
+    /// Every referee decision so far.
+    pub fn events(&self) -> &[RefereeEvent] {
+        &self.events
+    }
+
+    /// Where the game clock went so far (play, stuck ball, slow ball).
+    pub fn clock_stats(&self) -> robosoc_sim::ClockStats {
+        self.referee.clock_stats()
+    }
+
     /// The simulator (for experiments and tests).
     pub fn simulator(&mut self) -> &mut Simulator {
         &mut self.sim
@@ -602,7 +612,7 @@ pub fn game_event(kind: &RefereeEventKind, side: Side) -> Option<GameEvent> {
         RefereeEventKind::GoalKick { kicker } => GameEvent::GoalKick {
             ours: kicker == side,
         },
-        RefereeEventKind::Goal { scorer } => GameEvent::Goal {
+        RefereeEventKind::Goal { scorer, .. } => GameEvent::Goal {
             ours: scorer == side,
         },
         RefereeEventKind::PlacementDone { .. } => GameEvent::PlayResumes,

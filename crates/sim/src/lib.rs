@@ -29,9 +29,10 @@ pub use camera::{
     RobotTruth,
 };
 pub use error::Error;
-pub use physics::{BallParams, PhysicsParams, RampMotor, RobotParams, Simulator};
+pub use physics::{BallParams, PhysicsParams, RampMotor, RobotParams, Simulator, Touch};
 pub use profile::RobotProfile;
 pub use referee::{
-    clock, PlacementMode, Referee, RefereeConfig, RefereeEvent, RefereeEventKind, Score,
+    clock, ClockStats, GoalCredit, PlacementMode, Referee, RefereeConfig, RefereeEvent,
+    RefereeEventKind, Score, DEFLECTION_WINDOW_S,
 };
 pub use rules::{Call, RuleParams, RuleSet, Rules};

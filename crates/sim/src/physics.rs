@@ -1,6 +1,7 @@
 use rapier2d::prelude::*;
 use robosoc_geom::{
-    BallState, FieldGeometry, Pose, RobotId, RobotState, Vec2, WheelSpeeds, WorldState, FRAME_DT,
+    BallState, FieldGeometry, Pose, RobotId, RobotState, Side, Vec2, WheelSpeeds, WorldState,
+    FRAME_DT,
 };
 use serde::{Deserialize, Serialize};
 
@@ -268,7 +269,24 @@ pub struct Simulator {
     step_dt: f64,
     /// The ball was just given a velocity without spin: the next step rolls it up.
     ball_unspun: bool,
+    /// Each team's latest contact with the ball since it was last placed (home, away).
+    touches: [Option<Touch>; 2],
 }
+
+/// A run of contact between one robot and the ball.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Touch {
+    /// The robot.
+    pub robot: RobotId,
+    /// Step at which this run of contact began.
+    pub first: u64,
+    /// Latest step of the run.
+    pub last: u64,
+}
+
+/// Gap (m) between the ball's surface and a robot's side that still counts as a touch: rapier
+/// keeps colliding bodies a fraction of a millimetre apart.
+const TOUCH_GAP: f64 = 0.002;
 
 fn v2(v: Vec2) -> Vector {
     Vector::new(v.x as Real, v.y as Real)
@@ -358,6 +376,7 @@ impl Simulator {
             frame: 0,
             step_dt,
             ball_unspun: false,
+            touches: [None; 2],
         }
     }
 
@@ -457,6 +476,61 @@ impl Simulator {
         body.set_position(Pose2::new(v2(pos), 0.0), true);
         body.set_linvel(v2(vel), true);
         body.set_angvel(0.0, true);
+        // A placed ball starts a new play: nobody has touched it yet.
+        self.touches = [None; 2];
+    }
+
+    /// The robot that touched the ball last since it was placed, if any.
+    pub fn last_touch(&self) -> Option<Touch> {
+        match self.touches {
+            [Some(h), Some(a)] => Some(
+                if a.last > h.last || (a.last == h.last && a.first > h.first) {
+                    a
+                } else {
+                    h
+                },
+            ),
+            [h, a] => h.or(a),
+        }
+    }
+
+    /// A team's latest touch of the ball since it was placed.
+    pub fn team_touch(&self, side: Side) -> Option<Touch> {
+        self.touches[side_index(side)]
+    }
+
+    /// Records which robots touch the ball after a physics step: the ball's centre within
+    /// radius + [`TOUCH_GAP`] of a robot's square body.
+    fn record_touches(&mut self) {
+        let ball = from_v(self.world.bodies[self.ball].translation());
+        let reach = self.params.ball.radius + TOUCH_GAP;
+        let half = self.params.robot.size / 2.0;
+        let frame = self.frame;
+        for r in &self.robots {
+            let b = &self.world.bodies[r.handle];
+            let theta = b.rotation().angle() as f64;
+            let d = ball - from_v(b.translation());
+            let (c, s) = (theta.cos(), theta.sin());
+            let local = Vec2::new(d.x * c + d.y * s, -d.x * s + d.y * c);
+            let outside = Vec2::new(
+                (local.x.abs() - half).max(0.0),
+                (local.y.abs() - half).max(0.0),
+            );
+            if outside.norm() > reach {
+                continue;
+            }
+            let slot = &mut self.touches[side_index(r.id.side)];
+            *slot = match *slot {
+                Some(t) if t.robot == r.id && t.last + 1 >= frame => {
+                    Some(Touch { last: frame, ..t })
+                }
+                _ => Some(Touch {
+                    robot: r.id,
+                    first: frame,
+                    last: frame,
+                }),
+            };
+        }
     }
 
     /// Sets a robot's velocity directly (for experiments; motors keep their state).
@@ -546,6 +620,7 @@ impl Simulator {
             self.apply_wheels(dt);
             self.apply_rolling(dt);
             self.world.step();
+            self.record_touches();
         }
         self.frame += 1;
     }
@@ -660,5 +735,12 @@ fn finite_or_zero(v: f64) -> f64 {
         v
     } else {
         0.0
+    }
+}
+
+fn side_index(side: Side) -> usize {
+    match side {
+        Side::Home => 0,
+        Side::Away => 1,
     }
 }

@@ -177,6 +177,8 @@ pub enum RefereeEventKind {
     Goal {
         /// Team that scored.
         scorer: Side,
+        /// Who touched the ball last before it went in.
+        credit: GoalCredit,
     },
     /// The ball was stuck and is placed on a free-ball mark.
     FreeBall {
@@ -205,6 +207,87 @@ pub enum RefereeEventKind {
     },
     /// The match is over.
     FullTime,
+}
+
+/// Who put a goal in, from the ball's last touches since it was placed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum GoalCredit {
+    /// The scoring team touched it last.
+    Shot {
+        /// The scoring team's robot.
+        by: RobotId,
+    },
+    /// The conceding team touched it last, within [`DEFLECTION_WINDOW_S`] of a touch by the
+    /// scoring team: the scorer's shot was deflected in.
+    Deflection {
+        /// The conceding team's robot it came off.
+        off: RobotId,
+    },
+    /// The conceding team touched it last, with no touch by the scorer just before.
+    OwnGoal {
+        /// The conceding team's robot.
+        by: RobotId,
+    },
+    /// Nobody touched the ball since it was placed.
+    Untouched,
+    /// The referee does not see contacts (it watches an outside simulator's frames).
+    Unknown,
+}
+
+/// A conceding robot's touch that begins within this time (s) of the scorer's last touch
+/// counts as a deflection rather than an own goal.
+pub const DEFLECTION_WINDOW_S: f64 = 1.0;
+
+impl GoalCredit {
+    /// Credits a goal by `scorer` from the simulator's record of touches.
+    pub fn from_touches(sim: &Simulator, scorer: Side) -> Self {
+        let Some(last) = sim.last_touch() else {
+            return GoalCredit::Untouched;
+        };
+        if last.robot.side == scorer {
+            return GoalCredit::Shot { by: last.robot };
+        }
+        let window = (DEFLECTION_WINDOW_S / sim.step_dt()).round() as u64;
+        match sim.team_touch(scorer) {
+            Some(s) if s.last + window >= last.first => GoalCredit::Deflection { off: last.robot },
+            _ => GoalCredit::OwnGoal { by: last.robot },
+        }
+    }
+
+    /// The robot that touched the ball last, if any.
+    pub fn last_robot(&self) -> Option<RobotId> {
+        match *self {
+            GoalCredit::Shot { by } | GoalCredit::OwnGoal { by } => Some(by),
+            GoalCredit::Deflection { off } => Some(off),
+            GoalCredit::Untouched | GoalCredit::Unknown => None,
+        }
+    }
+
+    /// Short name: `shot`, `deflection`, `own_goal` or `untouched`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            GoalCredit::Shot { .. } => "shot",
+            GoalCredit::Deflection { .. } => "deflection",
+            GoalCredit::OwnGoal { .. } => "own_goal",
+            GoalCredit::Untouched => "untouched",
+            GoalCredit::Unknown => "unknown",
+        }
+    }
+}
+
+/// Where the match clock went (s of game time): the ball in play, stuck until the stuck-ball
+/// rule stopped play, or merely slow.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ClockStats {
+    /// Game time with the ball in play.
+    pub play_s: f64,
+    /// Game time of the stuck-ball spells that the stuck-ball rule ended with a free ball or
+    /// a penalty (each spell from the timer's last restart to the call).
+    pub stuck_s: f64,
+    /// Game time with the ball at or below the stuck-ball speed.
+    pub slow_s: f64,
+    /// Calls made by the stuck-ball rule.
+    pub stuck_calls: u32,
 }
 
 /// A timestamped referee decision.
@@ -272,7 +355,7 @@ impl fmt::Display for RefereeEvent {
                 }
             ),
             RefereeEventKind::KickOff { side } => write!(f, "{clock} kick-off {side}"),
-            RefereeEventKind::Goal { scorer } => {
+            RefereeEventKind::Goal { scorer, .. } => {
                 write!(f, "{clock} GOAL {scorer}, score {}", self.score)
             }
             RefereeEventKind::FreeBall { mark } => {
@@ -308,6 +391,7 @@ pub struct Referee {
     /// Play is stopped from outside (a league stop window): no clock, no fouls.
     stopped: bool,
     placing: Option<Placing>,
+    clock_stats: ClockStats,
 }
 
 /// A set piece whose robots are still driving to their positions.
@@ -331,7 +415,13 @@ impl Referee {
             game_time: 0.0,
             stopped: false,
             placing: None,
+            clock_stats: ClockStats::default(),
         }
+    }
+
+    /// Where the game clock went so far (play, stuck ball, slow ball).
+    pub fn clock_stats(&self) -> ClockStats {
+        self.clock_stats
     }
 
     /// The game clock (s): simulated time with the ball in play, stopped during placements
@@ -540,18 +630,35 @@ impl Referee {
         if self.stopped {
             return events;
         }
-        self.game_time += sim.step_dt();
+        let dt = sim.step_dt();
+        self.game_time += dt;
+        self.clock_stats.play_s += dt;
+        if sim.ball_state().vel.norm() <= self.cfg.stuck_speed {
+            self.clock_stats.slow_s += dt;
+        }
+        let stuck_before = self.rules.stuck_for(self.game_time - dt);
         let field = sim.field().clone();
         let r = sim.params().ball.radius;
         let call = self
             .rules
             .check(self.game_time, &sim.state(), &field, r, self.home_attack);
+        // A free ball, or a penalty for a ball stuck in an area, called as the stuck timer
+        // runs out is the stuck-ball rule's.
+        if matches!(
+            call,
+            Some(Call::FreeBall { .. }) | Some(Call::Penalty { .. })
+        ) && stuck_before + dt + 1e-9 >= self.cfg.stuck_time
+        {
+            self.clock_stats.stuck_s += stuck_before + dt;
+            self.clock_stats.stuck_calls += 1;
+        }
         if let Some(Call::Goal { scorer }) = call {
             match scorer {
                 Side::Home => self.score.home += 1,
                 Side::Away => self.score.away += 1,
             }
-            events.push(self.event(sim, RefereeEventKind::Goal { scorer }));
+            let credit = GoalCredit::from_touches(sim, scorer);
+            events.push(self.event(sim, RefereeEventKind::Goal { scorer, credit }));
             events.push(self.kick_off(sim, scorer.other()));
             return events;
         }

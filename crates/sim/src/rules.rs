@@ -34,6 +34,14 @@ pub enum RuleSet {
 impl RuleSet {
     /// Names accepted in configurations.
     pub const NAMES: [&'static str; 2] = ["vssref", "thesis"];
+
+    /// The name used in configurations.
+    pub fn name(self) -> &'static str {
+        match self {
+            RuleSet::Vssref => "vssref",
+            RuleSet::Thesis => "thesis",
+        }
+    }
 }
 
 /// The thresholds the rules use (the referee's settings of the same names).

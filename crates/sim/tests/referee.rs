@@ -1,7 +1,8 @@
 //! The built-in referee: goals, kick-offs, halves, free ball and penalties.
 
 use robosoc_geom::{Direction, FieldPreset, RobotId, Side, Vec2, FRAME_DT};
-use robosoc_sim::{PhysicsParams, Referee, RefereeConfig, RefereeEventKind, Simulator};
+use robosoc_geom::{Pose, WheelSpeeds};
+use robosoc_sim::{GoalCredit, PhysicsParams, Referee, RefereeConfig, RefereeEventKind, Simulator};
 
 fn setup(cfg: RefereeConfig) -> (Simulator, Referee) {
     let ids: Vec<_> = [Side::Home, Side::Away]
@@ -67,7 +68,10 @@ fn goal_counts_and_restarts_with_the_other_team() {
     let (e, all) = goal.expect("the ball went in");
     assert!(matches!(
         e.kind,
-        RefereeEventKind::Goal { scorer: Side::Home }
+        RefereeEventKind::Goal {
+            scorer: Side::Home,
+            ..
+        }
     ));
     assert_eq!((r.score().home, r.score().away), (1, 0));
     assert!(e.time > 0.0 && e.frame > 0);
@@ -127,10 +131,15 @@ fn halves_end_swap_sides_and_finish() {
     let mut scored = false;
     for _ in 0..30 {
         sim2.step();
-        scored |= r2
-            .update(&mut sim2)
-            .iter()
-            .any(|e| e.kind == RefereeEventKind::Goal { scorer: Side::Away });
+        scored |= r2.update(&mut sim2).iter().any(|e| {
+            matches!(
+                e.kind,
+                RefereeEventKind::Goal {
+                    scorer: Side::Away,
+                    ..
+                }
+            )
+        });
     }
     assert!(scored);
 }
@@ -285,4 +294,113 @@ fn the_clock_reads_a_minute_as_one_minute() {
     assert_eq!(robosoc_sim::clock(37.45), "00:37.45");
     assert_eq!(robosoc_sim::clock(0.0), "00:00.00");
     assert_eq!(robosoc_sim::clock(3599.994), "59:59.99");
+}
+
+/// Puts every robot out of the way along the −x end wall, then `setup` places the ball and the
+/// robots that take part; plays until a goal (or 3 s) and returns its credit.
+fn credit_of(
+    place: impl Fn(&mut Simulator),
+    drive: &[(RobotId, WheelSpeeds)],
+    drive_frames: usize,
+) -> Option<(Side, GoalCredit)> {
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    for (i, id) in sim.robot_ids().into_iter().enumerate() {
+        sim.place_robot(id, Pose::new(-0.70, -0.55 + 0.2 * i as f64, 0.0));
+    }
+    place(&mut sim);
+    for frame in 0..180 {
+        for &(id, w) in drive {
+            sim.set_command(
+                id,
+                if frame < drive_frames {
+                    w
+                } else {
+                    WheelSpeeds::STOP
+                },
+            );
+        }
+        sim.step();
+        for e in r.update(&mut sim) {
+            if let RefereeEventKind::Goal { scorer, credit } = e.kind {
+                return Some((scorer, credit));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn a_pushed_ball_is_credited_to_the_robot_that_pushed_it() {
+    let home1 = RobotId::new(Side::Home, 1);
+    let got = credit_of(
+        |sim| {
+            sim.place_ball(Vec2::new(0.45, 0.0), Vec2::ZERO);
+            sim.place_robot(home1, Pose::new(0.40, 0.0, 0.0));
+        },
+        &[(home1, WheelSpeeds::new(1.0, 1.0))],
+        180,
+    );
+    assert_eq!(got, Some((Side::Home, GoalCredit::Shot { by: home1 })));
+}
+
+#[test]
+fn a_defender_pushing_into_its_own_goal_is_an_own_goal() {
+    // In the first half the away team defends the +x goal.
+    let away2 = RobotId::new(Side::Away, 2);
+    let got = credit_of(
+        |sim| {
+            sim.place_ball(Vec2::new(0.45, 0.0), Vec2::ZERO);
+            sim.place_robot(away2, Pose::new(0.40, 0.0, 0.0));
+        },
+        &[(away2, WheelSpeeds::new(1.0, 1.0))],
+        180,
+    );
+    assert_eq!(got, Some((Side::Home, GoalCredit::OwnGoal { by: away2 })));
+}
+
+#[test]
+fn a_shot_grazing_a_defender_is_a_deflection_and_a_placed_roll_untouched() {
+    let home1 = RobotId::new(Side::Home, 1);
+    let away0 = RobotId::new(Side::Away, 0);
+    let got = credit_of(
+        |sim| {
+            sim.place_ball(Vec2::new(0.45, 0.0), Vec2::ZERO);
+            sim.place_robot(home1, Pose::new(0.40, 0.0, 0.0));
+            // Beside the ball's path with a millimetre to spare: a touch, not a bounce.
+            sim.place_robot(away0, Pose::new(0.62, 0.0375 + 0.0214 + 0.001, 0.0));
+        },
+        // A kick: the robot stops a third of a second after it hits the ball.
+        &[(home1, WheelSpeeds::new(1.5, 1.5))],
+        20,
+    );
+    assert_eq!(
+        got,
+        Some((Side::Home, GoalCredit::Deflection { off: away0 }))
+    );
+    let got = credit_of(
+        |sim| sim.place_ball(Vec2::new(0.60, 0.0), Vec2::new(1.0, 0.0)),
+        &[],
+        0,
+    );
+    assert_eq!(got, Some((Side::Home, GoalCredit::Untouched)));
+}
+
+#[test]
+fn the_clock_counts_a_stuck_spell_that_ends_in_a_free_ball() {
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    sim.place_ball(Vec2::new(0.30, 0.30), Vec2::ZERO);
+    let mut free = 0;
+    for _ in 0..(6.0 / FRAME_DT) as usize {
+        sim.step();
+        free += r
+            .update(&mut sim)
+            .iter()
+            .filter(|e| matches!(e.kind, RefereeEventKind::FreeBall { .. }))
+            .count();
+    }
+    let c = r.clock_stats();
+    assert_eq!((free, c.stuck_calls), (1, 1));
+    assert!((c.stuck_s - 5.0).abs() < 2.0 * FRAME_DT, "{c:?}");
+    assert!(c.slow_s >= c.stuck_s && c.slow_s <= c.play_s, "{c:?}");
+    assert!((c.play_s - 6.0).abs() < 2.0 * FRAME_DT, "{c:?}");
 }

@@ -422,7 +422,10 @@ impl LeagueReferee {
                 Side::Home => self.score.home += 1,
                 Side::Away => self.score.away += 1,
             }
-            self.event(RefereeEventKind::Goal { scorer });
+            self.event(RefereeEventKind::Goal {
+                scorer,
+                credit: robosoc_sim::GoalCredit::Unknown,
+            });
             // VSSReferee: the team that conceded kicks off.
             self.call_kickoff(scorer.other(), true);
             return;
