@@ -5,7 +5,8 @@
 //! registry that picks teams by name ([`make_strategy`]) and two baselines kept for good as
 //! opponents and reference points: [`Chaser`] (keeper follows the ball on its goal line, field
 //! players drive at the ball and push it towards the opponent goal) and [`Idle`] (everyone
-//! stands still). [`stbc`] is the thesis's State Transition Based Control engine [§4.1–4.2]
+//! stands still), and a stronger one, [`vss`] (two strikers on univector fields and a keeper
+//! that clears to the side, from the public description of strong VSSS teams). [`stbc`] is the thesis's State Transition Based Control engine [§4.1–4.2]
 //! (state tables, sensor and behavioural hysteresis, hierarchy with sub-state reset, state
 //! paths and transition counts) on which the thesis's team is being built; [`goalie`] is the
 //! Appendix A goalkeeper on it (transition tables G1–G20, timer C1–C4 and targets T1–T16 of
@@ -34,6 +35,7 @@ pub use robosoc_types::setpiece;
 pub mod stbc;
 mod strategy;
 mod team;
+pub mod vss;
 pub mod zones;
 
 pub use chaser::{Chaser, ChaserParams};
@@ -42,11 +44,12 @@ pub use params::StbcParams;
 pub use robosoc_types::Decision;
 pub use strategy::{GameEvent, Strategy, TeamContext};
 pub use team::StbcTeam;
+pub use vss::{Vss, VssParams};
 
 use robosoc_types::Intent;
 
 /// Every registered team name.
-pub const STRATEGY_NAMES: [&str; 3] = ["chaser", "idle", "stbc"];
+pub const STRATEGY_NAMES: [&str; 4] = ["chaser", "idle", "stbc", "vss"];
 
 /// Builds a registered team by name.
 pub fn make_strategy(name: &str) -> Result<Box<dyn Strategy>, Error> {
@@ -54,6 +57,7 @@ pub fn make_strategy(name: &str) -> Result<Box<dyn Strategy>, Error> {
         "chaser" => Ok(Box::new(Chaser::new(ChaserParams::default()))),
         "idle" => Ok(Box::new(Idle)),
         "stbc" => Ok(Box::new(StbcTeam::new(StbcParams::default()))),
+        "vss" => Ok(Box::new(Vss::new(VssParams::default()))),
         other => Err(Error::UnknownName {
             kind: "team",
             name: other.to_string(),
