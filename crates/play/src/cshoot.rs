@@ -16,9 +16,23 @@ pub struct ShootCtx {
     pub epsilon: f64,
     /// Signed clearance of the behind position inside the playable rectangle (cm).
     pub m_p: f64,
+    /// The ball centre's distance from the nearest wall (cm).
+    pub wall_gap: f64,
+    /// Wall play's thresholds when it is on (robosoc's addition; off in the thesis).
+    pub wall_play: Option<WallPlay>,
 }
 
-/// CShoot states: S1 go behind, S2 shoot, S3 side position, S4 dribble along the wall.
+/// When CShoot spins a wall ball free (cm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallPlay {
+    /// A ball whose centre is this close to a wall is a wall ball.
+    pub margin: f64,
+    /// The robot spins when its centre is this close to the ball's.
+    pub reach: f64,
+}
+
+/// CShoot states: S1 go behind, S2 shoot, S3 side position, S4 dribble along the wall, and
+/// robosoc's S5 spin a wall ball free.
 pub mod state {
     /// Initialise.
     pub const S0: usize = 0;
@@ -30,6 +44,8 @@ pub mod state {
     pub const SIDE: usize = 3;
     /// Dribble along the wall.
     pub const DRIBBLE: usize = 4;
+    /// Spin a wall ball free (wall play).
+    pub const WALL_SPIN: usize = 5;
 }
 use state::*;
 
@@ -42,6 +58,15 @@ fn behind_outside(c: &ShootCtx) -> bool {
 fn behind_and_oriented(c: &ShootCtx) -> bool {
     c.beta.abs() <= 30.0 && c.epsilon <= 30.0
 }
+fn wall_ball_in_reach(c: &ShootCtx) -> bool {
+    c.wall_play
+        .is_some_and(|w| c.wall_gap <= w.margin && c.d <= w.reach)
+}
+/// Behavioural hysteresis: the spin stops 3 cm off the wall or 4 cm out of reach.
+fn wall_ball_gone(c: &ShootCtx) -> bool {
+    c.wall_play
+        .is_none_or(|w| c.wall_gap > w.margin + 3.0 || c.d > w.reach + 4.0)
+}
 
 /// The CShoot machine of Table 4.6 with the spec's priorities.
 pub fn machine() -> StateMachine<ShootCtx> {
@@ -49,6 +74,7 @@ pub fn machine() -> StateMachine<ShootCtx> {
         "CShoot",
         vec![
             StateDef::init(vec![
+                Arc::new("S0S5", WALL_SPIN, wall_ball_in_reach),
                 Arc::new("S0S3", SIDE, past_ball),
                 Arc::new("S0S4", DRIBBLE, behind_outside),
                 Arc::new("S0S2", SHOOT, behind_and_oriented),
@@ -58,6 +84,7 @@ pub fn machine() -> StateMachine<ShootCtx> {
                 "GoBehind",
                 |_| {},
                 vec![
+                    Arc::new("S1S5", WALL_SPIN, wall_ball_in_reach),
                     Arc::new("S1S3", SIDE, past_ball),
                     Arc::new("S1S4", DRIBBLE, behind_outside),
                     Arc::new("S1S2", SHOOT, behind_and_oriented),
@@ -67,6 +94,7 @@ pub fn machine() -> StateMachine<ShootCtx> {
                 "Shoot",
                 |_| {},
                 vec![
+                    Arc::new("S2S5", WALL_SPIN, wall_ball_in_reach),
                     Arc::new("S2S3", SIDE, past_ball),
                     Arc::new("S2S4", DRIBBLE, behind_outside),
                     // Behavioural hysteresis: a shot is dropped only when both far and misaligned.
@@ -78,17 +106,26 @@ pub fn machine() -> StateMachine<ShootCtx> {
             StateDef::new(
                 "SidePosition",
                 |_| {},
-                vec![Arc::new("S3S1", GO_BEHIND, |c: &ShootCtx| {
-                    c.d > 10.0 && c.beta.abs() <= 110.0
-                })],
+                vec![
+                    Arc::new("S3S5", WALL_SPIN, wall_ball_in_reach),
+                    Arc::new("S3S1", GO_BEHIND, |c: &ShootCtx| {
+                        c.d > 10.0 && c.beta.abs() <= 110.0
+                    }),
+                ],
             ),
             StateDef::new(
                 "Dribble",
                 |_| {},
                 vec![
+                    Arc::new("S4S5", WALL_SPIN, wall_ball_in_reach),
                     Arc::new("S4S3", SIDE, past_ball),
                     Arc::new("S4S1", GO_BEHIND, |c: &ShootCtx| c.m_p > 2.0),
                 ],
+            ),
+            StateDef::new(
+                "WallSpin",
+                |_| {},
+                vec![Arc::new("S5S1", GO_BEHIND, wall_ball_gone)],
             ),
         ],
     )
@@ -126,11 +163,18 @@ pub fn shoot_inputs(
         .min(field.0 - h - p.0)
         .min(p.1 - h)
         .min(field.1 - h - p.1);
+    let wall_gap = ball
+        .0
+        .min(field.0 - ball.0)
+        .min(ball.1)
+        .min(field.1 - ball.1);
     ShootCtx {
         d,
         beta,
         epsilon,
         m_p,
+        wall_gap,
+        wall_play: None,
     }
 }
 
@@ -185,8 +229,47 @@ mod tests {
             beta,
             epsilon,
             m_p,
+            wall_gap: 50.0,
+            wall_play: None,
         });
         m.state()
+    }
+
+    /// Wall play (robosoc's S5): off, a wall ball changes nothing (the thesis's rows hold);
+    /// on, a kicker within reach of a ball on a wall spins it from any state, and goes behind
+    /// again once the ball is 3 cm further off the wall or 4 cm further away.
+    #[test]
+    fn wall_play_rows_w1_to_w4() {
+        let w = Some(WallPlay {
+            margin: 8.0,
+            reach: 9.0,
+        });
+        let step = |from: usize, d: f64, gap: f64, wall_play: Option<WallPlay>| {
+            let mut m = machine();
+            m.set_state(from);
+            m.step(&mut ShootCtx {
+                d,
+                beta: 60.0,
+                epsilon: 10.0,
+                m_p: -1.0,
+                wall_gap: gap,
+                wall_play,
+            });
+            m.state()
+        };
+        // W1: off — the thesis's K4a (dribble), whatever the wall.
+        assert_eq!(step(S0, 8.0, 3.0, None), DRIBBLE, "W1");
+        // W2: on — from every state, within reach of a wall ball.
+        for from in [S0, GO_BEHIND, SHOOT, SIDE, DRIBBLE] {
+            assert_eq!(step(from, 9.0, 8.0, w), WALL_SPIN, "W2 from {from}");
+        }
+        // W3: just out of reach or off the wall: CShoot as before.
+        assert_eq!(step(S0, 9.1, 3.0, w), DRIBBLE, "W3a");
+        assert_eq!(step(S0, 8.0, 8.1, w), DRIBBLE, "W3b");
+        // W4: the spin holds within the hysteresis and ends beyond it.
+        assert_eq!(step(WALL_SPIN, 13.0, 11.0, w), WALL_SPIN, "W4a");
+        assert_eq!(step(WALL_SPIN, 13.1, 3.0, w), GO_BEHIND, "W4b");
+        assert_eq!(step(WALL_SPIN, 5.0, 11.1, w), GO_BEHIND, "W4c");
     }
 
     #[test]

@@ -49,7 +49,7 @@ pub use vss::{Vss, VssParams};
 use robosoc_types::Intent;
 
 /// Every registered team name.
-pub const STRATEGY_NAMES: [&str; 4] = ["chaser", "idle", "stbc", "vss"];
+pub const STRATEGY_NAMES: [&str; 5] = ["chaser", "idle", "stbc", "stbc-thesis", "vss"];
 
 /// Builds a registered team by name.
 pub fn make_strategy(name: &str) -> Result<Box<dyn Strategy>, Error> {
@@ -57,6 +57,10 @@ pub fn make_strategy(name: &str) -> Result<Box<dyn Strategy>, Error> {
         "chaser" => Ok(Box::new(Chaser::new(ChaserParams::default()))),
         "idle" => Ok(Box::new(Idle)),
         "stbc" => Ok(Box::new(StbcTeam::new(StbcParams::default()))),
+        "stbc-thesis" => Ok(Box::new(StbcTeam::named(
+            "stbc-thesis",
+            StbcParams::thesis(),
+        ))),
         "vss" => Ok(Box::new(Vss::new(VssParams::default()))),
         other => Err(Error::UnknownName {
             kind: "team",

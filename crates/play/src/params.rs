@@ -27,15 +27,14 @@ pub struct RoleSettings {
     pub sensor_hysteresis_cm: f64,
     /// Behavioural hysteresis on leaving DD or AA (cm).
     pub behavioural_hysteresis_cm: f64,
-    /// Hysteresis on which field robot covers the upper half (cm; 0 = the thesis's y order).
+    /// Hysteresis on which field robot covers the upper half (cm; 0 = the thesis's y order;
+    /// 10 by default).
     /// On FIRASim's slow robots the plain order swapped attacker and defender ~38 times a
     /// minute.
-    #[serde(default, skip_serializing_if = "is_zero")]
     pub swap_hysteresis_cm: f64,
-}
-
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
+    /// Least time (s) a field robot keeps a role before it may change again (0 = change at
+    /// once, the thesis; 3 by default): bounds role flips at 60 / `min_role_s` a minute.
+    pub min_role_s: f64,
 }
 
 impl Default for RoleSettings {
@@ -46,7 +45,8 @@ impl Default for RoleSettings {
             overlap_pct: 5.0,
             sensor_hysteresis_cm: 3.0,
             behavioural_hysteresis_cm: 5.0,
-            swap_hysteresis_cm: 0.0,
+            swap_hysteresis_cm: 10.0,
+            min_role_s: 3.0,
         }
     }
 }
@@ -162,6 +162,56 @@ impl Default for ShootSettings {
     }
 }
 
+/// The plays robosoc adds to the thesis's team (issue 18), each switched on its own so its
+/// effect can be measured; all off is the thesis's team.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlaySettings {
+    /// Wall play: a kicker at a ball on a wall spins it free towards its target (CShoot's
+    /// WallSpin state) instead of dribbling beside it.
+    pub wall_play: bool,
+    /// A field robot in back-off supports instead: it waits close behind the ball on the
+    /// field-centre side, ready to take over, rather than 20 cm out on the line to its goal.
+    pub support: bool,
+    /// The keeper spins a slow ball at its body out to the side and upfield, so it never
+    /// pushes the ball towards its own goal.
+    pub keeper_clear: bool,
+    /// Rim speed of a spin (m/s).
+    pub spin_speed: f64,
+    /// A ball this close to a wall is a wall ball (cm, from the ball's centre).
+    pub wall_margin_cm: f64,
+    /// A kicker spins a wall ball when within this distance of it (cm, centre to centre).
+    pub spin_reach_cm: f64,
+    /// The supporter's distance behind the ball (cm).
+    pub support_distance_cm: f64,
+}
+
+impl Default for PlaySettings {
+    fn default() -> Self {
+        PlaySettings {
+            wall_play: true,
+            support: false,
+            keeper_clear: true,
+            spin_speed: 1.2,
+            wall_margin_cm: 8.0,
+            spin_reach_cm: 9.0,
+            support_distance_cm: 30.0,
+        }
+    }
+}
+
+impl PlaySettings {
+    /// Every play off: the thesis's team.
+    pub fn off() -> Self {
+        PlaySettings {
+            wall_play: false,
+            support: false,
+            keeper_clear: false,
+            ..PlaySettings::default()
+        }
+    }
+}
+
 /// A named parameter set of the `stbc` team.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -182,8 +232,14 @@ pub struct StbcParams {
     pub avoid: AvoidSettings,
     /// The kicker's approach to the ball.
     pub shoot: ShootSettings,
+    /// robosoc's plays beyond the thesis.
+    pub plays: PlaySettings,
 }
 
+/// robosoc's `stbc`: the thesis's team with the additions that measured better (BENCHMARKS.md,
+/// issue 18): wall play, the keeper's spin clear, and role hysteresis (10 cm on who covers the
+/// upper half, each role kept at least 3 s). A line left out of a TOML set takes these values;
+/// [`StbcParams::thesis`] is the thesis's team.
 impl Default for StbcParams {
     fn default() -> Self {
         StbcParams {
@@ -195,6 +251,33 @@ impl Default for StbcParams {
             formation: FormationSettings::default(),
             avoid: AvoidSettings::default(),
             shoot: ShootSettings::default(),
+            plays: PlaySettings::default(),
+        }
+    }
+}
+
+impl StbcParams {
+    /// The parameter set a registered stbc team starts with (`stbc`, `stbc-thesis`).
+    pub fn for_strategy(name: &str) -> Option<Self> {
+        match name {
+            "stbc" => Some(StbcParams::default()),
+            "stbc-thesis" => Some(StbcParams::thesis()),
+            _ => None,
+        }
+    }
+
+    /// The thesis's team as Chapter 4 and Appendix A describe it, with none of robosoc's
+    /// additions (the `stbc-thesis` team; REPRODUCTION.md's figures).
+    pub fn thesis() -> Self {
+        StbcParams {
+            name: "thesis".into(),
+            roles: RoleSettings {
+                swap_hysteresis_cm: 0.0,
+                min_role_s: 0.0,
+                ..RoleSettings::default()
+            },
+            plays: PlaySettings::off(),
+            ..StbcParams::default()
         }
     }
 }
@@ -289,6 +372,15 @@ impl StbcParams {
             ("avoid.clear_cm", self.avoid.clear_cm, false),
             ("avoid.side_offset_cm", self.avoid.side_offset_cm, false),
             ("shoot.speed", self.shoot.speed, false),
+            ("roles.min_role_s", self.roles.min_role_s, false),
+            ("plays.spin_speed", self.plays.spin_speed, false),
+            ("plays.wall_margin_cm", self.plays.wall_margin_cm, false),
+            ("plays.spin_reach_cm", self.plays.spin_reach_cm, false),
+            (
+                "plays.support_distance_cm",
+                self.plays.support_distance_cm,
+                false,
+            ),
         ];
         for (name, v, signed) in nums {
             if !v.is_finite() || (!signed && v < 0.0) {

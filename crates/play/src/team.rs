@@ -35,12 +35,15 @@ use std::f64::consts::FRAC_PI_2;
 struct FieldRobot {
     id: RobotId,
     role: Option<Role>,
+    /// When the role last changed (s of the tracked world's clock).
+    role_since: f64,
     zone: StateMachine<ZoneCtx>,
     shoot: StateMachine<cshoot::ShootCtx>,
 }
 
 /// The thesis team.
 pub struct StbcTeam {
+    name: &'static str,
     params: StbcParams,
     goalie: Option<Goalie>,
     roles: Option<RoleSelector>,
@@ -54,7 +57,14 @@ pub struct StbcTeam {
 impl StbcTeam {
     /// A team in S0 everywhere.
     pub fn new(params: StbcParams) -> Self {
+        Self::named("stbc", params)
+    }
+
+    /// A team in S0 everywhere under a registered name (`stbc-thesis` plays
+    /// [`StbcParams::thesis`]).
+    pub fn named(name: &'static str, params: StbcParams) -> Self {
         StbcTeam {
+            name,
             params,
             goalie: None,
             roles: None,
@@ -155,7 +165,7 @@ fn clamp_in(p: (f64, f64), length: f64, width: f64, half: f64) -> (f64, f64) {
 
 impl Strategy for StbcTeam {
     fn name(&self) -> &str {
-        "stbc"
+        self.name
     }
 
     fn reset(&mut self) {
@@ -209,6 +219,7 @@ impl Strategy for StbcTeam {
         };
         let b = fr.cm(ball.pos);
         let res = self.params.resolve(length, width);
+        let plays = self.params.plays;
         // Penalty mode lasts until the kick is taken (the ball 30 cm off its mark) or 5 s.
         let penalty_against = match &mut self.penalty {
             Some((mark, frames)) => {
@@ -289,6 +300,31 @@ impl Strategy for StbcTeam {
                             }
                         }
                     };
+                    // Keeper clear (robosoc's play): a slow ball at the keeper's body, or one
+                    // going away, is spun out to the side and upfield — the spin's push always
+                    // points away from the goal centre, so the keeper never pushes the ball
+                    // towards its own goal as a drive along the line can.
+                    let at_body = ball.pos.distance(kp.position())
+                        < ctx.robot_size / 2.0 + ctx.ball_radius + 0.025;
+                    let calm = ball.vel.norm() < 0.3 || ball.vel.x > 0.0;
+                    let (intent, path) = if plays.keeper_clear
+                        && at_body
+                        && calm
+                        && ball.pos.x < -f.half_length() + 0.4
+                    {
+                        (
+                            // Upfield, and out to its side of the field for a ball in front.
+                            Intent::Wheels(crate::vss::spin_towards(
+                                kp.position(),
+                                ball.pos,
+                                Vec2::new(1.0, 0.5f64.copysign(ball.pos.y)),
+                                plays.spin_speed,
+                            )),
+                            format!("{path}/SpinClear"),
+                        )
+                    } else {
+                        (intent, path)
+                    };
                     out.push(Decision {
                         id: kid,
                         intent,
@@ -349,6 +385,7 @@ impl Strategy for StbcTeam {
                     self.robots.push(FieldRobot {
                         id,
                         role: None,
+                        role_since: ctx.world.time,
                         zone: zones::defence(),
                         shoot: cshoot::machine(),
                     });
@@ -365,8 +402,19 @@ impl Strategy for StbcTeam {
             };
             let me = fr.cm(p.position());
             let fr_robot = &mut self.robots[k];
+            // A role is kept at least `min_role_s` (robosoc's bound on role flips).
+            let role = match fr_robot.role {
+                Some(old)
+                    if old != role
+                        && ctx.world.time - fr_robot.role_since < self.params.roles.min_role_s =>
+                {
+                    old
+                }
+                _ => role,
+            };
             // A role change resets the robot's behaviour machines (spec §2.6).
             if fr_robot.role != Some(role) {
+                fr_robot.role_since = ctx.world.time;
                 fr_robot.zone = match role {
                     Role::D => zones::defence(),
                     Role::A => zones::offence(),
@@ -496,6 +544,10 @@ impl Strategy for StbcTeam {
                     };
                     let sc = shoot_inputs(me, p.theta.to_degrees(), b, target, (length, width), rw);
                     let mut scx = sc;
+                    scx.wall_play = plays.wall_play.then_some(cshoot::WallPlay {
+                        margin: plays.wall_margin_cm,
+                        reach: plays.spin_reach_cm,
+                    });
                     fr_robot.shoot.step(&mut scx);
                     let u = {
                         let (ux, uy) = (target.0 - b.0, target.1 - b.1);
@@ -504,6 +556,12 @@ impl Strategy for StbcTeam {
                     };
                     let aim = u.1.atan2(u.0);
                     let intent = match fr_robot.shoot.state() {
+                        cshoot::state::WALL_SPIN => Intent::Wheels(crate::vss::spin_towards(
+                            p.position(),
+                            ball.pos,
+                            fr.m(target) - ball.pos,
+                            plays.spin_speed,
+                        )),
                         cshoot::state::SHOOT => Intent::Shoot {
                             ball: ball.pos,
                             target: fr.m(target),
@@ -594,6 +652,22 @@ impl Strategy for StbcTeam {
                         Role::A => (zp.x_high - 20.0, y_half),
                     };
                     (go(t, face_ball(t)), String::new())
+                }
+                _ if plays.support => {
+                    // Support (robosoc's play): close behind the ball on the ball → goal line,
+                    // a little towards the field centre, outside our goal area, facing the
+                    // ball — ready to take over rather than 20 cm out of the play.
+                    let (ux, uy) = (target.0 - b.0, target.1 - b.1);
+                    let n = ux.hypot(uy).max(1e-9);
+                    let inward = if b.1 >= y_half { -12.0 } else { 12.0 };
+                    let dist = plays.support_distance_cm;
+                    let mut t = (b.0 - dist * ux / n, b.1 - dist * uy / n + inward);
+                    let area_front = f.goal_area_depth * 100.0 + rw;
+                    let in_area_y = (t.1 - y_half).abs() < f.goal_area_width * 50.0 + rw;
+                    if t.0 < area_front && in_area_y {
+                        t.0 = area_front;
+                    }
+                    (go(t, face_ball(t)), "Support".to_string())
                 }
                 _ => {
                     // Back off: on the line from the ball to the home goal centre.
@@ -724,5 +798,73 @@ mod tests {
         // The TOML spelling.
         let p = StbcParams::from_toml("[shoot]\napproach = \"univector\"\nspeed = 0.9\n").unwrap();
         assert_eq!(p.shoot.approach, Approach::Univector);
+    }
+
+    fn ctx_run(params: StbcParams, robots: &[(u8, Vec2, f64)], ball: Vec2) -> Vec<Decision> {
+        let field = FieldPreset::Vsss3v3.geometry();
+        let w = world(robots, ball);
+        let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
+        let ctx = TeamContext {
+            side: Side::Home,
+            world: &w,
+            field: &field,
+            robots: &ids,
+            robot_size: 0.075,
+            ball_radius: 0.021,
+        };
+        let mut team = StbcTeam::new(params);
+        let mut last = Vec::new();
+        for _ in 0..5 {
+            last = team.decide(&ctx);
+        }
+        last
+    }
+
+    /// A still ball against the keeper's body: robosoc's keeper spins it out (the push points
+    /// away from the goal centre); the thesis's keeper (`stbc-thesis`) does not spin.
+    #[test]
+    fn the_keeper_spins_a_ball_at_its_body_away_from_its_goal() {
+        let robots = [
+            (0, Vec2::new(-0.68, 0.05), FRAC_PI_2),
+            (1, Vec2::new(0.2, 0.3), 0.0),
+            (2, Vec2::new(0.2, -0.3), 0.0),
+        ];
+        // The ball against the keeper's upper side.
+        let ball = Vec2::new(-0.68 + 0.01, 0.05 + 0.058);
+        let d = ctx_run(StbcParams::default(), &robots, ball);
+        let Intent::Wheels(w) = d[0].intent else {
+            panic!("{:?} {}", d[0].intent, d[0].state_path)
+        };
+        assert!(
+            d[0].state_path.ends_with("/SpinClear"),
+            "{}",
+            d[0].state_path
+        );
+        // Ball at +y of the keeper: a clockwise spin sweeps it towards +x, away from the goal.
+        assert!(w.left > 0.0 && w.right < 0.0, "{w:?}");
+        let t = ctx_run(StbcParams::thesis(), &robots, ball);
+        assert!(
+            !matches!(t[0].intent, Intent::Wheels(_)),
+            "{:?}",
+            t[0].intent
+        );
+    }
+
+    /// Wall play: the kicker beside a ball on the side wall spins it free (CShoot's WallSpin)
+    /// where the thesis's CShoot dribbles.
+    #[test]
+    fn a_kicker_at_a_wall_ball_spins_it_free() {
+        // Ball on the lower wall in the opponent half, robot 2 beside it.
+        let ball = Vec2::new(0.3, -0.65 + 0.025);
+        let robots = [
+            (0, Vec2::new(-0.68, 0.0), FRAC_PI_2),
+            // Robot 1 unseen: robot 2 is the only field robot.
+            (2, Vec2::new(0.22, -0.60), 0.0),
+        ];
+        let d = ctx_run(StbcParams::default(), &robots, ball);
+        assert!(d[2].state_path.contains("WallSpin"), "{}", d[2].state_path);
+        assert!(matches!(d[2].intent, Intent::Wheels(_)));
+        let t = ctx_run(StbcParams::thesis(), &robots, ball);
+        assert!(!t[2].state_path.contains("WallSpin"), "{}", t[2].state_path);
     }
 }

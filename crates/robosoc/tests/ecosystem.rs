@@ -242,11 +242,15 @@ fn vssref_commands_are_answered_with_placements() {
         "--json",
     ]);
     thread::sleep(Duration::from_millis(200));
+    // The thesis's team: its 40 s against the chaser hold a goal and so a second kick-off
+    // (the protocol is the same for every strategy).
     let client = spawn(&[
         "play",
         "--fira",
         "--team",
         "blue",
+        "--strategy",
+        "stbc-thesis",
         "--vision-addr",
         &v,
         "--command-addr",
@@ -279,7 +283,7 @@ fn vssref_commands_are_answered_with_placements() {
     let meta = log.metadata.unwrap();
     assert_eq!(
         (meta.home_team.as_str(), meta.vision.as_str()),
-        ("stbc", "firasim")
+        ("stbc-thesis", "firasim")
     );
     assert!(log.frames[100]
         .commands

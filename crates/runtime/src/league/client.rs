@@ -299,8 +299,10 @@ impl PlayClient {
             return Err(usage("--role-hysteresis-cm must be within 0..=100"));
         }
         // Only stbc has role selection to damp.
-        if a.role_hysteresis_cm > 0.0 && a.strategy == "stbc" {
-            let mut p = team_cfg.params.clone().unwrap_or_default();
+        if a.role_hysteresis_cm > 0.0 && a.strategy.starts_with("stbc") {
+            let mut p = team_cfg.params.clone().unwrap_or_else(|| {
+                robosoc_play::StbcParams::for_strategy(&a.strategy).unwrap_or_default()
+            });
             p.roles.swap_hysteresis_cm = a.role_hysteresis_cm;
             team_cfg.params = Some(p);
         }
