@@ -8,6 +8,8 @@
 //! - [`scenario`]: formation, about-turn, placement and obstacle scenarios (ch. 4);
 //! - [`experiment`]: keeper saves and strategy timing; [`strength`]: team strength over seeds
 //!   (whole matches on all cores, with goal credits, stuck-ball share and role flips);
+//!   [`tune`]: the stbc parameters tuned by CMA-ES over seeded matches, checked on held-out
+//!   seeds;
 //! - [`vision`]: Table 3.1 reproduced, accuracy against ground truth, adaptive thresholds;
 //! - [`calibrate`]: the `firasim` robot profile fitted to recordings of the league simulator;
 //! - [`sim_bench`]: simulation and rendering speed; [`live_bench`]: the live stream under load.
@@ -25,6 +27,7 @@ pub mod motion_trial;
 pub mod scenario;
 pub mod sim_bench;
 pub mod strength;
+pub mod tune;
 pub mod vision;
 
 pub use error::{Error, Result};

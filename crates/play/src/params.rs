@@ -184,6 +184,9 @@ pub struct PlaySettings {
     pub spin_reach_cm: f64,
     /// The supporter's distance behind the ball (cm).
     pub support_distance_cm: f64,
+    /// Unstick: a ball slower than VSSReferee's 0.1 m/s for this long (s) is played by the
+    /// nearest field robot whatever its zone, before the stuck-ball rule stops play (0 = off).
+    pub unstick_s: f64,
 }
 
 impl Default for PlaySettings {
@@ -196,6 +199,7 @@ impl Default for PlaySettings {
             wall_margin_cm: 8.0,
             spin_reach_cm: 9.0,
             support_distance_cm: 30.0,
+            unstick_s: 1.5,
         }
     }
 }
@@ -207,6 +211,7 @@ impl PlaySettings {
             wall_play: false,
             support: false,
             keeper_clear: false,
+            unstick_s: 0.0,
             ..PlaySettings::default()
         }
     }
@@ -376,6 +381,7 @@ impl StbcParams {
             ("plays.spin_speed", self.plays.spin_speed, false),
             ("plays.wall_margin_cm", self.plays.wall_margin_cm, false),
             ("plays.spin_reach_cm", self.plays.spin_reach_cm, false),
+            ("plays.unstick_s", self.plays.unstick_s, false),
             (
                 "plays.support_distance_cm",
                 self.plays.support_distance_cm,

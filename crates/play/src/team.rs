@@ -52,7 +52,12 @@ pub struct StbcTeam {
     robots: Vec<FieldRobot>,
     /// Penalty against us: (ball position when first seen in cm, frames since the award).
     penalty: Option<(Option<(f64, f64)>, u32)>,
+    /// Since when the ball has been slower than [`SLOW_BALL`] (s).
+    slow_since: Option<f64>,
 }
+
+/// VSSReferee's stuck-ball speed (m/s): the ball at or below it counts towards a free ball.
+const SLOW_BALL: f64 = 0.1;
 
 impl StbcTeam {
     /// A team in S0 everywhere.
@@ -71,6 +76,7 @@ impl StbcTeam {
             upper: Vec::new(),
             robots: Vec::new(),
             penalty: None,
+            slow_since: None,
         }
     }
 
@@ -174,6 +180,7 @@ impl Strategy for StbcTeam {
         self.robots.clear();
         self.upper.clear();
         self.penalty = None;
+        self.slow_since = None;
     }
 
     fn on_event(&mut self, event: GameEvent) {
@@ -220,6 +227,11 @@ impl Strategy for StbcTeam {
         let b = fr.cm(ball.pos);
         let res = self.params.resolve(length, width);
         let plays = self.params.plays;
+        let now = ctx.world.time;
+        if ball.vel.norm() >= SLOW_BALL {
+            self.slow_since = None;
+        }
+        let slow_for = now - *self.slow_since.get_or_insert(now);
         // Penalty mode lasts until the kick is taken (the ball 30 cm off its mark) or 5 s.
         let penalty_against = match &mut self.penalty {
             Some((mark, frames)) => {
@@ -374,6 +386,11 @@ impl Strategy for StbcTeam {
             .map(|r| r.id)
             .collect();
         let mut evaluated: Vec<RobotId> = Vec::new();
+        let nearest = field_ids
+            .iter()
+            .filter_map(|&id| pose(id).map(|p| (id, p.position().distance(ball.pos))))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(id, _)| id);
         let mut ids = field_ids.clone();
         ids.sort();
         for id in ids {
@@ -512,7 +529,22 @@ impl Strategy for StbcTeam {
             // One kicker per team and cycle, whatever the machines' timing: a robot evaluated
             // after a teammate that kicks this cycle backs off (the invariant of §6's back-off
             // rule, enforced at the team level).
-            let effective = if effective == zones::state::KICK && !kicking.is_empty() {
+            // Unstick (robosoc's play): a ball that has stayed slow for `unstick_s` is played by
+            // the field robot nearest to it, whatever its zone machine says and even beside a
+            // teammate already kicking, before the stuck-ball rule stops play; not in our goal
+            // area, where a second robot is a foul.
+            let in_own_area = b.0 < f.goal_area_depth * 100.0 + rw
+                && (b.1 - y_half).abs() < f.goal_area_width * 50.0;
+            let unstick = plays.unstick_s > 0.0
+                && slow_for >= plays.unstick_s
+                && nearest == Some(id)
+                && !in_own_area;
+            let effective = if unstick {
+                zones::state::KICK
+            } else {
+                effective
+            };
+            let effective = if effective == zones::state::KICK && !kicking.is_empty() && !unstick {
                 if zstate == zones::state::KICK {
                     fr_robot.zone.set_state(zones::state::BO);
                     fr_robot.shoot = cshoot::machine();
@@ -556,12 +588,24 @@ impl Strategy for StbcTeam {
                     };
                     let aim = u.1.atan2(u.0);
                     let intent = match fr_robot.shoot.state() {
-                        cshoot::state::WALL_SPIN => Intent::Wheels(crate::vss::spin_towards(
-                            p.position(),
-                            ball.pos,
-                            fr.m(target) - ball.pos,
-                            plays.spin_speed,
-                        )),
+                        cshoot::state::WALL_SPIN => {
+                            // A spin sweeps the ball only within the body's corner radius: close
+                            // in on the ball first, then spin.
+                            let touch = ctx.robot_size / 2.0 + ctx.ball_radius + 0.01;
+                            if ball.pos.distance(p.position()) > touch {
+                                Intent::GoTo {
+                                    target: ball.pos,
+                                    speed: 0.8,
+                                }
+                            } else {
+                                Intent::Wheels(crate::vss::spin_towards(
+                                    p.position(),
+                                    ball.pos,
+                                    fr.m(target) - ball.pos,
+                                    plays.spin_speed,
+                                ))
+                            }
+                        }
                         cshoot::state::SHOOT => Intent::Shoot {
                             ball: ball.pos,
                             target: fr.m(target),
@@ -676,6 +720,11 @@ impl Strategy for StbcTeam {
                     let t = (b.0 + zp.back_off * dx / n, b.1 + zp.back_off * dy / n);
                     (go(t, face_ball(t)), String::new())
                 }
+            };
+            let leaf = if unstick {
+                join_paths(&["Unstick".into(), leaf])
+            } else {
+                leaf
             };
             let path = join_paths(&[
                 "Stbc".into(),
@@ -863,7 +912,20 @@ mod tests {
         ];
         let d = ctx_run(StbcParams::default(), &robots, ball);
         assert!(d[2].state_path.contains("WallSpin"), "{}", d[2].state_path);
-        assert!(matches!(d[2].intent, Intent::Wheels(_)));
+        // 8.4 cm away: out of the body's sweep, it closes in on the ball first.
+        assert!(
+            matches!(d[2].intent, Intent::GoTo { target, .. } if target == ball),
+            "{:?}",
+            d[2].intent
+        );
+        // At the ball: the spin.
+        let close = [robots[0], (2, Vec2::new(0.25, -0.59), 0.0)];
+        let d = ctx_run(StbcParams::default(), &close, ball);
+        assert!(
+            matches!(d[2].intent, Intent::Wheels(_)),
+            "{:?}",
+            d[2].intent
+        );
         let t = ctx_run(StbcParams::thesis(), &robots, ball);
         assert!(!t[2].state_path.contains("WallSpin"), "{}", t[2].state_path);
     }

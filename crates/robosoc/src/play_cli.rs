@@ -52,6 +52,11 @@ pub enum ExperimentCommand {
         after_help = "Example:\n  robosoc experiment strength --home stbc --away chaser --seeds 40 --robot thesis --json"
     )]
     Strength(StrengthArgs),
+    /// Tune the stbc parameters by batch simulation (CMA-ES), checked on held-out seeds.
+    #[command(
+        after_help = "Example:\n  robosoc experiment tune --opponents chaser,vss --seeds 6 --generations 8 --out tuned.toml"
+    )]
+    Tune(TuneArgs),
     /// The stbc team's strategy time per frame on the 3 v 3 and 5 v 5 fields.
     #[command(after_help = "Example:\n  robosoc experiment timing --secs 60")]
     Timing(TimingArgs),
@@ -87,21 +92,9 @@ pub struct SavesArgs {
     json: bool,
 }
 
-/// `robosoc experiment strength`
+/// The match every strength or tuning match plays.
 #[derive(Args)]
-pub struct StrengthArgs {
-    /// Home team.
-    #[arg(long, default_value = "stbc", value_parser = robosoc_play::STRATEGY_NAMES)]
-    home: String,
-    /// Away team.
-    #[arg(long, default_value = "chaser", value_parser = robosoc_play::STRATEGY_NAMES)]
-    away: String,
-    /// Matches (seeds first-seed, first-seed + 1, …).
-    #[arg(long, default_value_t = 40)]
-    seeds: u64,
-    /// First seed.
-    #[arg(long, default_value_t = 1)]
-    first_seed: u64,
+pub struct SetupArgs {
     /// Game seconds per match, both halves together (each half is half of it, with the change
     /// of ends between).
     #[arg(long, default_value_t = 600.0)]
@@ -121,12 +114,6 @@ pub struct StrengthArgs {
     /// Probability that an object is missing from a frame.
     #[arg(long, value_name = "P")]
     drop: Option<f64>,
-    /// The home team's stbc parameter set (TOML).
-    #[arg(long, value_name = "FILE")]
-    home_params: Option<std::path::PathBuf>,
-    /// The away team's stbc parameter set (TOML).
-    #[arg(long, value_name = "FILE")]
-    away_params: Option<std::path::PathBuf>,
     /// Field preset.
     #[arg(long, default_value = "vsss-3v3")]
     field: String,
@@ -136,6 +123,68 @@ pub struct StrengthArgs {
     /// Configuration file (TOML) the matches start from.
     #[arg(long, value_name = "FILE")]
     config: Option<std::path::PathBuf>,
+}
+
+/// `robosoc experiment strength`
+#[derive(Args)]
+pub struct StrengthArgs {
+    /// Home team.
+    #[arg(long, default_value = "stbc", value_parser = robosoc_play::STRATEGY_NAMES)]
+    home: String,
+    /// Away team.
+    #[arg(long, default_value = "chaser", value_parser = robosoc_play::STRATEGY_NAMES)]
+    away: String,
+    /// Matches (seeds first-seed, first-seed + 1, …).
+    #[arg(long, default_value_t = 40)]
+    seeds: u64,
+    /// First seed.
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
+    /// The home team's stbc parameter set (TOML).
+    #[arg(long, value_name = "FILE")]
+    home_params: Option<std::path::PathBuf>,
+    /// The away team's stbc parameter set (TOML).
+    #[arg(long, value_name = "FILE")]
+    away_params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    setup: SetupArgs,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `robosoc experiment tune`
+#[derive(Args)]
+pub struct TuneArgs {
+    /// Opponents, comma-separated.
+    #[arg(long, default_value = "chaser,vss")]
+    opponents: String,
+    /// Training seeds per opponent that every candidate plays.
+    #[arg(long, default_value_t = 6)]
+    seeds: u64,
+    /// First training seed.
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
+    /// Held-out seeds per opponent for the final comparison with the defaults.
+    #[arg(long, default_value_t = 20)]
+    holdout_seeds: u64,
+    /// First held-out seed.
+    #[arg(long, default_value_t = 1001)]
+    holdout_first_seed: u64,
+    /// CMA-ES generations.
+    #[arg(long, default_value_t = 8)]
+    generations: usize,
+    /// Candidates per generation (0: CMA-ES's default for the number of parameters).
+    #[arg(long, default_value_t = 0)]
+    population: usize,
+    /// Seed of the search.
+    #[arg(long, default_value_t = 1)]
+    search_seed: u64,
+    /// Write the tuned parameter set here (TOML; play it with --home-params or --params).
+    #[arg(long, value_name = "FILE")]
+    out: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    setup: SetupArgs,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -187,10 +236,69 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
             crate::report::print_report(a.json, &r, ex::saves_text)
         }
         ExperimentCommand::Strength(a) => {
-            let cfg = strength_config(&a)?;
-            let r = robosoc_lab::strength::strength(&cfg, &a.robot, a.seeds, a.first_seed, a.jobs)
-                .map_err(Failure::usage)?;
+            let mut cfg = match_setup(&a.setup)?;
+            use robosoc_geom::Side;
+            use robosoc_runtime::config::read_params;
+            cfg.team_mut(Side::Home).strategy = a.home.clone();
+            cfg.team_mut(Side::Away).strategy = a.away.clone();
+            if let Some(p) = &a.home_params {
+                cfg.team_mut(Side::Home).params = Some(read_params(p)?);
+            }
+            if let Some(p) = &a.away_params {
+                cfg.team_mut(Side::Away).params = Some(read_params(p)?);
+            }
+            cfg.validate()?;
+            let r = robosoc_lab::strength::strength(
+                &cfg,
+                &a.setup.robot,
+                a.seeds,
+                a.first_seed,
+                a.setup.jobs,
+            )
+            .map_err(Failure::usage)?;
             crate::report::print_report(a.json, &r, robosoc_lab::strength::strength_text)
+        }
+        ExperimentCommand::Tune(a) => {
+            let opponents: Vec<String> = a
+                .opponents
+                .split(',')
+                .map(|s| s.trim().to_string())
+                .filter(|s| !s.is_empty())
+                .collect();
+            for o in &opponents {
+                if !robosoc_play::STRATEGY_NAMES.contains(&o.as_str()) {
+                    return Err(Failure::usage(format!(
+                        "--opponents: unknown team '{o}' (expected {})",
+                        robosoc_play::STRATEGY_NAMES.join(", ")
+                    )));
+                }
+            }
+            let cfg = match_setup(&a.setup)?;
+            let setup = robosoc_lab::tune::TuneSetup {
+                base: cfg,
+                opponents,
+                seeds: a.seeds,
+                first_seed: a.first_seed,
+                holdout_seeds: a.holdout_seeds,
+                holdout_first: a.holdout_first_seed,
+                generations: a.generations,
+                population: a.population,
+                search_seed: a.search_seed,
+                jobs: a.setup.jobs,
+            };
+            let r = robosoc_lab::tune::tune(&setup, |g| {
+                eprintln!(
+                    "generation {}: best {:+.2} goals a match, step {:.3}",
+                    g.generation, g.best, g.sigma
+                )
+            })
+            .map_err(Failure::usage)?;
+            if let Some(out) = &a.out {
+                std::fs::write(out, &r.tuned_toml).map_err(|e| {
+                    Failure::runtime(format!("cannot write {}: {e}", out.display()))
+                })?;
+            }
+            crate::report::print_report(a.json, &r, robosoc_lab::tune::tune_text)
         }
         ExperimentCommand::Timing(a) => {
             if !(a.secs.is_finite() && a.secs > 0.0) {
@@ -203,23 +311,14 @@ pub fn run_experiment(c: ExperimentCommand) -> Result<(), Failure> {
     }
 }
 
-/// The match configuration `experiment strength` plays: the file's (or the defaults), with
-/// the command line's teams, field, robot, rules, noise and length.
-fn strength_config(a: &StrengthArgs) -> Result<robosoc_runtime::config::MatchConfig, Failure> {
-    use robosoc_geom::Side;
-    use robosoc_runtime::config::{read_params, robot_profile, MatchConfig};
+/// The match configuration `experiment strength` and `experiment tune` play: the file's (or
+/// the defaults), with the command line's field, robot, rules, noise and length.
+fn match_setup(a: &SetupArgs) -> Result<robosoc_runtime::config::MatchConfig, Failure> {
+    use robosoc_runtime::config::{robot_profile, MatchConfig};
     let mut cfg = match &a.config {
         Some(p) => MatchConfig::load(p)?,
         None => MatchConfig::default(),
     };
-    cfg.team_mut(Side::Home).strategy = a.home.clone();
-    cfg.team_mut(Side::Away).strategy = a.away.clone();
-    if let Some(p) = &a.home_params {
-        cfg.team_mut(Side::Home).params = Some(read_params(p)?);
-    }
-    if let Some(p) = &a.away_params {
-        cfg.team_mut(Side::Away).params = Some(read_params(p)?);
-    }
     cfg.field_preset = a.field.clone();
     cfg.field = None;
     if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 7200.0) {

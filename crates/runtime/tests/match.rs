@@ -306,9 +306,11 @@ fn parameter_sets_load_from_toml_and_change_while_the_match_runs() {
 #[test]
 fn stbc_whole_match_invariants_one_kicker_and_keeper_in_its_area() {
     let mut total_cleared = 0;
-    for seed in [1, 2] {
+    // The thesis's team and ours; ours lets the nearest robot join a kicker at a ball that has
+    // stayed slow (Unstick), which is the one exception to one kicker.
+    for (seed, team) in [(1, "stbc"), (2, "stbc"), (1, "stbc-thesis")] {
         let mut cfg = config(seed, 120.0);
-        cfg.teams[0].strategy = "stbc".into();
+        cfg.teams[0].strategy = team.into();
         let field = cfg.field_geometry().unwrap();
         let size = cfg.physics.robot.size;
         let mut m = Match::new(cfg).unwrap();
@@ -320,7 +322,7 @@ fn stbc_whole_match_invariants_one_kicker_and_keeper_in_its_area() {
             let home: Vec<_> = f.commands.iter().filter(|c| c.team == 1).collect();
             let kickers = home
                 .iter()
-                .filter(|c| c.state_path.contains("/CShoot"))
+                .filter(|c| c.state_path.contains("/CShoot") && !c.state_path.contains("/Unstick"))
                 .count();
             if kickers > 1 {
                 two_kickers += 1;
@@ -356,11 +358,11 @@ fn stbc_whole_match_invariants_one_kicker_and_keeper_in_its_area() {
         assert_eq!(frames, 7200);
         assert_eq!(
             two_kickers, 0,
-            "seed {seed}: frames with two robots in CShoot"
+            "{team} seed {seed}: frames with two robots in CShoot"
         );
         assert_eq!(
             outside, 0,
-            "seed {seed}: the keeper left its area outside Clear Ball"
+            "{team} seed {seed}: the keeper left its area outside Clear Ball"
         );
         total_cleared += cleared;
     }
