@@ -44,6 +44,11 @@ pub struct MatchResult {
     pub free_balls: u32,
     /// Penalties awarded.
     pub penalties: u32,
+    /// Penalties converted by (home, away): a goal by the kicking team within 10 s of the
+    /// award, before any other set piece.
+    pub penalty_goals: (u32, u32),
+    /// Penalties awarded to (home, away).
+    pub penalties_for: (u32, u32),
     /// Every goal.
     pub goals: Vec<GoalRecord>,
     /// The most role flips per minute of one home field robot.
@@ -115,6 +120,10 @@ pub struct StrengthReport {
     pub home_credits: GoalCredits,
     /// Away goals by last touch.
     pub away_credits: GoalCredits,
+    /// Penalties (awarded, converted) for the home team, all matches.
+    pub home_penalties: (u32, u32),
+    /// The same for the away team.
+    pub away_penalties: (u32, u32),
     /// The most role flips per minute of any home field robot in any match.
     pub home_max_role_flips_per_min: f64,
     /// The same for the away team.
@@ -159,7 +168,28 @@ pub fn play_one(cfg: MatchConfig) -> crate::Result<MatchResult> {
     };
     let mut goals = Vec::new();
     let (mut free_balls, mut penalties) = (0, 0);
+    let (mut penalty_goals, mut penalties_for) = ((0, 0), (0, 0));
+    let mut pending: Option<(Side, f64)> = None;
+    let bump = |t: &mut (u32, u32), s: Side| match s {
+        Side::Home => t.0 += 1,
+        Side::Away => t.1 += 1,
+    };
     for e in m.events() {
+        match e.kind {
+            RefereeEventKind::Penalty { kicker } => {
+                bump(&mut penalties_for, kicker);
+                pending = Some((kicker, e.time));
+            }
+            RefereeEventKind::Goal { scorer, .. } => {
+                if let Some((k, t)) = pending.take() {
+                    if k == scorer && e.time - t <= 10.0 {
+                        bump(&mut penalty_goals, scorer);
+                    }
+                }
+            }
+            ref k if k.is_set_piece() => pending = None,
+            _ => {}
+        }
         match e.kind {
             RefereeEventKind::Goal { scorer, credit } => goals.push(GoalRecord {
                 time: e.time,
@@ -186,6 +216,8 @@ pub fn play_one(cfg: MatchConfig) -> crate::Result<MatchResult> {
         slow_share: c.slow_s / play,
         free_balls,
         penalties,
+        penalty_goals,
+        penalties_for,
         goals,
         home_role_flips_per_min: flips(true),
         away_role_flips_per_min: flips(false),
@@ -319,6 +351,14 @@ pub fn report(base: &MatchConfig, robot: &str, matches: Vec<MatchResult>) -> Str
         goal_difference_se: (var / n).sqrt(),
         stuck_share: mean(|m| m.stuck_share),
         slow_share: mean(|m| m.slow_share),
+        home_penalties: (
+            matches.iter().map(|m| m.penalties_for.0).sum(),
+            matches.iter().map(|m| m.penalty_goals.0).sum(),
+        ),
+        away_penalties: (
+            matches.iter().map(|m| m.penalties_for.1).sum(),
+            matches.iter().map(|m| m.penalty_goals.1).sum(),
+        ),
         home_credits: credits(&matches, "home"),
         away_credits: credits(&matches, "away"),
         home_max_role_flips_per_min: max(|m| m.home_role_flips_per_min),
@@ -368,6 +408,15 @@ pub fn strength_text(r: &StrengthReport) -> String {
         r.slow_share * 100.0,
         r.home_max_role_flips_per_min,
         r.away_max_role_flips_per_min
+    ));
+    s.push_str(&format!(
+        "penalties converted: {} {} of {}, {} {} of {}\n",
+        r.home,
+        r.home_penalties.1,
+        r.home_penalties.0,
+        r.away,
+        r.away_penalties.1,
+        r.away_penalties.0
     ));
     for (name, c) in [(&r.home, r.home_credits), (&r.away, r.away_credits)] {
         s.push_str(&format!(
@@ -435,6 +484,8 @@ mod tests {
             slow_share: 0.0,
             free_balls: 0,
             penalties: 0,
+            penalty_goals: (0, 0),
+            penalties_for: (0, 0),
             goals: Vec::new(),
             home_role_flips_per_min: 0.0,
             away_role_flips_per_min: 0.0,

@@ -39,14 +39,16 @@ pub struct RoleSettings {
 
 impl Default for RoleSettings {
     fn default() -> Self {
+        // robosoc's stbc, tuned (`experiment tune`, BENCHMARKS.md): the thesis's GUI default
+        // for the attack line is 60 %.
         RoleSettings {
-            attack_line_pct: 60.0,
+            attack_line_pct: 48.6,
             dd_line_cm: None,
             overlap_pct: 5.0,
             sensor_hysteresis_cm: 3.0,
             behavioural_hysteresis_cm: 5.0,
-            swap_hysteresis_cm: 10.0,
-            min_role_s: 3.0,
+            swap_hysteresis_cm: 8.0,
+            min_role_s: 4.8,
         }
     }
 }
@@ -187,6 +189,10 @@ pub struct PlaySettings {
     /// Unstick: a ball slower than VSSReferee's 0.1 m/s for this long (s) is played by the
     /// nearest field robot whatever its zone, before the stuck-ball rule stops play (0 = off).
     pub unstick_s: f64,
+    /// Our penalty is aimed to the side of the goal away from their keeper, not at its centre.
+    pub penalty_corner: bool,
+    /// How far from the goal centre (cm) that aim is (at most 6 cm inside the post).
+    pub penalty_aim_cm: f64,
 }
 
 impl Default for PlaySettings {
@@ -195,11 +201,13 @@ impl Default for PlaySettings {
             wall_play: true,
             support: false,
             keeper_clear: true,
-            spin_speed: 1.2,
-            wall_margin_cm: 8.0,
-            spin_reach_cm: 9.0,
+            spin_speed: 1.6,
+            wall_margin_cm: 7.7,
+            spin_reach_cm: 7.8,
             support_distance_cm: 30.0,
-            unstick_s: 1.5,
+            unstick_s: 0.3,
+            penalty_corner: true,
+            penalty_aim_cm: 5.0,
         }
     }
 }
@@ -212,6 +220,11 @@ impl PlaySettings {
             support: false,
             keeper_clear: false,
             unstick_s: 0.0,
+            penalty_corner: false,
+            // The hand-set values before tuning (unused while the plays are off).
+            spin_speed: 1.2,
+            wall_margin_cm: 8.0,
+            spin_reach_cm: 9.0,
             ..PlaySettings::default()
         }
     }
@@ -242,17 +255,27 @@ pub struct StbcParams {
 }
 
 /// robosoc's `stbc`: the thesis's team with the additions that measured better (BENCHMARKS.md,
-/// issue 18): wall play, the keeper's spin clear, and role hysteresis (10 cm on who covers the
-/// upper half, each role kept at least 3 s). A line left out of a TOML set takes these values;
-/// [`StbcParams::thesis`] is the thesis's team.
+/// issue 18) — wall play, the keeper's spin clear, unstick, the penalty plan, role hysteresis —
+/// and the values `experiment tune` found (examples/stbc-tuned.toml). A line left out of a TOML
+/// set takes these values, except a back-off distance left out of a [defence] or [offence]
+/// table given in the file, which is the thesis's 20 cm; [`StbcParams::thesis`] is the thesis's
+/// team.
 impl Default for StbcParams {
     fn default() -> Self {
         StbcParams {
             name: "default".into(),
             goalie: GoalieParams::default(),
             roles: RoleSettings::default(),
-            defence: ZoneSettings::default(),
-            offence: ZoneSettings::default(),
+            // Tuned: the back-off robot stays close (the thesis's 20 cm when a [defence] or
+            // [offence] table leaves the line out).
+            defence: ZoneSettings {
+                back_off_cm: Some(8.0),
+                ..ZoneSettings::default()
+            },
+            offence: ZoneSettings {
+                back_off_cm: Some(12.2),
+                ..ZoneSettings::default()
+            },
             formation: FormationSettings::default(),
             avoid: AvoidSettings::default(),
             shoot: ShootSettings::default(),
@@ -277,10 +300,13 @@ impl StbcParams {
         StbcParams {
             name: "thesis".into(),
             roles: RoleSettings {
+                attack_line_pct: 60.0,
                 swap_hysteresis_cm: 0.0,
                 min_role_s: 0.0,
                 ..RoleSettings::default()
             },
+            defence: ZoneSettings::default(),
+            offence: ZoneSettings::default(),
             plays: PlaySettings::off(),
             ..StbcParams::default()
         }
@@ -382,6 +408,7 @@ impl StbcParams {
             ("plays.wall_margin_cm", self.plays.wall_margin_cm, false),
             ("plays.spin_reach_cm", self.plays.spin_reach_cm, false),
             ("plays.unstick_s", self.plays.unstick_s, false),
+            ("plays.penalty_aim_cm", self.plays.penalty_aim_cm, false),
             (
                 "plays.support_distance_cm",
                 self.plays.support_distance_cm,
@@ -445,8 +472,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_resolve_to_the_specs_gui_defaults_on_both_presets() {
-        let p = StbcParams::default();
+    fn the_thesis_set_resolves_to_the_specs_gui_defaults_on_both_presets() {
+        let p = StbcParams::thesis();
         let a = p.resolve(150.0, 130.0);
         assert!((a.roles.x_a - 90.0).abs() < 1e-9);
         assert!((a.roles.x_d - 35.0).abs() < 1e-9);
@@ -462,8 +489,14 @@ mod tests {
 
     #[test]
     fn toml_round_trip_and_partial_sets() {
-        let p = StbcParams::default();
-        assert_eq!(StbcParams::from_toml(&p.to_toml()).unwrap(), p);
+        for p in [StbcParams::default(), StbcParams::thesis()] {
+            assert_eq!(StbcParams::from_toml(&p.to_toml()).unwrap(), p);
+        }
+        // A set that says nothing is robosoc's stbc.
+        assert_eq!(
+            StbcParams::from_toml("").unwrap().plays,
+            StbcParams::default().plays
+        );
         let q = StbcParams::from_toml(
             "name = \"aggressive\"\n[goalie]\nmode = \"aggressive\"\n[roles]\nattack_line_pct = 50\n[offence]\nback_off_cm = 30\n",
         )
@@ -471,7 +504,25 @@ mod tests {
         assert_eq!(q.goalie.mode, crate::goalie::GoalieMode::Aggressive);
         let r = q.resolve(150.0, 130.0);
         assert_eq!((r.roles.x_a, r.offence.back_off), (75.0, 30.0));
-        assert_eq!(r.defence.back_off, 20.0);
+        // No [defence] table: robosoc's tuned 8 cm; the thesis's is 20.
+        assert_eq!(r.defence.back_off, 8.0);
+        assert_eq!(
+            StbcParams::thesis().resolve(150.0, 130.0).defence.back_off,
+            20.0
+        );
+    }
+
+    /// examples/stbc-params.toml plays the thesis's team (every GUI control at its thesis
+    /// value, robosoc's additions off).
+    #[test]
+    fn the_example_set_is_the_thesis_team() {
+        let p = StbcParams::from_toml(include_str!("../../../examples/stbc-params.toml")).unwrap();
+        let t = StbcParams::thesis();
+        for (l, w) in [(150.0, 130.0), (220.0, 180.0)] {
+            assert_eq!(p.resolve(l, w), t.resolve(l, w));
+        }
+        assert_eq!((p.plays, p.shoot, &p.goalie), (t.plays, t.shoot, &t.goalie));
+        StbcParams::from_toml(include_str!("../../../examples/stbc-tuned.toml")).unwrap();
     }
 
     #[test]

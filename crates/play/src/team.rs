@@ -54,6 +54,28 @@ pub struct StbcTeam {
     penalty: Option<(Option<(f64, f64)>, u32)>,
     /// Since when the ball has been slower than [`SLOW_BALL`] (s).
     slow_since: Option<f64>,
+    /// Our penalty kick, as `penalty`: (ball mark in cm, frames since the award).
+    penalty_kick: Option<(Option<(f64, f64)>, u32)>,
+}
+
+/// A penalty is aimed at least this far inside the post (cm).
+const PENALTY_POST_MARGIN: f64 = 6.0;
+
+/// Counts a set piece's frames from its award until the kick is taken (the ball 30 cm off its
+/// mark) or 5 s have passed; true while it lasts.
+fn set_piece_running(state: &mut Option<(Option<(f64, f64)>, u32)>, b: (f64, f64)) -> bool {
+    match state {
+        Some((mark, frames)) => {
+            let m = *mark.get_or_insert(b);
+            *frames += 1;
+            let taken = (b.0 - m.0).hypot(b.1 - m.1) > 30.0 || *frames > 300;
+            if taken {
+                *state = None;
+            }
+            !taken
+        }
+        None => false,
+    }
 }
 
 /// VSSReferee's stuck-ball speed (m/s): the ball at or below it counts towards a free ball.
@@ -77,6 +99,7 @@ impl StbcTeam {
             robots: Vec::new(),
             penalty: None,
             slow_since: None,
+            penalty_kick: None,
         }
     }
 
@@ -181,11 +204,14 @@ impl Strategy for StbcTeam {
         self.upper.clear();
         self.penalty = None;
         self.slow_since = None;
+        self.penalty_kick = None;
     }
 
     fn on_event(&mut self, event: GameEvent) {
-        if let GameEvent::Penalty { ours: false } = event {
-            self.penalty = Some((None, 0));
+        match event {
+            GameEvent::Penalty { ours: false } => self.penalty = Some((None, 0)),
+            GameEvent::Penalty { ours: true } => self.penalty_kick = Some((None, 0)),
+            _ => {}
         }
     }
 
@@ -233,17 +259,37 @@ impl Strategy for StbcTeam {
         }
         let slow_for = now - *self.slow_since.get_or_insert(now);
         // Penalty mode lasts until the kick is taken (the ball 30 cm off its mark) or 5 s.
-        let penalty_against = match &mut self.penalty {
-            Some((mark, frames)) => {
-                let m = *mark.get_or_insert(b);
-                *frames += 1;
-                let taken = (b.0 - m.0).hypot(b.1 - m.1) > 30.0 || *frames > 300;
-                if taken {
-                    self.penalty = None;
-                }
-                !taken
-            }
-            None => false,
+        let penalty_against = set_piece_running(&mut self.penalty, b);
+        // Our penalty (robosoc's plan): aimed to the side away from their keeper, the opponent
+        // nearest their goal — the centre of the goal is where a keeper stands.
+        let penalty_ours = set_piece_running(&mut self.penalty_kick, b);
+        let target = if penalty_ours && plays.penalty_corner {
+            let goal = Vec2::new(f.length / 2.0, 0.0);
+            let keeper_y = ctx
+                .world
+                .robots
+                .iter()
+                .filter(|r| r.id.side != ctx.side)
+                .min_by(|a, b| {
+                    a.pose
+                        .position()
+                        .distance(goal)
+                        .total_cmp(&b.pose.position().distance(goal))
+                })
+                .map_or(y_half, |r| fr.cm(r.pose.position()).1);
+            let off = plays
+                .penalty_aim_cm
+                .min(f.goal_width * 50.0 - PENALTY_POST_MARGIN);
+            (
+                length,
+                if keeper_y >= y_half {
+                    y_half - off
+                } else {
+                    y_half + off
+                },
+            )
+        } else {
+            target
         };
         let bv = (ball.vel.x * 100.0 * FRAME_DT, ball.vel.y * 100.0 * FRAME_DT);
         let pose = |id: RobotId| ctx.world.robot(id).map(|r| r.pose);
@@ -908,11 +954,11 @@ mod tests {
         let robots = [
             (0, Vec2::new(-0.68, 0.0), FRAC_PI_2),
             // Robot 1 unseen: robot 2 is the only field robot.
-            (2, Vec2::new(0.22, -0.60), 0.0),
+            (2, Vec2::new(0.235, -0.60), 0.0),
         ];
         let d = ctx_run(StbcParams::default(), &robots, ball);
         assert!(d[2].state_path.contains("WallSpin"), "{}", d[2].state_path);
-        // 8.4 cm away: out of the body's sweep, it closes in on the ball first.
+        // 7.0 cm away: out of the body's sweep, it closes in on the ball first.
         assert!(
             matches!(d[2].intent, Intent::GoTo { target, .. } if target == ball),
             "{:?}",
@@ -928,5 +974,54 @@ mod tests {
         );
         let t = ctx_run(StbcParams::thesis(), &robots, ball);
         assert!(!t[2].state_path.contains("WallSpin"), "{}", t[2].state_path);
+    }
+
+    /// Our penalty: the kick is aimed to the side of the goal away from their keeper (robosoc's
+    /// plan), where the thesis's team aims at the goal centre.
+    #[test]
+    fn our_penalty_is_aimed_away_from_their_keeper() {
+        let field = FieldPreset::Vsss3v3.geometry();
+        let ball = Vec2::new(0.375, 0.0);
+        let mut w = world(
+            &[
+                (0, Vec2::new(-0.68, 0.0), FRAC_PI_2),
+                (1, Vec2::new(0.30, 0.01), -0.1),
+                (2, Vec2::new(-0.3, -0.3), 0.0),
+            ],
+            ball,
+        );
+        // Their keeper a little above the goal centre.
+        let mut keeper = w.robots[0];
+        keeper.id = RobotId::new(Side::Away, 0);
+        keeper.pose = Pose::new(0.70, 0.05, FRAC_PI_2);
+        w.robots.push(keeper);
+        let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
+        let ctx = TeamContext {
+            side: Side::Home,
+            world: &w,
+            field: &field,
+            robots: &ids,
+            robot_size: 0.075,
+            ball_radius: 0.021,
+        };
+        let aim = |params: StbcParams| {
+            let mut team = StbcTeam::new(params);
+            team.on_event(GameEvent::Penalty { ours: true });
+            let mut target = None;
+            for _ in 0..10 {
+                for d in team.decide(&ctx) {
+                    if let Intent::Shoot { target: t, .. } = d.intent {
+                        target = Some(t);
+                    }
+                }
+            }
+            target.expect("a shot")
+        };
+        let ours = aim(StbcParams::default());
+        assert!((ours.x - 0.75).abs() < 1e-9, "{ours:?}");
+        // 5 cm below the centre (plays.penalty_aim_cm): wider aims missed on the thesis's plant.
+        assert!((ours.y - -0.05).abs() < 1e-9, "below the centre: {ours:?}");
+        let thesis = aim(StbcParams::thesis());
+        assert!(thesis.y.abs() < 1e-9, "{thesis:?}");
     }
 }

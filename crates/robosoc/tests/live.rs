@@ -484,12 +484,13 @@ async fn regions_after(ws: &mut Ws, after: u64) -> Vec<String> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn moving_the_attack_line_changes_role_selection() {
-    // Ball on the centre spot (75 cm from the home goal line): with the attack line at 60 %
-    // (90 cm) the ball is in the middle regions; at 30 % (45 cm) it is in AA (Table 4.5).
+    // Ball on the centre spot (75 cm from the home goal line): with the thesis's attack line
+    // at 60 % (90 cm) the ball is in the middle regions; at 30 % (45 cm) it is in AA (Table
+    // 4.5). (robosoc's tuned stbc has its line at 48.6 %, already behind the centre spot.)
     let srv = start(&[
         "match",
         "--home",
-        "stbc",
+        "stbc-thesis",
         "--away",
         "idle",
         "--duration",
