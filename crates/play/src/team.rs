@@ -365,9 +365,25 @@ impl Strategy for StbcTeam {
                     let at_body = ball.pos.distance(kp.position())
                         < ctx.robot_size / 2.0 + ctx.ball_radius + 0.025;
                     let calm = ball.vel.norm() < 0.3 || ball.vel.x > 0.0;
-                    let (intent, path) = if plays.keeper_clear
+                    // A ball between the keeper and its goal line: any drive along the line
+                    // would push it in, so the keeper lets a moving ball come to it, goes to a
+                    // still one, and spins it out at its body.
+                    let behind = ball.pos.x < kp.x - 0.01 && ball.pos.distance(kp.position()) < 0.2;
+                    let (intent, path) = if plays.keeper_clear && behind && !at_body {
+                        if ball.vel.norm() < SLOW_BALL {
+                            (
+                                Intent::GoTo {
+                                    target: ball.pos,
+                                    speed: 0.4,
+                                },
+                                format!("{path}/BallBehind/Fetch"),
+                            )
+                        } else {
+                            (Intent::Stop, format!("{path}/BallBehind/Wait"))
+                        }
+                    } else if plays.keeper_clear
                         && at_body
-                        && calm
+                        && (calm || behind)
                         && ball.pos.x < -f.half_length() + 0.4
                     {
                         (
@@ -1023,5 +1039,52 @@ mod tests {
         assert!((ours.y - -0.05).abs() < 1e-9, "below the centre: {ours:?}");
         let thesis = aim(StbcParams::thesis());
         assert!(thesis.y.abs() < 1e-9, "{thesis:?}");
+    }
+
+    /// A ball between the keeper and its goal line: a moving one is waited for, a still one
+    /// fetched (slowly), never swept along the line into the goal.
+    #[test]
+    fn a_ball_behind_the_keeper_is_waited_for_or_fetched() {
+        let robots = [
+            (0, Vec2::new(-0.66, -0.10), FRAC_PI_2),
+            (1, Vec2::new(0.2, 0.3), 0.0),
+            (2, Vec2::new(0.2, -0.3), 0.0),
+        ];
+        let ball = Vec2::new(-0.72, 0.0);
+        let still = ctx_run(StbcParams::default(), &robots, ball);
+        assert!(
+            still[0].state_path.ends_with("BallBehind/Fetch"),
+            "{}",
+            still[0].state_path
+        );
+        assert!(
+            matches!(still[0].intent, Intent::GoTo { target, speed } if target == ball && speed <= 0.5)
+        );
+        // Rolling along the line: wait.
+        let field = FieldPreset::Vsss3v3.geometry();
+        let mut w = world(&robots, ball);
+        w.ball.as_mut().unwrap().vel = Vec2::new(0.0, -0.5);
+        let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
+        let ctx = TeamContext {
+            side: Side::Home,
+            world: &w,
+            field: &field,
+            robots: &ids,
+            robot_size: 0.075,
+            ball_radius: 0.021,
+        };
+        let d = StbcTeam::new(StbcParams::default()).decide(&ctx);
+        assert!(
+            d[0].state_path.ends_with("BallBehind/Wait"),
+            "{}",
+            d[0].state_path
+        );
+        assert_eq!(d[0].intent, Intent::Stop);
+        let t = StbcTeam::new(StbcParams::thesis()).decide(&ctx);
+        assert!(
+            !t[0].state_path.contains("BallBehind"),
+            "{}",
+            t[0].state_path
+        );
     }
 }
