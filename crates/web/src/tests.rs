@@ -124,8 +124,11 @@ fn get(addr: SocketAddr, path: &str) -> (u16, String) {
 
 #[test]
 fn the_server_answers_pages_and_api_and_a_live_feed_grows_the_match() {
+    // A live match in progress: `recorded` data is finished, which let the wait below end
+    // before the feeder had appended anything (it failed under load, issue 19's D15).
     let shared: Shared = Arc::new(RwLock::new(ReplayData {
         live: true,
+        finished: false,
         ..data(&[0, 1, 2])
     }));
     let srv = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis), None).unwrap();
@@ -140,6 +143,7 @@ fn the_server_answers_pages_and_api_and_a_live_feed_grows_the_match() {
     let m: Value = serde_json::from_str(&meta).unwrap();
     assert_eq!(m["last"], 2);
     assert_eq!(m["live"], true);
+    assert_eq!(m["finished"], false);
     assert_eq!(get(a, "/api/frames?from=zz").0, 400);
     assert_eq!(get(a, "/api/chart").0, 400);
     assert_eq!(get(a, "/api/chart?chart=pie").1, "<svg>pie</svg>");
