@@ -6,7 +6,8 @@
 //! opponents and reference points: [`Chaser`] (keeper follows the ball on its goal line, field
 //! players drive at the ball and push it towards the opponent goal) and [`Idle`] (everyone
 //! stands still), and a stronger one, [`vss`] (two strikers on univector fields and a keeper
-//! that clears to the side, from the public description of strong VSSS teams). [`stbc`] is the thesis's State Transition Based Control engine [§4.1–4.2]
+//! that clears to the side, from the public description of strong VSSS teams). [`stbc`] is the
+//! thesis's State Transition Based Control engine [§4.1–4.2]
 //! (state tables, sensor and behavioural hysteresis, hierarchy with sub-state reset, state
 //! paths and transition counts) on which the thesis's team is being built; [`goalie`] is the
 //! Appendix A goalkeeper on it (transition tables G1–G20, timer C1–C4 and targets T1–T16 of
@@ -17,7 +18,10 @@
 //! about-turn (Tables 4.8–4.10; rows Q1–Q2, M1–M5, A1–A6), and [`avoid`] obstacle avoidance by side
 //! positions (Fig 4.17; rows V1–V4), and [`placement`] the group auto placement (Table 4.7; rows
 //! P1–P3) that drives the referee's set pieces, and [`setpiece`] the set-piece positions it
-//! drives to (also the answer to an outside referee). [`StbcTeam`] (`stbc`) wires them into a team.
+//! drives to (also the answer to an outside referee). [`StbcTeam`] wires them into a team:
+//! `stbc-thesis` plays the thesis's team ([`StbcParams::thesis`]); `stbc` adds robosoc's plays
+//! (wall spin as CShoot's WallSpin state W1–W4, the keeper's spin clear and ball-behind rule,
+//! unstick, the penalty aim, role hysteresis) with the values `robosoc experiment tune` found.
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
