@@ -320,7 +320,8 @@ try {
     await ctl.waitForFunction(() => document.getElementById('panel-role').textContent.startsWith('controller'));
     await spec.waitForFunction(() => document.getElementById('panel-role').textContent.startsWith('spectator'));
     const slider = '#slider-roles-attack_line_pct';
-    assert.equal(await ctl.inputValue(slider), '60');
+    // stbc's tuned attack line, 48.6 %, on a slider in steps of 1.
+    assert.equal(await ctl.inputValue(slider), '49');
     assert.equal(await spec.isDisabled(slider), true, 'the spectator cannot move the slider');
     assert.equal(await ctl.isDisabled(slider), false);
     // The spectator's live view is drawn from the WebSocket stream.
