@@ -193,11 +193,11 @@ pub fn play_one(cfg: MatchConfig) -> crate::Result<MatchResult> {
         match e.kind {
             RefereeEventKind::Goal { scorer, credit } => goals.push(GoalRecord {
                 time: e.time,
-                scorer: side_name(scorer).into(),
+                scorer: scorer.name().into(),
                 credit: credit.name().into(),
                 last_touch: credit
                     .last_robot()
-                    .map(|r| format!("{}{}", side_name(r.side), r.number)),
+                    .map(|r| format!("{}{}", r.side.name(), r.number)),
             }),
             RefereeEventKind::FreeBall { .. } => free_balls += 1,
             RefereeEventKind::Penalty { .. } => penalties += 1,
@@ -222,13 +222,6 @@ pub fn play_one(cfg: MatchConfig) -> crate::Result<MatchResult> {
         home_role_flips_per_min: flips(true),
         away_role_flips_per_min: flips(false),
     })
-}
-
-fn side_name(s: Side) -> &'static str {
-    match s {
-        Side::Home => "home",
-        Side::Away => "away",
-    }
 }
 
 /// Plays `seeds` matches from seed `first` on `jobs` threads (0: every core). Each match is
@@ -313,6 +306,18 @@ fn credits(matches: &[MatchResult], side: &str) -> GoalCredits {
     c
 }
 
+/// The mean of `values` and its standard error (sample variance over n − 1).
+pub fn mean_se(values: &[f64]) -> (f64, f64) {
+    let n = values.len().max(1) as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = if values.len() > 1 {
+        values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, (var / n).sqrt())
+}
+
 /// Sums up matches into a report.
 pub fn report(base: &MatchConfig, robot: &str, matches: Vec<MatchResult>) -> StrengthReport {
     let n = matches.len().max(1) as f64;
@@ -320,16 +325,11 @@ pub fn report(base: &MatchConfig, robot: &str, matches: Vec<MatchResult>) -> Str
     let draws = matches.iter().filter(|r| r.home == r.away).count() as u32;
     let gf = matches.iter().map(|r| r.home as f64).sum::<f64>() / n;
     let ga = matches.iter().map(|r| r.away as f64).sum::<f64>() / n;
-    let gd = gf - ga;
-    let var = if matches.len() > 1 {
-        matches
-            .iter()
-            .map(|r| (r.home as f64 - r.away as f64 - gd).powi(2))
-            .sum::<f64>()
-            / (n - 1.0)
-    } else {
-        0.0
-    };
+    let diffs: Vec<f64> = matches
+        .iter()
+        .map(|r| r.home as f64 - r.away as f64)
+        .collect();
+    let (gd, gd_se) = mean_se(&diffs);
     let mean = |f: fn(&MatchResult) -> f64| matches.iter().map(f).sum::<f64>() / n;
     let max = |f: fn(&MatchResult) -> f64| matches.iter().map(f).fold(0.0, f64::max);
     let ideal = &base.vision.ideal;
@@ -348,7 +348,7 @@ pub fn report(base: &MatchConfig, robot: &str, matches: Vec<MatchResult>) -> Str
         goals_for: gf,
         goals_against: ga,
         goal_difference: gd,
-        goal_difference_se: (var / n).sqrt(),
+        goal_difference_se: gd_se,
         stuck_share: mean(|m| m.stuck_share),
         slow_share: mean(|m| m.slow_share),
         home_penalties: (

@@ -209,18 +209,12 @@ fn score(
         per_opponent.push((opp.clone(), gd.iter().sum::<f64>() / gd.len().max(1) as f64));
         all.extend(gd);
     }
-    let n = all.len().max(1) as f64;
-    let mean = all.iter().sum::<f64>() / n;
-    let var = if all.len() > 1 {
-        all.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / (n - 1.0)
-    } else {
-        0.0
-    };
+    let (mean, se) = crate::strength::mean_se(&all);
     Ok(Score {
         goal_difference: mean,
-        se: (var / n).sqrt(),
+        se,
         per_opponent,
-        stuck_share: stuck / n,
+        stuck_share: stuck / all.len().max(1) as f64,
     })
 }
 

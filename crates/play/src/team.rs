@@ -150,7 +150,7 @@ impl Frame {
 }
 
 /// The heading of ±90° nearer the robot's (the keeper is symmetric).
-fn keeper_heading(theta: f64) -> f64 {
+pub(crate) fn keeper_heading(theta: f64) -> f64 {
     if normalize_angle(theta - FRAC_PI_2).abs() <= FRAC_PI_2 {
         FRAC_PI_2
     } else {

@@ -16,7 +16,6 @@
 
 use robosoc_geom::{normalize_angle, RobotId, Vec2, WheelSpeeds};
 use robosoc_motion::Intent;
-use std::f64::consts::FRAC_PI_2;
 
 use crate::strategy::{Strategy, TeamContext};
 use robosoc_types::Decision;
@@ -83,14 +82,7 @@ pub fn spin_towards(me: Vec2, ball: Vec2, towards: Vec2, speed: f64) -> WheelSpe
     WheelSpeeds::new(-s * speed, s * speed)
 }
 
-/// The nearer of ±90°, the keeper's axis (it slides along the goal line both ways).
-fn keeper_heading(theta: f64) -> f64 {
-    if normalize_angle(theta - FRAC_PI_2).abs() <= FRAC_PI_2 {
-        FRAC_PI_2
-    } else {
-        -FRAC_PI_2
-    }
-}
+use crate::team::keeper_heading;
 
 impl Vss {
     fn keeper(
@@ -337,6 +329,7 @@ mod tests {
     use super::*;
     use robosoc_geom::{FieldPreset, Pose, Side};
     use robosoc_track::{TrackedBall, TrackedRobot, TrackedWorld};
+    use std::f64::consts::FRAC_PI_2;
 
     fn decide(robots: &[(u8, Vec2, f64)], ball: Vec2, vel: Vec2) -> Vec<Decision> {
         let w = TrackedWorld {

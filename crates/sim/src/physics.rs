@@ -496,7 +496,7 @@ impl Simulator {
 
     /// A team's latest touch of the ball since it was placed.
     pub fn team_touch(&self, side: Side) -> Option<Touch> {
-        self.touches[side_index(side)]
+        self.touches[crate::rules::idx(side)]
     }
 
     /// Records which robots touch the ball after a physics step: the ball's centre within
@@ -519,7 +519,7 @@ impl Simulator {
             if outside.norm() > reach {
                 continue;
             }
-            let slot = &mut self.touches[side_index(r.id.side)];
+            let slot = &mut self.touches[crate::rules::idx(r.id.side)];
             *slot = match *slot {
                 Some(t) if t.robot == r.id && t.last + 1 >= frame => {
                     Some(Touch { last: frame, ..t })
@@ -735,12 +735,5 @@ fn finite_or_zero(v: f64) -> f64 {
         v
     } else {
         0.0
-    }
-}
-
-fn side_index(side: Side) -> usize {
-    match side {
-        Side::Home => 0,
-        Side::Away => 1,
     }
 }

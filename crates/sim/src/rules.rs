@@ -104,7 +104,8 @@ pub struct Rules {
     two_attackers: [Option<f64>; 2],
 }
 
-fn idx(s: Side) -> usize {
+/// A team's slot in per-team arrays (home, away).
+pub(crate) fn idx(s: Side) -> usize {
     match s {
         Side::Home => 0,
         Side::Away => 1,
