@@ -32,6 +32,7 @@ pub mod cshoot;
 mod error;
 pub mod formation;
 pub mod goalie;
+pub mod moves;
 pub mod params;
 pub mod placement;
 pub mod roles;

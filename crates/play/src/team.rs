@@ -21,6 +21,7 @@
 
 use crate::cshoot::{self, behind_position, shoot_inputs};
 use crate::goalie::{Goalie, GoalieCommand, GoalieField, GoalieInput, GoalieParams};
+use crate::moves::{keeper_heading, spin_towards};
 use crate::params::{Approach, StbcParams};
 use crate::roles::{Role, RoleSelector};
 use crate::stbc::{join_paths, StateMachine};
@@ -30,7 +31,6 @@ use crate::Error;
 use robosoc_geom::{normalize_angle, RobotId, Vec2, FRAME_DT};
 use robosoc_motion::Intent;
 use robosoc_types::Decision;
-use std::f64::consts::FRAC_PI_2;
 
 struct FieldRobot {
     id: RobotId,
@@ -146,15 +146,6 @@ impl Frame {
     }
     fn m(&self, p: (f64, f64)) -> Vec2 {
         Vec2::new(p.0 / 100.0 - self.hl, p.1 / 100.0 - self.hw)
-    }
-}
-
-/// The heading of ±90° nearer the robot's (the keeper is symmetric).
-pub(crate) fn keeper_heading(theta: f64) -> f64 {
-    if normalize_angle(theta - FRAC_PI_2).abs() <= FRAC_PI_2 {
-        FRAC_PI_2
-    } else {
-        -FRAC_PI_2
     }
 }
 
@@ -388,7 +379,7 @@ impl Strategy for StbcTeam {
                     {
                         (
                             // Upfield, and out to its side of the field for a ball in front.
-                            Intent::Wheels(crate::vss::spin_towards(
+                            Intent::Wheels(spin_towards(
                                 kp.position(),
                                 ball.pos,
                                 Vec2::new(1.0, 0.5f64.copysign(ball.pos.y)),
@@ -660,7 +651,7 @@ impl Strategy for StbcTeam {
                                     speed: 0.8,
                                 }
                             } else {
-                                Intent::Wheels(crate::vss::spin_towards(
+                                Intent::Wheels(spin_towards(
                                     p.position(),
                                     ball.pos,
                                     fr.m(target) - ball.pos,
@@ -811,6 +802,7 @@ mod tests {
     use crate::params::ShootSettings;
     use robosoc_geom::{FieldPreset, Pose, Side, Vec2};
     use robosoc_track::{TrackedBall, TrackedRobot, TrackedWorld};
+    use std::f64::consts::FRAC_PI_2;
 
     fn world(robots: &[(u8, Vec2, f64)], ball: Vec2) -> TrackedWorld {
         TrackedWorld {

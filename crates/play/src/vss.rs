@@ -17,6 +17,7 @@
 use robosoc_geom::{normalize_angle, RobotId, Vec2, WheelSpeeds};
 use robosoc_motion::Intent;
 
+use crate::moves::{keeper_heading, spin_towards};
 use crate::strategy::{Strategy, TeamContext};
 use robosoc_types::Decision;
 
@@ -72,17 +73,6 @@ impl Vss {
         }
     }
 }
-
-/// The spin that makes a robot at `me` push a ball at `ball` towards `towards`: a point of a
-/// body turning at ω moves along ω × r, so the sign of ω is that of `towards · perp(r)`.
-pub fn spin_towards(me: Vec2, ball: Vec2, towards: Vec2, speed: f64) -> WheelSpeeds {
-    let r = ball - me;
-    let perp = Vec2::new(-r.y, r.x);
-    let s = if towards.dot(perp) >= 0.0 { 1.0 } else { -1.0 };
-    WheelSpeeds::new(-s * speed, s * speed)
-}
-
-use crate::team::keeper_heading;
 
 impl Vss {
     fn keeper(
