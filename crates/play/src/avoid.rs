@@ -113,6 +113,45 @@ pub fn side_position(
     )
 }
 
+/// A waypoint that keeps the robot off the ball on its way to `target` (cm, any one frame):
+/// when the target is on the far side of the ball and the straight path would cross the ball's
+/// line closer than `clear`, the robot first drives beside the ball, `clear` out to its own
+/// side and `clear` towards the target, so it never sweeps the ball towards where it is going
+/// (our addition: field robots running back to a point just goalward of the ball pushed it
+/// into their own goal, 9 of 10 own goals credited to the keeper on the thesis's plant).
+pub fn ball_detour(
+    robot: (f64, f64),
+    target: (f64, f64),
+    ball: (f64, f64),
+    clear: f64,
+) -> (f64, f64) {
+    let (ux, uy) = (target.0 - ball.0, target.1 - ball.1);
+    let n = ux.hypot(uy);
+    if n < 1e-6 {
+        return target;
+    }
+    let u = (ux / n, uy / n);
+    let left = (-u.1, u.0);
+    let rel = (robot.0 - ball.0, robot.1 - ball.1);
+    let along = rel.0 * u.0 + rel.1 * u.1;
+    let across = rel.0 * left.0 + rel.1 * left.1;
+    if along > 0.0 {
+        return target;
+    }
+    // Where the straight path crosses the line through the ball across u (the target is at
+    // along = n, across = 0).
+    let s = -along / (n - along);
+    let crossing = across * (1.0 - s);
+    if crossing.abs() >= clear {
+        return target;
+    }
+    let side = if across < 0.0 { -1.0 } else { 1.0 };
+    (
+        ball.0 + side * clear * left.0 + clear * u.0,
+        ball.1 + side * clear * left.1 + clear * u.1,
+    )
+}
+
 fn in_way(c: &AvoidCtx) -> bool {
     blocking(c, c.p.in_way).is_some()
 }
@@ -183,6 +222,36 @@ pub fn machine() -> StateMachine<AvoidCtx> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ball_detour_goes_beside_a_ball_between_robot_and_target() {
+        // Robot 30 cm upfield of the ball, target 8 cm goalward of it (a back-off point).
+        let w = ball_detour((60.0, 50.0), (22.0, 50.0), (30.0, 50.0), 12.0);
+        // Beside the ball (12 cm out on the left normal of ball→target, which is -y here) and
+        // 12 cm towards the target.
+        assert!(
+            (w.0 - 18.0).abs() < 1e-9 && (w.1 - 38.0).abs() < 1e-9,
+            "{w:?}"
+        );
+        // A path that crosses the ball's line 40 cm out: straight to the target.
+        assert_eq!(
+            ball_detour((30.0, 90.0), (22.0, 50.0), (30.0, 50.0), 12.0),
+            (22.0, 50.0)
+        );
+        // One that ends 8 cm past the ball but passes 5 cm from it on the way: round it.
+        assert_ne!(
+            ball_detour((60.0, 80.0), (22.0, 50.0), (30.0, 51.0), 12.0),
+            (22.0, 50.0)
+        );
+        // Already on the target's side of the ball: straight there.
+        assert_eq!(
+            ball_detour((25.0, 55.0), (22.0, 50.0), (30.0, 50.0), 12.0),
+            (22.0, 50.0)
+        );
+        // The robot's own side is kept (above the ball's line: +y).
+        let w = ball_detour((60.0, 52.0), (22.0, 50.0), (30.0, 50.0), 12.0);
+        assert!(w.1 > 50.0, "{w:?}");
+    }
 
     const ROBOT: (f64, f64) = (20.0, 65.0);
     const TARGET: (f64, f64) = (100.0, 65.0);

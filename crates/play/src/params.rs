@@ -189,6 +189,12 @@ pub struct PlaySettings {
     /// Unstick: a ball slower than VSSReferee's 0.1 m/s for this long (s) is played by the
     /// nearest field robot whatever its zone, before the stuck-ball rule stops play (0 = off).
     pub unstick_s: f64,
+    /// Press: once the ball has been that slow this long (s), the unsticking robot stops
+    /// going round it and drives into it, spinning it free (0 = never).
+    pub unstick_press_s: f64,
+    /// A robot on its way to a point beyond the ball goes round the ball first, so it never
+    /// sweeps the ball towards where it is going (towards its own goal, when it runs back).
+    pub ball_detour: bool,
     /// Our penalty is aimed to the side of the goal away from their keeper, not at its centre.
     pub penalty_corner: bool,
     /// How far from the goal centre (cm) that aim is (at most 6 cm inside the post).
@@ -206,6 +212,8 @@ impl Default for PlaySettings {
             spin_reach_cm: 7.8,
             support_distance_cm: 30.0,
             unstick_s: 0.3,
+            unstick_press_s: 1.5,
+            ball_detour: true,
             penalty_corner: true,
             penalty_aim_cm: 5.0,
         }
@@ -220,6 +228,8 @@ impl PlaySettings {
             support: false,
             keeper_clear: false,
             unstick_s: 0.0,
+            unstick_press_s: 0.0,
+            ball_detour: false,
             penalty_corner: false,
             // The hand-set values before tuning (unused while the plays are off).
             spin_speed: 1.2,

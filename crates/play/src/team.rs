@@ -58,6 +58,10 @@ pub struct StbcTeam {
     penalty_kick: Option<(Option<(f64, f64)>, u32)>,
 }
 
+/// How far (cm, centre to centre) a robot keeps off the ball on its way past it: half its
+/// diagonal and the ball's radius, 7.4 cm on the thesis's robot, and a margin.
+const BALL_CLEAR: f64 = 12.0;
+
 /// A penalty is aimed at least this far inside the post (cm).
 const PENALTY_POST_MARGIN: f64 = 6.0;
 
@@ -552,7 +556,16 @@ impl Strategy for StbcTeam {
                 target: fr.m(clamp_in(
                     route(
                         me,
-                        clamp_in(t, length, width, rw / 2.0),
+                        clamp_in(
+                            if plays.ball_detour {
+                                crate::avoid::ball_detour(me, t, b, BALL_CLEAR)
+                            } else {
+                                t
+                            },
+                            length,
+                            width,
+                            rw / 2.0,
+                        ),
                         &obstacles,
                         avoid_p,
                     ),
@@ -640,25 +653,31 @@ impl Strategy for StbcTeam {
                         (ux / n, uy / n)
                     };
                     let aim = u.1.atan2(u.0);
-                    let intent = match fr_robot.shoot.state() {
-                        cshoot::state::WALL_SPIN => {
-                            // A spin sweeps the ball only within the body's corner radius: close
-                            // in on the ball first, then spin.
-                            let touch = ctx.robot_size / 2.0 + ctx.ball_radius + 0.01;
-                            if ball.pos.distance(p.position()) > touch {
-                                Intent::GoTo {
-                                    target: ball.pos,
-                                    speed: 0.8,
-                                }
-                            } else {
-                                Intent::Wheels(spin_towards(
-                                    p.position(),
-                                    ball.pos,
-                                    fr.m(target) - ball.pos,
-                                    plays.spin_speed,
-                                ))
+                    let press =
+                        unstick && plays.unstick_press_s > 0.0 && slow_for >= plays.unstick_press_s;
+                    // A spin sweeps the ball only within the body's corner radius: close in
+                    // on the ball first (at `speed`), then spin it towards the target.
+                    let spin_free = |speed: f64| {
+                        let touch = ctx.robot_size / 2.0 + ctx.ball_radius + 0.01;
+                        if ball.pos.distance(p.position()) > touch {
+                            Intent::GoTo {
+                                target: ball.pos,
+                                speed,
                             }
+                        } else {
+                            Intent::Wheels(spin_towards(
+                                p.position(),
+                                ball.pos,
+                                fr.m(target) - ball.pos,
+                                plays.spin_speed,
+                            ))
                         }
+                    };
+                    let intent = match fr_robot.shoot.state() {
+                        // Press (robosoc's play): a ball still slow after going round it is
+                        // pinned, most often by an opponent in a corner: drive into it.
+                        _ if press => spin_free(1.0),
+                        cshoot::state::WALL_SPIN => spin_free(0.8),
                         cshoot::state::SHOOT => Intent::Shoot {
                             ball: ball.pos,
                             target: fr.m(target),
@@ -727,7 +746,12 @@ impl Strategy for StbcTeam {
                             }
                         }
                     };
-                    (intent, fr_robot.shoot.path())
+                    let leaf = if press {
+                        "Press".to_string()
+                    } else {
+                        fr_robot.shoot.path()
+                    };
+                    (intent, leaf)
                 }
                 zones::state::LOW => {
                     let t = match role {
@@ -921,6 +945,49 @@ mod tests {
             last = team.decide(&ctx);
         }
         last
+    }
+
+    /// The own-goal mechanism on the thesis's plant: a field robot upfield of the ball running
+    /// back to its place goalward of the ball (back-off, the defender's guard point) drove
+    /// straight through the ball towards its own goal. With `ball_detour` no field robot's
+    /// next waypoint lies on a path that passes the ball closer than the robot's half
+    /// diagonal plus the ball's radius.
+    #[test]
+    fn no_field_robot_runs_back_through_the_ball() {
+        // Ball in our half; robot 1 beside it, robot 2 25 cm upfield of it on its line.
+        let ball = Vec2::new(-0.3, 0.02);
+        let robots = [
+            (0, Vec2::new(-0.7, 0.0), FRAC_PI_2),
+            (1, Vec2::new(-0.3, 0.2), -FRAC_PI_2),
+            (2, Vec2::new(-0.05, 0.02), std::f64::consts::PI),
+        ];
+        let contact = (0.075 / 2.0) * std::f64::consts::SQRT_2 + 0.021;
+        let closest = |params: StbcParams| {
+            let mut worst = f64::INFINITY;
+            for d in ctx_run(params, &robots, ball) {
+                let from = robots[d.id.number as usize].1;
+                if d.id.number == 0 {
+                    continue;
+                }
+                if let Intent::GoToPose { target, .. } | Intent::GoTo { target, .. } = d.intent {
+                    // Distance from the ball to the segment from the robot to its waypoint.
+                    let v = target - from;
+                    let t = ((ball - from).dot(v) / v.dot(v).max(1e-12)).clamp(0.0, 1.0);
+                    worst = worst.min(ball.distance(from + v * t));
+                }
+            }
+            worst
+        };
+        let thesis_like = StbcParams {
+            plays: crate::params::PlaySettings {
+                ball_detour: false,
+                ..StbcParams::default().plays
+            },
+            ..StbcParams::default()
+        };
+        assert!(closest(thesis_like) < contact);
+        let d = closest(StbcParams::default());
+        assert!(d >= contact, "{d} m");
     }
 
     /// A still ball against the keeper's body: robosoc's keeper spins it out (the push points
