@@ -21,7 +21,8 @@
 //! drives to (also the answer to an outside referee). [`StbcTeam`] wires them into a team:
 //! `stbc-thesis` plays the thesis's team ([`StbcParams::thesis`]); `stbc` adds robosoc's plays
 //! (wall spin as CShoot's WallSpin state W1–W4, the keeper's spin clear and ball-behind rule,
-//! unstick, the penalty aim, role hysteresis) with the values `robosoc experiment tune` found.
+//! unstick and press, going round the ball, the penalty aim, role hysteresis, and [`restart`]'s
+//! set-piece plans: a placement of its own and a first action for each restart) with the values `robosoc experiment tune` found.
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
@@ -35,6 +36,7 @@ pub mod goalie;
 pub mod moves;
 pub mod params;
 pub mod placement;
+pub mod restart;
 pub mod roles;
 pub use robosoc_types::setpiece;
 pub mod stbc;

@@ -195,6 +195,9 @@ pub struct PlaySettings {
     /// A robot on its way to a point beyond the ball goes round the ball first, so it never
     /// sweeps the ball towards where it is going (towards its own goal, when it runs back).
     pub ball_detour: bool,
+    /// Set-piece plans ([`crate::restart`]): a first action for each restart (else normal
+    /// play from the first frame).
+    pub set_pieces: bool,
     /// Our penalty is aimed to the side of the goal away from their keeper, not at its centre.
     pub penalty_corner: bool,
     /// How far from the goal centre (cm) that aim is (at most 6 cm inside the post).
@@ -214,6 +217,8 @@ impl Default for PlaySettings {
             unstick_s: 0.3,
             unstick_press_s: 1.5,
             ball_detour: true,
+            // Measured: no better on the firasim plant, worse on the thesis's (restart.rs).
+            set_pieces: false,
             penalty_corner: true,
             penalty_aim_cm: 5.0,
         }
@@ -230,6 +235,7 @@ impl PlaySettings {
             unstick_s: 0.0,
             unstick_press_s: 0.0,
             ball_detour: false,
+            set_pieces: false,
             penalty_corner: false,
             // The hand-set values before tuning (unused while the plays are off).
             spin_speed: 1.2,

@@ -46,6 +46,11 @@ pub trait Strategy: Send {
     fn placement(&self) -> placement::AutoPlacement {
         placement::AutoPlacement::default()
     }
+    /// The team's set-piece plan: where its robots stand for each stoppage (the league's
+    /// positions unless the team has its own).
+    fn placer(&self) -> std::sync::Arc<dyn crate::setpiece::Placer> {
+        std::sync::Arc::new(crate::setpiece::LeaguePlacer)
+    }
     /// The team's current tunables as TOML (empty when it has none).
     fn params_toml(&self) -> String {
         String::new()
@@ -65,6 +70,12 @@ pub enum GameEvent {
     FreeBall,
     /// A penalty kick is being set up; `ours` when this team takes it.
     Penalty {
+        /// This team kicks.
+        ours: bool,
+    },
+    /// A free kick is being set up (taken from the penalty mark); `ours` when this team
+    /// takes it.
+    FreeKick {
         /// This team kicks.
         ours: bool,
     },

@@ -23,6 +23,7 @@ use crate::cshoot::{self, behind_position, shoot_inputs};
 use crate::goalie::{Goalie, GoalieCommand, GoalieField, GoalieInput, GoalieParams};
 use crate::moves::{keeper_heading, spin_towards};
 use crate::params::{Approach, StbcParams};
+use crate::restart::{self, FirstAction, Restart};
 use crate::roles::{Role, RoleSelector};
 use crate::stbc::{join_paths, StateMachine};
 use crate::strategy::{GameEvent, Strategy, TeamContext};
@@ -56,6 +57,8 @@ pub struct StbcTeam {
     slow_since: Option<f64>,
     /// Our penalty kick, as `penalty`: (ball mark in cm, frames since the award).
     penalty_kick: Option<(Option<(f64, f64)>, u32)>,
+    /// The set-piece plan's first action after a restart.
+    first: FirstAction,
 }
 
 /// How far (cm, centre to centre) a robot keeps off the ball on its way past it: half its
@@ -104,6 +107,7 @@ impl StbcTeam {
             penalty: None,
             slow_since: None,
             penalty_kick: None,
+            first: FirstAction::default(),
         }
     }
 
@@ -200,14 +204,21 @@ impl Strategy for StbcTeam {
         self.penalty = None;
         self.slow_since = None;
         self.penalty_kick = None;
+        self.first = FirstAction::default();
     }
 
     fn on_event(&mut self, event: GameEvent) {
         match event {
-            GameEvent::Penalty { ours: false } => self.penalty = Some((None, 0)),
-            GameEvent::Penalty { ours: true } => self.penalty_kick = Some((None, 0)),
+            // A free kick is taken, like a penalty, from the penalty mark.
+            GameEvent::Penalty { ours: false } | GameEvent::FreeKick { ours: false } => {
+                self.penalty = Some((None, 0))
+            }
+            GameEvent::Penalty { ours: true } | GameEvent::FreeKick { ours: true } => {
+                self.penalty_kick = Some((None, 0))
+            }
             _ => {}
         }
+        self.first.on_event(event);
     }
 
     fn set_params_toml(&mut self, toml: &str) -> Result<(), Error> {
@@ -816,6 +827,35 @@ impl Strategy for StbcTeam {
                 state_path: path,
             });
         }
+        // The set-piece plan's first action replaces the taker's decision.
+        let first = self.first.step(now, ball.pos).filter(|_| plays.set_pieces);
+        if let Some(r) = first {
+            let taker = match r {
+                Restart::GoalKick => keeper_id,
+                Restart::KickOff | Restart::FreeBall => field_ids
+                    .iter()
+                    .filter_map(|&id| pose(id).map(|p| (id, p.position().distance(ball.pos))))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(id, _)| id),
+            };
+            if let (Some(id), Some(p)) = (taker, taker.and_then(pose)) {
+                if let Some(d) = out.iter_mut().find(|d| d.id == id) {
+                    d.intent = match r {
+                        // At once towards the goal, without going round the ball to aim first.
+                        Restart::FreeBall => Intent::Shoot {
+                            ball: ball.pos,
+                            target: fr.m(target),
+                        },
+                        // Along the line the placement set up.
+                        Restart::KickOff | Restart::GoalKick => Intent::GoTo {
+                            target: restart::through(p.position(), ball.pos),
+                            speed: 1.0,
+                        },
+                    };
+                    d.state_path = format!("Stbc/SetPiece/{}/Strike", r.name());
+                }
+            }
+        }
         out
     }
 }
@@ -928,6 +968,17 @@ mod tests {
     }
 
     fn ctx_run(params: StbcParams, robots: &[(u8, Vec2, f64)], ball: Vec2) -> Vec<Decision> {
+        run_after(params, None, robots, ball, 5)
+    }
+
+    /// A fresh team told `event`, then `cycles` cycles in one still world.
+    fn run_after(
+        params: StbcParams,
+        event: Option<GameEvent>,
+        robots: &[(u8, Vec2, f64)],
+        ball: Vec2,
+        cycles: usize,
+    ) -> Vec<Decision> {
         let field = FieldPreset::Vsss3v3.geometry();
         let w = world(robots, ball);
         let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
@@ -940,11 +991,59 @@ mod tests {
             ball_radius: 0.021,
         };
         let mut team = StbcTeam::new(params);
+        if let Some(e) = event {
+            team.on_event(e);
+        }
         let mut last = Vec::new();
-        for _ in 0..5 {
+        for _ in 0..cycles {
             last = team.decide(&ctx);
         }
         last
+    }
+
+    /// The set-piece plan (`plays.set_pieces`): after a free ball the taker (the field robot
+    /// nearest the ball) shoots at once, for the first frames of play; after our kick-off the
+    /// kicker drives through the ball; without it the team plays on normally.
+    #[test]
+    fn the_taker_shoots_at_once_after_a_free_ball() {
+        let mark = Vec2::new(0.375, 0.4);
+        let robots = [
+            (0, Vec2::new(-0.7, 0.0), FRAC_PI_2),
+            (1, Vec2::new(0.375 - 0.173, 0.4 + 0.1), -0.52),
+            (2, Vec2::new(-0.2, 0.0), 0.0),
+        ];
+        let taker = |params: StbcParams, event: GameEvent, ball: Vec2| {
+            run_after(params, Some(event), &robots, ball, 1)
+        };
+        let plan = StbcParams {
+            plays: crate::params::PlaySettings {
+                set_pieces: true,
+                ..StbcParams::default().plays
+            },
+            ..StbcParams::default()
+        };
+        let d = taker(plan.clone(), GameEvent::FreeBall, mark);
+        assert_eq!(d[1].state_path, "Stbc/SetPiece/FreeBall/Strike");
+        assert!(
+            matches!(d[1].intent, Intent::Shoot { ball, target } if ball == mark && target.x > 0.7),
+            "{:?}",
+            d[1].intent
+        );
+        assert!(!d[2].state_path.contains("SetPiece"));
+        let d = taker(StbcParams::thesis(), GameEvent::FreeBall, mark);
+        assert!(
+            d.iter().all(|d| !d.state_path.contains("SetPiece")),
+            "{d:?}"
+        );
+        // Our kick-off: robot 2 is nearest the centre spot and drives through it.
+        let d = taker(plan.clone(), GameEvent::KickOff { ours: true }, Vec2::ZERO);
+        assert_eq!(d[2].state_path, "Stbc/SetPiece/KickOff/Strike");
+        assert!(
+            matches!(d[2].intent, Intent::GoTo { target, speed } if target.x > 0.2 && speed == 1.0)
+        );
+        // Theirs: no first action.
+        let d = taker(plan.clone(), GameEvent::KickOff { ours: false }, Vec2::ZERO);
+        assert!(d.iter().all(|d| !d.state_path.contains("SetPiece")));
     }
 
     /// The own-goal mechanism on the thesis's plant: a field robot upfield of the ball running

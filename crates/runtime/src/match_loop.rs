@@ -33,6 +33,8 @@ pub struct Match {
     pending_events: Vec<RefereeEvent>,
     /// The referee placed robots in the last frame (the next frame marks it too).
     placed_last_frame: bool,
+    /// The last set piece the referee called (told again when its placement ends).
+    last_set_piece: Option<RefereeEventKind>,
     timings: TimingStats,
     hasher: TrajectoryHasher,
     frames_total: u64,
@@ -149,13 +151,28 @@ impl Match {
             events: Vec::new(),
             pending_events: Vec::new(),
             placed_last_frame: false,
+            last_set_piece: None,
             timings: TimingStats::new(),
             hasher: TrajectoryHasher::new(),
             started: None,
             wall: Duration::ZERO,
             cfg,
         };
+        for team in &m.teams {
+            m.referee.set_placer(team.side(), team.placer());
+        }
         let start = m.referee.start(&mut m.sim);
+        // The opening kick-off is told to the teams like every later set piece.
+        for e in &start {
+            if e.kind.is_set_piece() {
+                m.last_set_piece = Some(e.kind);
+            }
+            for team in &mut m.teams {
+                if let Some(g) = game_event(&e.kind, team.side()) {
+                    team.on_event(g);
+                }
+            }
+        }
         m.pending_events = start.clone();
         m.events = start;
         Ok(m)
@@ -422,7 +439,11 @@ impl Match {
         self.sim.step();
         t.stages[5] = lap(&mut clock);
 
-        // 7. Referee.
+        // 7. Referee. Each team is placed by its plan as it stands now (its tunables can
+        // change while it plays).
+        for team in &self.teams {
+            self.referee.set_placer(team.side(), team.placer());
+        }
         let new_events = self.referee.update(&mut self.sim);
         let placed = new_events.iter().any(|e| {
             e.kind.is_set_piece() || matches!(e.kind, RefereeEventKind::PlacementDone { .. })
@@ -438,7 +459,20 @@ impl Match {
             }
         }
         for e in &new_events {
+            if e.kind.is_set_piece() {
+                self.last_set_piece = Some(e.kind);
+            }
             for team in &mut self.teams {
+                // The placement's end reset every strategy: it is told the set piece again
+                // before play resumes, so a plan for the restart still knows which one it is.
+                if matches!(e.kind, RefereeEventKind::PlacementDone { .. }) {
+                    if let Some(g) = self
+                        .last_set_piece
+                        .and_then(|k| game_event(&k, team.side()))
+                    {
+                        team.on_event(g);
+                    }
+                }
                 if let Some(g) = game_event(&e.kind, team.side()) {
                     team.on_event(g);
                 }

@@ -205,6 +205,11 @@ impl TeamPipeline {
         self.strategy.on_event(e);
     }
 
+    /// The strategy's set-piece plan as it stands now.
+    pub fn placer(&self) -> std::sync::Arc<dyn robosoc_play::setpiece::Placer> {
+        self.strategy.placer()
+    }
+
     /// The strategy's name.
     pub fn strategy_name(&self) -> &str {
         self.strategy.name()

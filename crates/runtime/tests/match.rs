@@ -368,3 +368,34 @@ fn stbc_whole_match_invariants_one_kicker_and_keeper_in_its_area() {
     }
     assert!(total_cleared > 0, "the keeper never cleared");
 }
+
+/// The end of a `robots` placement resets every strategy; the match loop tells the set piece
+/// again before play resumes, so stbc's first action after its kick-off still runs (it did
+/// not: the reset forgot the kick-off, and a penalty's aim, in the placement's last frame).
+#[test]
+fn the_first_action_after_a_robots_placement_knows_its_set_piece() {
+    for placement in [
+        robosoc_sim::PlacementMode::Teleport,
+        robosoc_sim::PlacementMode::Robots,
+    ] {
+        let mut cfg = config(2, 20.0);
+        let plan = robosoc_play::StbcParams::from_toml("[plays]\nset_pieces = true\n").unwrap();
+        for t in &mut cfg.teams {
+            t.strategy = "stbc".into();
+            t.params = Some(plan.clone());
+        }
+        cfg.referee.placement = placement;
+        let mut m = Match::new(cfg).unwrap();
+        let mut strikes = 0;
+        m.run(|f| {
+            strikes += f
+                .commands
+                .iter()
+                .filter(|c| c.state_path == "Stbc/SetPiece/KickOff/Strike")
+                .count();
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        assert!(strikes > 0, "{placement:?}: no kick-off first action");
+    }
+}

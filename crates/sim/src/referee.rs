@@ -392,6 +392,8 @@ pub struct Referee {
     stopped: bool,
     placing: Option<Placing>,
     clock_stats: ClockStats,
+    /// Each team's set-piece plan (home, away).
+    placers: [std::sync::Arc<dyn setpiece::Placer>; 2],
 }
 
 /// A set piece whose robots are still driving to their positions.
@@ -416,7 +418,17 @@ impl Referee {
             stopped: false,
             placing: None,
             clock_stats: ClockStats::default(),
+            placers: [
+                std::sync::Arc::new(setpiece::LeaguePlacer),
+                std::sync::Arc::new(setpiece::LeaguePlacer),
+            ],
         }
+    }
+
+    /// Places `side`'s robots by its own set-piece plan from now on (the league's positions
+    /// until then).
+    pub fn set_placer(&mut self, side: Side, placer: std::sync::Arc<dyn setpiece::Placer>) {
+        self.placers[crate::rules::idx(side)] = placer;
     }
 
     /// Where the game clock went so far (play, stuck ball, slow ball).
@@ -801,7 +813,13 @@ fn setpiece_placement(
             .filter(|r| r.side == t)
             .map(|r| r.number)
             .collect();
-        let poses = setpiece::poses(piece, t == side, &numbers, sim.field(), sizes);
+        let poses = referee.placers[crate::rules::idx(t)].poses(
+            piece,
+            t == side,
+            &numbers,
+            sim.field(),
+            sizes,
+        );
         for (n, pose) in poses {
             out.push((RobotId::new(t, n), frame.pose_to_world(pose)));
         }

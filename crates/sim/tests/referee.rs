@@ -404,3 +404,36 @@ fn the_clock_counts_a_stuck_spell_that_ends_in_a_free_ball() {
     assert!(c.slow_s >= c.stuck_s && c.slow_s <= c.play_s, "{c:?}");
     assert!((c.play_s - 6.0).abs() < 2.0 * FRAME_DT, "{c:?}");
 }
+
+/// A team's own set-piece plan: the referee places that team by it, the other by the league's
+/// table (here a plan that puts the away keeper 10 cm off its goal line).
+#[test]
+fn each_team_is_placed_by_its_own_plan() {
+    use robosoc_geom::FieldGeometry;
+    use robosoc_types::setpiece::{self, Placer, SetPiece, Sizes};
+    #[derive(Debug)]
+    struct KeeperOut;
+    impl Placer for KeeperOut {
+        fn poses(
+            &self,
+            piece: SetPiece,
+            ours: bool,
+            numbers: &[u8],
+            field: &FieldGeometry,
+            s: Sizes,
+        ) -> Vec<(u8, Pose)> {
+            let mut p = setpiece::poses(piece, ours, numbers, field, s);
+            p[0].1.x += 0.10;
+            p
+        }
+    }
+    let (mut sim, mut r) = setup(RefereeConfig::default());
+    let keeper_x = |sim: &Simulator, side| sim.robot_state(RobotId::new(side, 0)).unwrap().pose.x;
+    let (home0, away0) = (keeper_x(&sim, Side::Home), keeper_x(&sim, Side::Away));
+    r.set_placer(Side::Away, std::sync::Arc::new(KeeperOut));
+    r.kick_off(&mut sim, Side::Home);
+    // Away defends +x in the first half: 10 cm off its line is 10 cm towards -x.
+    let a1 = keeper_x(&sim, Side::Away);
+    assert!((a1 - (away0 - 0.10)).abs() < 1e-6, "{away0} {a1}");
+    assert!((keeper_x(&sim, Side::Home) - home0).abs() < 1e-6);
+}

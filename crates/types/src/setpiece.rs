@@ -87,6 +87,38 @@ pub fn goal_kick_ball_vssref(field: &FieldGeometry, ball_radius: f64, upper: boo
     Vec2::new(x, if upper { y } else { -y })
 }
 
+/// A team's set-piece plan: where its robots stand for each stoppage (team frame). The built-in
+/// referee places each team by its own plan, and the league client sends it to VSSReferee as
+/// the team's `VSSRef_Placement`. A plan must keep the rule distances [`poses`] keeps.
+pub trait Placer: Send + Sync + std::fmt::Debug {
+    /// The pose of every robot in `numbers` for `piece`, awarded to this team when `ours`.
+    fn poses(
+        &self,
+        piece: SetPiece,
+        ours: bool,
+        numbers: &[u8],
+        field: &FieldGeometry,
+        s: Sizes,
+    ) -> Vec<(u8, Pose)>;
+}
+
+/// The league's positions of [`poses`], what a team without a plan of its own is given.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LeaguePlacer;
+
+impl Placer for LeaguePlacer {
+    fn poses(
+        &self,
+        piece: SetPiece,
+        ours: bool,
+        numbers: &[u8],
+        field: &FieldGeometry,
+        s: Sizes,
+    ) -> Vec<(u8, Pose)> {
+        poses(piece, ours, numbers, field, s)
+    }
+}
+
 /// The pose of every robot in `numbers` for `piece`, awarded to this team when `ours`.
 /// The two teams' poses for one set piece never come within 1.1 robot sizes of each other
 /// (VSSReferee halts and waits for a human when placements collide).

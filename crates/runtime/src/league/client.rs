@@ -9,7 +9,7 @@ use robosoc_league::udp;
 use robosoc_league::vssref::{self, VssRefCommand};
 use robosoc_log::{proto, record, LogWriter};
 use robosoc_motion::StallGuard;
-use robosoc_play::setpiece::{self, SetPiece, Sizes};
+use robosoc_play::setpiece::{SetPiece, Sizes};
 use robosoc_play::GameEvent;
 use robosoc_radio::{self as radio, Radio, RadioFormat};
 use serde::Serialize;
@@ -238,6 +238,8 @@ struct PlayClient {
     last_vision: Option<Instant>,
     silent: bool,
     halted: bool,
+    /// The set piece being set up, told again to the team when play resumes.
+    last_piece: Option<GameEvent>,
     /// The score the referee's commands imply (ours, theirs), once a referee spoke.
     referee_score: Option<(u32, u32)>,
     /// The last referee command (foul, half), to tell a goal's kick-off from a half's.
@@ -404,6 +406,7 @@ impl PlayClient {
             last_vision: None,
             silent: false,
             halted: false,
+            last_piece: None,
             referee_score: None,
             last_command: None,
             last_stop: None,
@@ -483,28 +486,32 @@ impl PlayClient {
                 RefereeAction::Resume => {
                     self.halted = false;
                     self.placed = true;
-                    self.team.reset();
-                    self.team.on_event(GameEvent::PlayResumes);
+                    resume(&mut self.team, &mut self.last_piece);
                 }
                 RefereeAction::Halt => self.halted = true,
                 RefereeAction::SetPiece { piece, ours } => {
                     self.halted = true;
                     let numbers: Vec<u8> = (0..self.robots as u8).collect();
-                    let poses: Vec<(u32, Pose)> =
-                        setpiece::poses(piece, ours, &numbers, self.team.field(), self.sizes)
-                            .into_iter()
-                            .map(|(n, p)| (n as u32, frame.pose_to_world(p)))
-                            .collect();
+                    let poses: Vec<(u32, Pose)> = self
+                        .team
+                        .placer()
+                        .poses(piece, ours, &numbers, self.team.field(), self.sizes)
+                        .into_iter()
+                        .map(|(n, p)| (n as u32, frame.pose_to_world(p)))
+                        .collect();
                     let msg = vssref::placement(self.colour, &poses).encode_to_vec();
                     if udp::send(&link.placements, &msg).is_ok() {
                         self.sum.placements_sent += 1;
                     }
-                    self.team.on_event(match piece {
+                    let event = match piece {
                         SetPiece::KickOff => GameEvent::KickOff { ours },
                         SetPiece::PenaltyKick => GameEvent::Penalty { ours },
                         SetPiece::GoalKick => GameEvent::GoalKick { ours },
-                        _ => GameEvent::FreeBall,
-                    });
+                        SetPiece::FreeKick => GameEvent::FreeKick { ours },
+                        SetPiece::FreeBall { .. } => GameEvent::FreeBall,
+                    };
+                    self.last_piece = Some(event);
+                    self.team.on_event(event);
                 }
             }
         }
@@ -776,11 +783,85 @@ pub fn count_goal(
     *s
 }
 
+/// Play resumes (GAME_ON): the team forgets the stoppage's states, is told the set piece again
+/// — so its plan for the restart (its penalty aim, its first action) knows which one it is —
+/// and then that play resumes.
+fn resume(team: &mut TeamPipeline, last_piece: &mut Option<GameEvent>) {
+    team.reset();
+    if let Some(g) = last_piece.take() {
+        team.on_event(g);
+    }
+    team.on_event(GameEvent::PlayResumes);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use robosoc_geom::{Direction, Vec2};
     use robosoc_league::vssref::{command, Foul, Half, Quadrant};
+
+    /// GAME_ON resets the team; the set piece it was placed for is told again, so stbc's
+    /// first action (and its penalty aim) runs in the league as on the built-in referee. It did
+    /// not: the reset forgot the set piece, and in a real FIRASim match stbc missed its three
+    /// penalties aimed at the keeper.
+    #[test]
+    fn play_resumes_with_the_set_piece_still_known() {
+        use robosoc_track::{TrackedBall, TrackedRobot, TrackedWorld};
+        let mut cfg = MatchConfig::default();
+        cfg.teams[0].params =
+            Some(robosoc_play::StbcParams::from_toml("[plays]\nset_pieces = true\n").unwrap());
+        let field = FieldPreset::Vsss3v3.geometry();
+        let mut team = TeamPipeline::new(
+            &cfg,
+            &our_team(&cfg, "stbc", None),
+            Side::Home,
+            3,
+            Direction::PositiveX,
+            field,
+            Tracking::Shared,
+        )
+        .unwrap();
+        let robot = |n: u8, x: f64, y: f64| TrackedRobot {
+            id: RobotId::new(Side::Home, n),
+            pose: Pose::new(x, y, 0.0),
+            vel: Vec2::ZERO,
+            omega: 0.0,
+            visible: true,
+            missing_frames: 0,
+            health: Default::default(),
+        };
+        let world = TrackedWorld {
+            frame: 0,
+            time: 0.0,
+            robots: vec![
+                robot(0, -0.7, 0.0),
+                robot(1, -0.07, 0.0),
+                robot(2, -0.3, 0.3),
+            ],
+            ball: Some(TrackedBall {
+                pos: Vec2::ZERO,
+                vel: Vec2::ZERO,
+                visible: true,
+                missing_frames: 0,
+                health: Default::default(),
+            }),
+        };
+        let strikes = |team: &mut TeamPipeline| {
+            team.decide(&world, Mode::Play)
+                .iter()
+                .filter(|c| c.state_path == "Stbc/SetPiece/KickOff/Strike")
+                .count()
+        };
+        let mut last = Some(GameEvent::KickOff { ours: true });
+        team.on_event(GameEvent::KickOff { ours: true });
+        resume(&mut team, &mut last);
+        assert_eq!(strikes(&mut team), 1);
+        assert_eq!(last, None);
+        // Without a set piece to tell again, the reset leaves normal play.
+        team.on_event(GameEvent::KickOff { ours: true });
+        resume(&mut team, &mut None);
+        assert_eq!(strikes(&mut team), 0);
+    }
 
     fn act(foul: Foul, team: Option<Colour>, q: Quadrant, attack: Direction) -> RefereeAction {
         let field = FieldPreset::Vsss3v3.geometry();
