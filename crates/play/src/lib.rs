@@ -22,7 +22,7 @@
 //! `stbc-thesis` plays the thesis's team ([`StbcParams::thesis`]); `stbc` adds robosoc's plays
 //! (wall spin as CShoot's WallSpin state W1–W4, the keeper's spin clear and ball-behind rule,
 //! unstick and press, going round the ball, the penalty aim, role hysteresis, and [`restart`]'s
-//! set-piece plans: a placement of its own and a first action for each restart) with the values `robosoc experiment tune` found.
+//! first action after a restart, off by default: measured no better) with the values `robosoc experiment tune` found.
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]

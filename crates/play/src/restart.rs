@@ -5,7 +5,9 @@
 //! ([`crate::setpiece::poses`]): the two plans of its own measured (a kick-off kicker turned to
 //! aim beside the keeper; a free-ball follower on the field-centre side) did no better.
 //!
-//! The first action lasts from the first frame of play after the stoppage until the ball has
+//! The first action is `plays.set_pieces`, off in stbc's defaults: on 40 seeds × 2 × 300 s it
+//! was level on the firasim plant and cost goals and own goals on the thesis's (BENCHMARKS.md).
+//! It lasts from the first frame of play after the stoppage until the ball has
 //! left its mark by [`TAKEN_M`] or [`FIRST_ACTION_S`] passed:
 //! - kick-off (ours): the kicker drives straight through the ball at full speed;
 //! - free ball: the taker shoots at once (the targeting law of motion), rather than first going
