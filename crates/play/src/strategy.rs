@@ -92,3 +92,10 @@ pub enum GameEvent {
     /// The set piece is in place and play resumes.
     PlayResumes,
 }
+
+impl GameEvent {
+    /// True for the stoppages a team is placed for (not a goal, not play resuming).
+    pub fn is_set_piece(&self) -> bool {
+        !matches!(self, GameEvent::Goal { .. } | GameEvent::PlayResumes)
+    }
+}

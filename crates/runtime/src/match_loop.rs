@@ -33,8 +33,6 @@ pub struct Match {
     pending_events: Vec<RefereeEvent>,
     /// The referee placed robots in the last frame (the next frame marks it too).
     placed_last_frame: bool,
-    /// The last set piece the referee called (told again when its placement ends).
-    last_set_piece: Option<RefereeEventKind>,
     timings: TimingStats,
     hasher: TrajectoryHasher,
     frames_total: u64,
@@ -151,28 +149,18 @@ impl Match {
             events: Vec::new(),
             pending_events: Vec::new(),
             placed_last_frame: false,
-            last_set_piece: None,
             timings: TimingStats::new(),
             hasher: TrajectoryHasher::new(),
             started: None,
             wall: Duration::ZERO,
             cfg,
         };
-        for team in &m.teams {
-            m.referee.set_placer(team.side(), team.placer());
+        for side in [Side::Home, Side::Away] {
+            m.refresh_placer(side);
         }
         let start = m.referee.start(&mut m.sim);
         // The opening kick-off is told to the teams like every later set piece.
-        for e in &start {
-            if e.kind.is_set_piece() {
-                m.last_set_piece = Some(e.kind);
-            }
-            for team in &mut m.teams {
-                if let Some(g) = game_event(&e.kind, team.side()) {
-                    team.on_event(g);
-                }
-            }
-        }
+        tell_teams(&mut m.teams, &start);
         m.pending_events = start.clone();
         m.events = start;
         Ok(m)
@@ -241,6 +229,7 @@ impl Match {
     /// networked mode exposes remotely); the team's machines keep their states.
     pub fn set_team_params(&mut self, side: Side, toml: &str) -> Result<()> {
         self.pipeline(side).set_params_toml(toml)?;
+        self.refresh_placer(side);
         self.cfg.team_mut(side).params = self.team(side).params().cloned();
         Ok(())
     }
@@ -255,6 +244,7 @@ impl Match {
     pub fn set_strategy(&mut self, side: Side, name: &str) -> Result<()> {
         let strategy = make_strategy(name).map_err(|e| e.to_string())?;
         self.pipeline(side).set_strategy(strategy);
+        self.refresh_placer(side);
         self.cfg.team_mut(side).strategy = name.into();
         Ok(())
     }
@@ -263,6 +253,14 @@ impl Match {
     /// configured name in reports.
     pub fn replace_strategy(&mut self, side: Side, strategy: Box<dyn Strategy>) {
         self.pipeline(side).set_strategy(strategy);
+        self.refresh_placer(side);
+    }
+
+    /// The referee places `side` by its strategy's set-piece plan as it stands now (a new
+    /// strategy or parameter set may bring another).
+    fn refresh_placer(&mut self, side: Side) {
+        let placer = self.team(side).placer();
+        self.referee.set_placer(side, placer);
     }
 
     /// A team's strategy name.
@@ -439,11 +437,7 @@ impl Match {
         self.sim.step();
         t.stages[5] = lap(&mut clock);
 
-        // 7. Referee. Each team is placed by its plan as it stands now (its tunables can
-        // change while it plays).
-        for team in &self.teams {
-            self.referee.set_placer(team.side(), team.placer());
-        }
+        // 7. Referee.
         let new_events = self.referee.update(&mut self.sim);
         let placed = new_events.iter().any(|e| {
             e.kind.is_set_piece() || matches!(e.kind, RefereeEventKind::PlacementDone { .. })
@@ -458,26 +452,7 @@ impl Match {
                 team.reset_strategy();
             }
         }
-        for e in &new_events {
-            if e.kind.is_set_piece() {
-                self.last_set_piece = Some(e.kind);
-            }
-            for team in &mut self.teams {
-                // The placement's end reset every strategy: it is told the set piece again
-                // before play resumes, so a plan for the restart still knows which one it is.
-                if matches!(e.kind, RefereeEventKind::PlacementDone { .. }) {
-                    if let Some(g) = self
-                        .last_set_piece
-                        .and_then(|k| game_event(&k, team.side()))
-                    {
-                        team.on_event(g);
-                    }
-                }
-                if let Some(g) = game_event(&e.kind, team.side()) {
-                    team.on_event(g);
-                }
-            }
-        }
+        tell_teams(&mut self.teams, &new_events);
         t.stages[6] = lap(&mut clock);
 
         let mut events = std::mem::take(&mut self.pending_events);
@@ -632,6 +607,17 @@ impl robosoc_capture::FrameSource for SimulatedCamera {
         self.previous = Some(state);
         self.game.step();
         Ok(Some(frame.image))
+    }
+}
+
+/// Tells every team the referee's decisions, each in its own terms.
+fn tell_teams(teams: &mut [TeamPipeline], events: &[RefereeEvent]) {
+    for e in events {
+        for team in teams.iter_mut() {
+            if let Some(g) = game_event(&e.kind, team.side()) {
+                team.on_event(g);
+            }
+        }
     }
 }
 

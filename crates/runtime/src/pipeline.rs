@@ -69,6 +69,8 @@ pub struct TeamPipeline {
     robot_size: f64,
     ball_radius: f64,
     placer: Option<AutoPlacement>,
+    /// The set piece the team was last told of, told again when play resumes.
+    set_piece: Option<GameEvent>,
     last_ball: Option<Vec2>,
     last_tracked: Option<TrackedWorld>,
     frames: u64,
@@ -125,6 +127,7 @@ impl TeamPipeline {
             robot_size: cfg.physics.robot.size,
             ball_radius: cfg.physics.ball.radius,
             placer: None,
+            set_piece: None,
             last_ball: None,
             last_tracked: None,
             frames: 0,
@@ -200,8 +203,18 @@ impl TeamPipeline {
         self.strategy.reset();
     }
 
-    /// Tells the strategy what the referee decided.
+    /// Tells the strategy what the referee decided. Play resumes after a reset (the end of a
+    /// `robots` placement, GAME_ON in the league), which forgot the set piece: the strategy is
+    /// told it again first, so its plan for the restart (its penalty aim, its first action)
+    /// knows which one it is.
     pub fn on_event(&mut self, e: GameEvent) {
+        if e.is_set_piece() {
+            self.set_piece = Some(e);
+        } else if e == GameEvent::PlayResumes {
+            if let Some(piece) = self.set_piece.take() {
+                self.strategy.on_event(piece);
+            }
+        }
         self.strategy.on_event(e);
     }
 

@@ -238,8 +238,6 @@ struct PlayClient {
     last_vision: Option<Instant>,
     silent: bool,
     halted: bool,
-    /// The set piece being set up, told again to the team when play resumes.
-    last_piece: Option<GameEvent>,
     /// The score the referee's commands imply (ours, theirs), once a referee spoke.
     referee_score: Option<(u32, u32)>,
     /// The last referee command (foul, half), to tell a goal's kick-off from a half's.
@@ -406,7 +404,6 @@ impl PlayClient {
             last_vision: None,
             silent: false,
             halted: false,
-            last_piece: None,
             referee_score: None,
             last_command: None,
             last_stop: None,
@@ -486,7 +483,7 @@ impl PlayClient {
                 RefereeAction::Resume => {
                     self.halted = false;
                     self.placed = true;
-                    resume(&mut self.team, &mut self.last_piece);
+                    resume(&mut self.team);
                 }
                 RefereeAction::Halt => self.halted = true,
                 RefereeAction::SetPiece { piece, ours } => {
@@ -510,7 +507,6 @@ impl PlayClient {
                         SetPiece::FreeKick => GameEvent::FreeKick { ours },
                         SetPiece::FreeBall { .. } => GameEvent::FreeBall,
                     };
-                    self.last_piece = Some(event);
                     self.team.on_event(event);
                 }
             }
@@ -783,14 +779,10 @@ pub fn count_goal(
     *s
 }
 
-/// Play resumes (GAME_ON): the team forgets the stoppage's states, is told the set piece again
-/// — so its plan for the restart (its penalty aim, its first action) knows which one it is —
-/// and then that play resumes.
-fn resume(team: &mut TeamPipeline, last_piece: &mut Option<GameEvent>) {
+/// Play resumes (GAME_ON): the team forgets the stoppage's states and is told that play
+/// resumes (the pipeline tells it the set piece again first).
+fn resume(team: &mut TeamPipeline) {
     team.reset();
-    if let Some(g) = last_piece.take() {
-        team.on_event(g);
-    }
     team.on_event(GameEvent::PlayResumes);
 }
 
@@ -852,14 +844,12 @@ mod tests {
                 .filter(|c| c.state_path == "Stbc/SetPiece/KickOff/Strike")
                 .count()
         };
-        let mut last = Some(GameEvent::KickOff { ours: true });
         team.on_event(GameEvent::KickOff { ours: true });
-        resume(&mut team, &mut last);
+        resume(&mut team);
         assert_eq!(strikes(&mut team), 1);
-        assert_eq!(last, None);
-        // Without a set piece to tell again, the reset leaves normal play.
-        team.on_event(GameEvent::KickOff { ours: true });
-        resume(&mut team, &mut None);
+        // The set piece is told again once: without a new one, the next reset leaves normal
+        // play.
+        resume(&mut team);
         assert_eq!(strikes(&mut team), 0);
     }
 
