@@ -198,6 +198,7 @@ pub(crate) fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
             }));
             let (hub, port) = robosoc_web::live::hub(
                 m.metadata(),
+                robosoc_runtime::live::control_state(&m, false),
                 robosoc_web::live::LiveOptions {
                     token: Some(token.clone()),
                     max_clients: a.max_clients as usize,

@@ -237,8 +237,9 @@ pub fn apply(m: &mut Match, cmd: &Command, paused: &mut bool) -> Result<proto::C
     }
 }
 
-fn publish_state(m: &Match, port: &ControlPort, paused: bool) {
-    port.set_state(ControlState {
+/// The values a controller panel shows for `m`: what a live hub is created with and kept at.
+pub fn control_state(m: &Match, paused: bool) -> ControlState {
+    ControlState {
         home_params: m.team_params(Side::Home),
         away_params: m.team_params(Side::Away),
         home_strategy: m.strategy_name(Side::Home).into(),
@@ -247,7 +248,11 @@ fn publish_state(m: &Match, port: &ControlPort, paused: bool) {
         away_motion: m.team_motion(Side::Away),
         vision_thresholds: m.vision_thresholds(),
         paused,
-    });
+    }
+}
+
+fn publish_state(m: &Match, port: &ControlPort, paused: bool) {
+    port.set_state(control_state(m, paused));
 }
 
 /// Plays a served match in real time, applying the controller's commands between frames

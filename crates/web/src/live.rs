@@ -198,8 +198,14 @@ pub fn unix_us() -> u64 {
         .map_or(0, |d| d.as_micros() as u64)
 }
 
-/// Creates the hub for a live match and the match loop's control port.
-pub fn hub(metadata: log::Metadata, opts: LiveOptions) -> (Arc<Hub>, ControlPort) {
+/// Creates the hub for a live match and the match loop's control port. `state` is what the
+/// first clients are greeted with: a client may connect before the match loop's first frame,
+/// so the hub never starts with an empty panel.
+pub fn hub(
+    metadata: log::Metadata,
+    state: ControlState,
+    opts: LiveOptions,
+) -> (Arc<Hub>, ControlPort) {
     let (tx, rx) = mpsc::channel();
     let (frames, _) = broadcast::channel(opts.queue_frames.max(1));
     let frame_rate = if metadata.frame_rate > 0.0 {
@@ -211,7 +217,7 @@ pub fn hub(metadata: log::Metadata, opts: LiveOptions) -> (Arc<Hub>, ControlPort
         opts,
         frames,
         control: Mutex::new(tx),
-        state: RwLock::new(ControlState::default()),
+        state: RwLock::new(state),
         controller: AtomicBool::new(false),
         clients: AtomicUsize::new(0),
         frame_rate,
@@ -472,32 +478,35 @@ fn server_bytes(body: proto::server_message::Body) -> Message {
     ))
 }
 
+/// The greeting a client gets on connecting: its role, the stream's rate and the panel's values.
+fn hello(hub: &Hub, role: Role, decimation: u32) -> proto::Hello {
+    let s = hub.state.read().map(|s| s.clone()).unwrap_or_default();
+    proto::Hello {
+        role: if role == Role::Controller {
+            "controller"
+        } else {
+            "spectator"
+        }
+        .into(),
+        frame_rate: hub.frame_rate,
+        decimation,
+        metadata: Some(hub.metadata.clone()),
+        home_params: s.home_params,
+        away_params: s.away_params,
+        home_strategy: s.home_strategy,
+        away_strategy: s.away_strategy,
+        paused: s.paused,
+        home_motion: s.home_motion,
+        away_motion: s.away_motion,
+        vision_thresholds: s.vision_thresholds,
+    }
+}
+
 async fn client(socket: WebSocket, slot: Slot, decimation: u32) {
     let hub = slot.hub.clone();
     let role = slot.role;
     let (mut tx, mut rx) = socket.split();
-    let hello = {
-        let s = hub.state.read().map(|s| s.clone()).unwrap_or_default();
-        proto::Hello {
-            role: if role == Role::Controller {
-                "controller"
-            } else {
-                "spectator"
-            }
-            .into(),
-            frame_rate: hub.frame_rate,
-            decimation,
-            metadata: Some(hub.metadata.clone()),
-            home_params: s.home_params,
-            away_params: s.away_params,
-            home_strategy: s.home_strategy,
-            away_strategy: s.away_strategy,
-            paused: s.paused,
-            home_motion: s.home_motion,
-            away_motion: s.away_motion,
-            vision_thresholds: s.vision_thresholds,
-        }
-    };
+    let hello = hello(&hub, role, decimation);
     let mut frames = hub.frames.subscribe();
     if tx
         .send(server_bytes(proto::server_message::Body::Hello(hello)))
@@ -657,4 +666,27 @@ fn handle(
         let _ = answers.send(body).await;
     });
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A client that connects before the match loop's first frame (a slow machine, a quick
+    /// controller) is greeted with the match's panel, not an empty one: CI once saw camera
+    /// vision's colour classes missing from the hello this way.
+    #[test]
+    fn a_client_greeted_before_the_first_frame_sees_the_panel() {
+        let state = ControlState {
+            home_strategy: "stbc".into(),
+            vision_thresholds: "[ball]\nmin = [1, 2, 3]\nmax = [4, 5, 6]\n".into(),
+            ..Default::default()
+        };
+        let (hub, _port) = hub(log::Metadata::default(), state, LiveOptions::default());
+        let h = hello(&hub, Role::Controller, 1);
+        assert_eq!(h.role, "controller");
+        assert_eq!(h.home_strategy, "stbc");
+        assert!(h.vision_thresholds.contains("[ball]"));
+        assert_eq!(h.frame_rate, 60.0);
+    }
 }
