@@ -2,10 +2,13 @@
 //! another robot or a ball pinned between them) backs off for a moment instead of pushing until
 //! the referee's free ball.
 //!
-//! The thesis's plant never stalls this way (its robots slide off contacts); the league's
-//! simulator does: with FIRASim's friction two robots pushing at a wall ball lock for the 5 s
-//! of VSSReferee's stuck-ball rule (`league.md`). The guard is a filter on the wheel speeds
-//! the controller chose; it changes nothing while the robot moves as asked.
+//! The league's simulator stalls robots this way: with FIRASim's friction two robots pushing
+//! at a wall ball lock for the 5 s of VSSReferee's stuck-ball rule (`league.md`); our own plant
+//! does too (two teammates pushing head-on, issue 18's forensics). The guard is a filter on the
+//! wheel speeds the controller chose, for any strategy, used by the league client; it changes
+//! nothing while the robot moves as asked. The stbc team also has a behaviour-level version
+//! (`plays.unjam_s`, in `robosoc-play`), which knows what holds the robot — a teammate is
+//! left at once, an opponent or the ball is pushed longer — and drives away from it.
 
 use robosoc_geom::{Pose, Vec2, WheelSpeeds};
 use serde::{Deserialize, Serialize};

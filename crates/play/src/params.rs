@@ -195,6 +195,12 @@ pub struct PlaySettings {
     /// A robot on its way to a point beyond the ball goes round the ball first, so it never
     /// sweeps the ball towards where it is going (towards its own goal, when it runs back).
     pub ball_detour: bool,
+    /// Unjam: a field robot that has been told to move but has stood still this long (s)
+    /// pushing into a teammate drives away from it for a moment (0 = never).
+    pub unjam_s: f64,
+    /// ... and this long (s) pushing into anything else: an opponent, the ball, a wall
+    /// (0 = never).
+    pub unjam_other_s: f64,
     /// Set-piece plans ([`crate::restart`]): a first action for each restart (else normal
     /// play from the first frame).
     pub set_pieces: bool,
@@ -217,6 +223,8 @@ impl Default for PlaySettings {
             unstick_s: 0.3,
             unstick_press_s: 1.5,
             ball_detour: true,
+            unjam_s: 0.5,
+            unjam_other_s: 1.5,
             // Measured: no better on the firasim plant, worse on the thesis's (restart.rs).
             set_pieces: false,
             penalty_corner: true,
@@ -235,6 +243,8 @@ impl PlaySettings {
             unstick_s: 0.0,
             unstick_press_s: 0.0,
             ball_detour: false,
+            unjam_s: 0.0,
+            unjam_other_s: 0.0,
             set_pieces: false,
             penalty_corner: false,
             // The hand-set values before tuning (unused while the plays are off).
@@ -424,6 +434,9 @@ impl StbcParams {
             ("plays.wall_margin_cm", self.plays.wall_margin_cm, false),
             ("plays.spin_reach_cm", self.plays.spin_reach_cm, false),
             ("plays.unstick_s", self.plays.unstick_s, false),
+            ("plays.unstick_press_s", self.plays.unstick_press_s, false),
+            ("plays.unjam_s", self.plays.unjam_s, false),
+            ("plays.unjam_other_s", self.plays.unjam_other_s, false),
             ("plays.penalty_aim_cm", self.plays.penalty_aim_cm, false),
             (
                 "plays.support_distance_cm",
@@ -547,6 +560,8 @@ mod tests {
             ("[roles]\ndd_line_cm = 95\n", "DD line"),
             ("[defence]\nlow_line_cm = 80\n", "L1L2"),
             ("[roles]\noverlap_pct = -1\n", "overlap_pct"),
+            ("[plays]\nunjam_s = -1\n", "plays.unjam_s"),
+            ("[plays]\nunstick_press_s = -0.5\n", "plays.unstick_press_s"),
             ("[roles]\nspeed = 3\n", "unknown field"),
             ("[goalie]\nmode = \"reckless\"\n", "unknown variant"),
             ("[avoid]\nclear_cm = 5\n", "clear_cm"),

@@ -29,7 +29,7 @@ use crate::stbc::{join_paths, StateMachine};
 use crate::strategy::{GameEvent, Strategy, TeamContext};
 use crate::zones::{self, position_cost, ZoneCtx};
 use crate::Error;
-use robosoc_geom::{normalize_angle, RobotId, Vec2, FRAME_DT};
+use robosoc_geom::{normalize_angle, RobotId, Vec2, WheelSpeeds, FRAME_DT};
 use robosoc_motion::Intent;
 use robosoc_types::Decision;
 
@@ -40,6 +40,11 @@ struct FieldRobot {
     role_since: f64,
     zone: StateMachine<ZoneCtx>,
     shoot: StateMachine<cshoot::ShootCtx>,
+    /// Since when it has been told to move but stayed where it was (s), and that place and
+    /// heading.
+    stalled_since: Option<(f64, Vec2, f64)>,
+    /// An unjamming drive and when it ends (s).
+    unjam: Option<(f64, WheelSpeeds)>,
 }
 
 /// The thesis team.
@@ -473,6 +478,8 @@ impl Strategy for StbcTeam {
                         role_since: ctx.world.time,
                         zone: zones::defence(),
                         shoot: cshoot::machine(),
+                        stalled_since: None,
+                        unjam: None,
                     });
                     self.robots.len() - 1
                 }
@@ -814,6 +821,23 @@ impl Strategy for StbcTeam {
             } else {
                 leaf
             };
+            // Not while the ball is in their goal area: stuck there, away from us, it is our
+            // penalty (VSSReferee), and a robot backing off can only give that away.
+            let in_their_area = b.0 > length - f.goal_area_depth * 100.0 - rw
+                && (b.1 - y_half).abs() < f.goal_area_width * 50.0 + rw;
+            let (intent, leaf) = if !in_their_area {
+                let tracked = ctx.world.robot(id);
+                let walls = (fr.hl, fr.hw);
+                let after = (plays.unjam_s, plays.unjam_other_s);
+                match unjam(fr_robot, &intent, tracked, ctx, walls, after) {
+                    Some(w) => (Intent::Wheels(w), join_paths(&[leaf, "Unjam".into()])),
+                    None => (intent, leaf),
+                }
+            } else {
+                fr_robot.stalled_since = None;
+                fr_robot.unjam = None;
+                (intent, leaf)
+            };
             let path = join_paths(&[
                 "Stbc".into(),
                 roles_path.clone(),
@@ -860,6 +884,112 @@ impl Strategy for StbcTeam {
     }
 }
 
+/// How long an unjamming drive lasts (s) and its wheel speed (m/s).
+const UNJAM_DRIVE_S: f64 = 0.5;
+const UNJAM_SPEED: f64 = 0.6;
+
+/// Unjam (robosoc's play): forensics of stuck-ball spells found our field robots standing
+/// still with their wheels turning for over half the spell — most often pushing head-on into
+/// their teammate, each on its way to a point the other covers, or into an opponent or a wall
+/// — so the ball sat untouched until the free ball. A robot told to move that has not moved
+/// for `after_mate` seconds beside a teammate (`after_other` otherwise; 0 = never) drives
+/// straight away from what holds it (forwards or backwards, whichever points away) for a
+/// moment, then resumes its behaviour.
+fn unjam(
+    r: &mut FieldRobot,
+    intent: &Intent,
+    tracked: Option<&robosoc_track::TrackedRobot>,
+    ctx: &TeamContext<'_>,
+    (hl, hw): (f64, f64),
+    (after_mate, after_other): (f64, f64),
+) -> Option<WheelSpeeds> {
+    let now = ctx.world.time;
+    if let Some((until, w)) = r.unjam {
+        if now < until {
+            return Some(w);
+        }
+        r.unjam = None;
+    }
+    let t = tracked?;
+    let me = t.pose.position();
+    let wants_move = match *intent {
+        Intent::GoTo { target, .. }
+        | Intent::GoToPose { target, .. }
+        | Intent::Navigate { target, .. } => target.distance(me) > UNJAM_MIN_TRAVEL,
+        Intent::Shoot { .. } => true,
+        Intent::Wheels(w) => w.left.abs().max(w.right.abs()) > 0.3,
+        _ => false,
+    };
+    if !wants_move {
+        r.stalled_since = None;
+        return None;
+    }
+    // Judged on the displacement over the whole wait: a filtered velocity under camera noise
+    // reads several cm/s for a robot that does not move.
+    let (since, at, theta) = *r.stalled_since.get_or_insert((now, me, t.pose.theta));
+    if me.distance(at) > UNJAM_STILL_TRAVEL
+        || normalize_angle(t.pose.theta - theta).abs() > UNJAM_STILL_TURN
+    {
+        r.stalled_since = Some((now, me, t.pose.theta));
+        return None;
+    }
+    // Against a teammate nothing is gained by pushing on; against an opponent, the ball or a
+    // wall a push may still win the ball, so it is given longer.
+    let reach = ctx.robot_size * 1.5;
+    let mate_near =
+        ctx.world.robots.iter().any(|o| {
+            o.id != t.id && o.id.side == t.id.side && o.pose.position().distance(me) < reach
+        });
+    let after = if mate_near { after_mate } else { after_other };
+    if after <= 0.0 || now - since < after {
+        return None;
+    }
+    r.stalled_since = None;
+    // Away from every body within touching distance: robots, the ball, the walls.
+    let mut away = Vec2::ZERO;
+    for o in ctx.world.robots.iter().filter(|o| o.id != t.id) {
+        let d = me - o.pose.position();
+        if d.norm() < reach {
+            away += d * (1.0 / d.norm().max(1e-6));
+        }
+    }
+    if let Some(b) = ctx.world.ball {
+        let d = me - b.pos;
+        if d.norm() < ctx.robot_size / 2.0 * std::f64::consts::SQRT_2 + ctx.ball_radius + 0.01 {
+            away += d * (1.0 / d.norm().max(1e-6));
+        }
+    }
+    let near_wall = ctx.robot_size;
+    if hl - me.x.abs() < near_wall {
+        away.x -= me.x.signum();
+    }
+    if hw - me.y.abs() < near_wall {
+        away.y -= me.y.signum();
+    }
+    if away.norm() < 1e-6 {
+        // Nothing found to push off: back away from where it was going.
+        away = match *intent {
+            Intent::GoTo { target, .. }
+            | Intent::GoToPose { target, .. }
+            | Intent::Navigate { target, .. } => me - target,
+            Intent::Shoot { ball, .. } => me - ball,
+            _ => Vec2::new(-t.pose.theta.cos(), -t.pose.theta.sin()),
+        };
+    }
+    let heading = Vec2::new(t.pose.theta.cos(), t.pose.theta.sin());
+    let s = if heading.dot(away) >= 0.0 { 1.0 } else { -1.0 };
+    let w = WheelSpeeds::new(s * UNJAM_SPEED, s * UNJAM_SPEED);
+    r.unjam = Some((now + UNJAM_DRIVE_S, w));
+    Some(w)
+}
+
+/// A target nearer than this (m) is not worth moving for: standing still beside it is no jam.
+const UNJAM_MIN_TRAVEL: f64 = 0.05;
+/// A robot that has moved less than this (m) and turned less than this (rad) since it was told
+/// to move has stood still.
+const UNJAM_STILL_TRAVEL: f64 = 0.03;
+const UNJAM_STILL_TURN: f64 = 0.3;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -867,6 +997,22 @@ mod tests {
     use robosoc_geom::{FieldPreset, Pose, Side, Vec2};
     use robosoc_track::{TrackedBall, TrackedRobot, TrackedWorld};
     use std::f64::consts::FRAC_PI_2;
+
+    /// The home team's context on the 3 v 3 field with the league's robot and ball sizes.
+    fn home_ctx<'a>(
+        w: &'a TrackedWorld,
+        field: &'a robosoc_geom::FieldGeometry,
+        ids: &'a [RobotId],
+    ) -> TeamContext<'a> {
+        TeamContext {
+            side: Side::Home,
+            world: w,
+            field,
+            robots: ids,
+            robot_size: 0.075,
+            ball_radius: 0.021,
+        }
+    }
 
     fn world(robots: &[(u8, Vec2, f64)], ball: Vec2) -> TrackedWorld {
         TrackedWorld {
@@ -912,14 +1058,7 @@ mod tests {
             ball,
         );
         let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
-        let ctx = TeamContext {
-            side: Side::Home,
-            world: &w,
-            field: &field,
-            robots: &ids,
-            robot_size: 0.075,
-            ball_radius: 0.021,
-        };
+        let ctx = home_ctx(&w, &field, &ids);
         let run = |params: StbcParams| {
             let mut team = StbcTeam::new(params);
             let mut last = Vec::new();
@@ -982,14 +1121,7 @@ mod tests {
         let field = FieldPreset::Vsss3v3.geometry();
         let w = world(robots, ball);
         let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
-        let ctx = TeamContext {
-            side: Side::Home,
-            world: &w,
-            field: &field,
-            robots: &ids,
-            robot_size: 0.075,
-            ball_radius: 0.021,
-        };
+        let ctx = home_ctx(&w, &field, &ids);
         let mut team = StbcTeam::new(params);
         if let Some(e) = event {
             team.on_event(e);
@@ -1044,6 +1176,62 @@ mod tests {
         // Theirs: no first action.
         let d = taker(plan.clone(), GameEvent::KickOff { ours: false }, Vec2::ZERO);
         assert!(d.iter().all(|d| !d.state_path.contains("SetPiece")));
+    }
+
+    /// Unjam (the stuck-ball forensics' case, seed 3 of the thesis plant): two field robots
+    /// beside a wall ball pushing head-on into each other for 5 s while the ball sat untouched.
+    /// Held in that still world, each drives straight away from its teammate once 0.5 s have
+    /// passed, not before; the thesis's team (unjam off) pushes on.
+    #[test]
+    fn field_robots_pushing_into_each_other_back_apart() {
+        let ball = Vec2::new(0.06, 0.623);
+        let robots = [
+            (0, Vec2::new(-0.69, 0.09), FRAC_PI_2),
+            (1, Vec2::new(0.113, 0.527), 52f64.to_radians()),
+            (2, Vec2::new(0.164, 0.582), -128f64.to_radians()),
+        ];
+        let field = FieldPreset::Vsss3v3.geometry();
+        let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
+        let play = |params: StbcParams, seconds: f64| {
+            let mut team = StbcTeam::new(params);
+            let mut w = world(&robots, ball);
+            let mut last = Vec::new();
+            let mut first_unjam = None;
+            for k in 0..(seconds / FRAME_DT) as usize {
+                w.time = k as f64 * FRAME_DT;
+                let ctx = home_ctx(&w, &field, &ids);
+                last = team.decide(&ctx);
+                if first_unjam.is_none() && last.iter().any(|d| d.state_path.ends_with("/Unjam")) {
+                    first_unjam = Some(w.time);
+                }
+            }
+            (last, first_unjam)
+        };
+        let (d, first) = play(StbcParams::default(), 1.0);
+        let first = first.expect("a jammed robot unjams");
+        assert!((0.5..0.6).contains(&first), "unjammed at {first} s");
+        let unjamming: Vec<_> = d
+            .iter()
+            .filter(|d| d.state_path.ends_with("/Unjam"))
+            .collect();
+        assert!(!unjamming.is_empty(), "{d:?}");
+        for u in unjamming {
+            let Intent::Wheels(w) = u.intent else {
+                panic!("{:?}", u.intent)
+            };
+            assert_eq!(w.left, w.right, "a straight drive");
+            let (_, me, th) = robots[u.id.number as usize];
+            let mate = robots[3 - u.id.number as usize].1;
+            let heading = Vec2::new(th.cos(), th.sin());
+            // Forwards when the teammate is behind, backwards when it is in front.
+            assert!(
+                w.left * heading.dot(me - mate) > 0.0,
+                "{w:?} {}",
+                u.state_path
+            );
+        }
+        let (_, first) = play(StbcParams::thesis(), 2.0);
+        assert_eq!(first, None);
     }
 
     /// The own-goal mechanism on the thesis's plant: a field robot upfield of the ball running
@@ -1170,14 +1358,7 @@ mod tests {
         keeper.pose = Pose::new(0.70, 0.05, FRAC_PI_2);
         w.robots.push(keeper);
         let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
-        let ctx = TeamContext {
-            side: Side::Home,
-            world: &w,
-            field: &field,
-            robots: &ids,
-            robot_size: 0.075,
-            ball_radius: 0.021,
-        };
+        let ctx = home_ctx(&w, &field, &ids);
         let aim = |params: StbcParams| {
             let mut team = StbcTeam::new(params);
             team.on_event(GameEvent::Penalty { ours: true });
@@ -1223,14 +1404,7 @@ mod tests {
         let mut w = world(&robots, ball);
         w.ball.as_mut().unwrap().vel = Vec2::new(0.0, -0.5);
         let ids: Vec<RobotId> = (0..3).map(|n| RobotId::new(Side::Home, n)).collect();
-        let ctx = TeamContext {
-            side: Side::Home,
-            world: &w,
-            field: &field,
-            robots: &ids,
-            robot_size: 0.075,
-            ball_radius: 0.021,
-        };
+        let ctx = home_ctx(&w, &field, &ids);
         let d = StbcTeam::new(StbcParams::default()).decide(&ctx);
         assert!(
             d[0].state_path.ends_with("BallBehind/Wait"),
