@@ -79,8 +79,8 @@ pub enum Source {
     Video {
         /// The file.
         path: PathBuf,
-        /// Colour thresholds.
-        thresholds: ThresholdsFile,
+        /// Colour thresholds (boxed: a file is many times the size of the other variant).
+        thresholds: Box<ThresholdsFile>,
         /// Landmarks file for the calibration (else the preset's field fills the image).
         landmarks: Option<PathBuf>,
         /// Field preset for the default calibration.

@@ -81,7 +81,7 @@ fn real_static_scene_filter_sweep_reproduces_the_field_alternation() {
     let th = robosoc_vision::files::ThresholdsFile::load(&data.join("thresholds.toml")).unwrap();
     let src = Source::Video {
         path: video,
-        thresholds: th,
+        thresholds: Box::new(th),
         landmarks: Some(data.join("landmarks.toml")),
         preset: "vsss-3v3".into(),
         object: "ball".into(),

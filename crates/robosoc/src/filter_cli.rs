@@ -272,7 +272,7 @@ pub fn run(cmd: FilterCommand) -> Result<(), Failure> {
                         .ok_or_else(|| usage("--source video needs --thresholds FILE"))?;
                     Source::Video {
                         path,
-                        thresholds: ThresholdsFile::load(&t)?,
+                        thresholds: Box::new(ThresholdsFile::load(&t)?),
                         landmarks: a.landmarks,
                         preset: a.field,
                         object: a.object.unwrap_or_else(|| match a.target {

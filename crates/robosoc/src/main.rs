@@ -142,8 +142,35 @@ enum SimCommand {
     Calibrate(crate::league_cli::SimCalibrateArgs),
 }
 
+/// True for the panic `println!` raises when stdout is a closed pipe (`robosoc … | head`).
+fn is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {
+    let msg = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())
+        .unwrap_or("");
+    msg.contains("failed printing to stdout") && msg.contains("os error 32")
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // A reader that has seen enough and closes the pipe (`| head`) ends the command quietly:
+    // the print unwinds (files being written are flushed and closed on the way) and the exit
+    // status is success, with no panic message.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !is_broken_pipe(info.payload()) {
+            default_hook(info)
+        }
+    }));
+    match std::panic::catch_unwind(move || run(cli)) {
+        Ok(code) => code,
+        Err(p) if is_broken_pipe(&*p) => ExitCode::SUCCESS,
+        Err(p) => std::panic::resume_unwind(p),
+    }
+}
+
+fn run(cli: Cli) -> ExitCode {
     let result = match cli.command {
         Command::Match(a) => cmd_match(a),
         Command::Camera(CameraCommand::Snapshot(a)) => cmd_snapshot(a),

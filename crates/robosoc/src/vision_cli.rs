@@ -288,6 +288,11 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                     patch_separation: 0.035,
                     max_patch_separation: 0.06,
                     classes: vec![],
+                    field_margin: None,
+                    mask: None,
+                    areas: Default::default(),
+                    require_id: false,
+                    dir: Default::default(),
                 }
             };
             if file.system.space() != system.space() {
@@ -376,9 +381,15 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                     }
                     for (tag, list) in [("home", &d.robots_home), ("away", &d.robots_away)] {
                         for r in list {
+                            // A robot seen without its id patch has neither id nor heading:
+                            // say so rather than print id 0 heading 0°.
+                            let id = r.robot_id.map_or("-noid".to_string(), |n| n.to_string());
+                            let heading = r
+                                .orientation
+                                .map_or("none".to_string(), |o| format!("{:.1}°", o.to_degrees()));
                             println!(
-                                "{tag}{}   px ({:.1}, {:.1})  field ({:.3}, {:.3}) m  heading {:.1}°  conf {:.2}",
-                                r.robot_id.unwrap_or(0), r.pixel_x, r.pixel_y, r.x, r.y, r.orientation.unwrap_or(0.0).to_degrees(), r.confidence
+                                "{tag}{id}   px ({:.1}, {:.1})  field ({:.3}, {:.3}) m  heading {heading}  conf {:.2}",
+                                r.pixel_x, r.pixel_y, r.x, r.y, r.confidence
                             );
                         }
                     }

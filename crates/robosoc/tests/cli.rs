@@ -616,3 +616,22 @@ fn motion_field_prints_the_univector_grid() {
         assert!(err.contains("error"), "{err}");
     }
 }
+
+/// `robosoc … | head` (issue 17): a reader that closes the pipe ended the command with a
+/// panic and exit code 101; now it ends quietly with success.
+#[test]
+fn a_closed_stdout_pipe_ends_the_command_quietly() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_robosoc"))
+        .args(["experiment", "strength", "--seeds", "2", "--duration", "2"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the reading end before the command prints anything.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -3,7 +3,7 @@
 
 use robosoc_capture as capture;
 use robosoc_vision::annotate::annotate;
-use robosoc_vision::files::{load_calibration, ThresholdsFile};
+use robosoc_vision::files::{load_landmarks, ThresholdsFile};
 
 use crate::camera::default_calibration;
 use robosoc_vision::DetectionFrame;
@@ -59,9 +59,14 @@ pub fn detect(
     } else {
         Some(capture::open(input)?)
     };
-    let cal = match landmarks {
-        Some(p) => load_calibration(p, w, h)?,
-        None => default_calibration(w, h, preset)?,
+    let (cal, field) = match landmarks {
+        Some(p) => load_landmarks(p, w, h)?,
+        None => (
+            default_calibration(w, h, preset)?,
+            robosoc_geom::FieldPreset::from_name(preset)
+                .map_err(|e| e.to_string())?
+                .geometry(),
+        ),
     };
     let video_out = annotate_out.filter(|p| {
         matches!(
@@ -97,6 +102,7 @@ pub fn detect(
         None => None,
     };
     let mut vision = thresholds.vision(true)?;
+    vision.set_region(thresholds.region(&field, w, h)?);
     let mut detections = Vec::new();
     let mut n = 0usize;
     loop {
@@ -161,12 +167,21 @@ pub fn detect(
     })
 }
 
+/// The statistics key of a robot: `home3`, or `home-noid` for robots seen without an id patch
+/// (not `home0`: that is a robot that wears id 0).
+fn id_key(tag: &str, id: Option<u32>) -> String {
+    match id {
+        Some(n) => format!("{tag}{n}"),
+        None => format!("{tag}-noid"),
+    }
+}
+
 fn statistics(dets: &[DetectionFrame]) -> Vec<ObjectStats> {
     let mut keys: Vec<String> = vec!["ball".into()];
     for d in dets {
         for (tag, list) in [("home", &d.robots_home), ("away", &d.robots_away)] {
             for r in list {
-                let k = format!("{tag}{}", r.robot_id.unwrap_or(0));
+                let k = id_key(tag, r.robot_id);
                 if !keys.contains(&k) {
                     keys.push(k);
                 }
@@ -188,8 +203,8 @@ fn statistics(dets: &[DetectionFrame]) -> Vec<ObjectStats> {
                     } else {
                         (&d.robots_away, &k[4..])
                     };
-                    let id: u32 = id.parse().unwrap_or(0);
-                    if let Some(r) = list.iter().find(|r| r.robot_id == Some(id)) {
+                    let id: Option<u32> = id.parse().ok();
+                    if let Some(r) = list.iter().find(|r| r.robot_id == id) {
                         pts.push((r.x, r.y, r.orientation));
                     }
                 }
@@ -224,4 +239,43 @@ fn statistics(dets: &[DetectionFrame]) -> Vec<ObjectStats> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use robosoc_vision::DetectionRobot;
+
+    /// A robot seen without its id patch is counted as `home-noid`, apart from the robot that
+    /// wears id 0 (issue 17: lone patches were reported as `away0 … heading 0.0°`).
+    #[test]
+    fn robots_without_an_id_are_not_counted_as_id_0() {
+        let robot = |id: Option<u32>, x: f64| DetectionRobot {
+            confidence: 1.0,
+            robot_id: id,
+            x,
+            y: 0.0,
+            orientation: id.map(|_| 0.5),
+            pixel_x: 0.0,
+            pixel_y: 0.0,
+            height: 0.075,
+        };
+        let frames: Vec<DetectionFrame> = (0..4)
+            .map(|k| DetectionFrame {
+                robots_home: if k < 2 {
+                    vec![robot(Some(0), 0.1), robot(None, 0.5)]
+                } else {
+                    vec![robot(Some(0), 0.1)]
+                },
+                ..Default::default()
+            })
+            .collect();
+        let s = statistics(&frames);
+        let names: Vec<_> = s.iter().map(|s| s.object.as_str()).collect();
+        assert_eq!(names, ["ball", "home-noid", "home0"]);
+        assert_eq!(s[1].found, 0.5);
+        assert!((s[1].mean[0] - 0.5).abs() < 1e-12);
+        assert_eq!(s[2].found, 1.0);
+        assert!((s[2].mean[0] - 0.1).abs() < 1e-12);
+    }
 }

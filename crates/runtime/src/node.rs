@@ -200,6 +200,7 @@ pub fn run_real_node(
         .geometry();
     let v = views(&field, ov, cfg.physics.robot.size)[o.camera as usize];
     let mut vision = th.vision(true)?;
+    vision.set_region(th.region(&field, w, h)?);
     {
         use robosoc_vision::Projection;
         let hgt = cfg.camera.robot_height;

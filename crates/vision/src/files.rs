@@ -5,11 +5,12 @@
 use crate::calibrate::{landmarks, Calibration, Correspondence};
 use crate::lut::{thresholds_from_samples, ClassThresholds, System};
 use crate::Error;
-use crate::{CameraVision, CameraVisionConfig, JacketColours};
+use crate::{CameraVision, CameraVisionConfig, JacketColours, Region};
 use image::RgbImage;
 use robosoc_geom::FieldPreset;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 /// A thresholds file: the classifier, its classes and the jacket geometry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,6 +33,24 @@ pub struct ThresholdsFile {
     /// Classes: `ball`, `home`, `away`, `id0`, `id1`, …
     #[serde(default)]
     pub classes: Vec<ClassThresholds>,
+    /// Region of interest from the landmarks: only blobs within this distance (m) of the field
+    /// or its goals, as the calibration maps them, can become objects (absent: no field
+    /// region; 0.03 holds robots leaning on the walls).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field_margin: Option<f64>,
+    /// Region of interest as a mask image the camera's size (white inside), its path relative
+    /// to this file. With `field_margin` too, a blob must be inside both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mask: Option<PathBuf>,
+    /// Blob area limits per class (px), `name = [min, max]`: e.g. `id0 = [20, 400]`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub areas: BTreeMap<String, [u32; 2]>,
+    /// A team patch with no id patch is no robot.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub require_id: bool,
+    /// The directory the file was read from (a relative `mask` is found there).
+    #[serde(skip)]
+    pub dir: PathBuf,
 }
 
 fn default_min_area() -> u32 {
@@ -49,8 +68,84 @@ impl ThresholdsFile {
     pub fn load(p: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(p)
             .map_err(|e| Error::unreadable("cannot read thresholds", p, e))?;
-        toml::from_str(&text)
-            .map_err(|e| Error::file("thresholds", p, e.to_string().trim().replace('\n', " ")))
+        let mut file: Self = toml::from_str(&text)
+            .map_err(|e| Error::file("thresholds", p, e.to_string().trim().replace('\n', " ")))?;
+        file.dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
+        file.check(p)?;
+        Ok(file)
+    }
+
+    /// Refuses area limits for classes the file does not have, inverted limits and a
+    /// negative or non-finite margin, naming the entry.
+    fn check(&self, p: &Path) -> Result<(), Error> {
+        let names: Vec<String> = self.ordered().into_iter().map(|c| c.name).collect();
+        for (name, [lo, hi]) in &self.areas {
+            if !names.contains(name) {
+                return Err(Error::file(
+                    "thresholds",
+                    p,
+                    format!(
+                        "areas.{name}: no such class (classes: {})",
+                        names.join(", ")
+                    ),
+                ));
+            }
+            if lo > hi {
+                return Err(Error::file(
+                    "thresholds",
+                    p,
+                    format!("areas.{name}: the minimum {lo} is above the maximum {hi}"),
+                ));
+            }
+        }
+        if let Some(m) = self.field_margin {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(Error::file(
+                    "thresholds",
+                    p,
+                    format!("field_margin must be a distance of 0 m or more, got {m}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The region of interest the file asks for on `field` (seen `width` × `height`): the
+    /// field with its margin, the mask, or both (a blob must then be inside both).
+    pub fn region(
+        &self,
+        field: &robosoc_geom::FieldGeometry,
+        width: u32,
+        height: u32,
+    ) -> Result<Option<Region>, Error> {
+        let mask = match &self.mask {
+            None => None,
+            Some(m) => {
+                let path = self.dir.join(m);
+                let img = image::open(&path)
+                    .map_err(|e| Error::unreadable("cannot read the mask", &path, e))?
+                    .to_luma8();
+                if img.dimensions() != (width, height) {
+                    return Err(Error::file(
+                        "mask",
+                        &path,
+                        format!(
+                            "is {}×{} px, the camera's images {width}×{height}",
+                            img.width(),
+                            img.height()
+                        ),
+                    ));
+                }
+                Some(img)
+            }
+        };
+        let field = self.field_margin.map(|m| Region::field(field.clone(), m));
+        Ok(match (field, mask) {
+            (None, None) => None,
+            (Some(f), None) => Some(f),
+            (None, Some(m)) => Some(Region::Mask(m)),
+            (Some(f), Some(m)) => Some(Region::Both(Box::new(f), m)),
+        })
     }
 
     /// Writes it (whole file, replaced atomically).
@@ -103,6 +198,11 @@ impl ThresholdsFile {
             min_area: self.min_area,
             incremental,
             max_patch_separation: self.max_patch_separation,
+            area_limits: ordered
+                .iter()
+                .map(|c| self.areas.get(&c.name).copied().unwrap_or([0, u32::MAX]))
+                .collect(),
+            require_id: self.require_id,
             thresholds: Some(ordered),
             ..Default::default()
         };
@@ -193,6 +293,15 @@ pub struct LandmarkPoint {
 
 /// Fits a calibration from a landmarks file.
 pub fn load_calibration(p: &Path, width: u32, height: u32) -> Result<Calibration, Error> {
+    load_landmarks(p, width, height).map(|(c, _)| c)
+}
+
+/// Fits a calibration from a landmarks file and gives the field its landmarks are named on.
+pub fn load_landmarks(
+    p: &Path,
+    width: u32,
+    height: u32,
+) -> Result<(Calibration, robosoc_geom::FieldGeometry), Error> {
     let text =
         std::fs::read_to_string(p).map_err(|e| Error::unreadable("cannot read landmarks", p, e))?;
     let file: LandmarksFile = toml::from_str(&text)
@@ -223,12 +332,88 @@ pub fn load_calibration(p: &Path, width: u32, height: u32) -> Result<Calibration
             field: *pos,
         });
     }
-    Calibration::fit(
+    let cal = Calibration::fit(
         &pairs,
         width,
         height,
         file.camera_height,
         file.fit_distortion,
     )
-    .map_err(|e| Error::file("landmarks", p, e))
+    .map_err(|e| Error::file("landmarks", p, e))?;
+    Ok((cal, field))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    fn tmp(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("robosoc-files-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    const CLASSES: &str = "[[classes]]\nname = \"ball\"\nmin = [0, 0, 0]\nmax = [10, 10, 10]\n\
+                           [[classes]]\nname = \"id0\"\nmin = [0, 0, 0]\nmax = [10, 10, 10]\n";
+
+    /// The region, area limits and id requirement a thresholds file asks for reach the
+    /// pipeline; a mask is found beside the file and must be the camera's size.
+    #[test]
+    fn a_thresholds_file_sets_region_areas_and_the_id_requirement() {
+        let d = tmp("roi");
+        image::GrayImage::new(8, 6)
+            .save(d.join("mask.png"))
+            .unwrap();
+        let p = write(
+            &d,
+            "t.toml",
+            &format!(
+                "system = \"yuv-prime\"\nfield_margin = 0.03\nmask = \"mask.png\"\n\
+                 require_id = true\n[areas]\nid0 = [20, 400]\n{CLASSES}"
+            ),
+        );
+        let t = ThresholdsFile::load(&p).unwrap();
+        assert!(t.require_id);
+        assert_eq!(t.areas["id0"], [20, 400]);
+        let field = FieldPreset::Vsss3v3.geometry();
+        assert!(matches!(
+            t.region(&field, 8, 6).unwrap(),
+            Some(Region::Both(..))
+        ));
+        let err = t.region(&field, 640, 480).unwrap_err().to_string();
+        assert!(err.contains("8×6") && err.contains("640×480"), "{err}");
+        t.vision(false).unwrap();
+        // Round trip: the new keys are written back.
+        t.save(&d.join("u.toml")).unwrap();
+        assert_eq!(ThresholdsFile::load(&d.join("u.toml")).unwrap(), t);
+    }
+
+    #[test]
+    fn wrong_area_limits_and_margins_are_refused_by_name() {
+        let d = tmp("bad");
+        for (extra, needle) in [
+            ("[areas]\nid7 = [1, 2]\n", "areas.id7: no such class"),
+            ("[areas]\nball = [30, 20]\n", "areas.ball: the minimum 30"),
+            ("field_margin = -0.1\n", "field_margin"),
+        ] {
+            let (head, tables) = if extra.starts_with('[') {
+                ("", extra)
+            } else {
+                (extra, "")
+            };
+            let p = write(
+                &d,
+                "t.toml",
+                &format!("system = \"yuv-prime\"\n{head}{CLASSES}{tables}"),
+            );
+            let err = ThresholdsFile::load(&p).unwrap_err().to_string();
+            assert!(err.contains(needle), "{err}");
+        }
+    }
 }

@@ -24,6 +24,7 @@ pub mod label;
 pub mod lut;
 pub mod merge;
 mod pipeline;
+pub mod region;
 pub mod stereo;
 
 pub use error::Error;
@@ -31,6 +32,7 @@ pub use ideal::{IdealVision, IdealVisionConfig};
 pub use pipeline::{
     AdaptiveThresholds, CameraVision, CameraVisionConfig, FieldMode, JacketColours, Projection,
 };
+pub use region::Region;
 pub use robosoc_types::{DetectionBall, DetectionFrame, DetectionRobot, Prediction};
 
 use image::RgbImage;

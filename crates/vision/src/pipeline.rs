@@ -6,6 +6,7 @@
 use robosoc_geom::{normalize_angle, PinholeCamera, Side, Vec2};
 
 use crate::calibrate::Calibration;
+use crate::region::Region;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{invalid, Error};
@@ -64,6 +65,14 @@ pub struct CameraVisionConfig {
     /// Adaptive thresholds (the thesis's future work): follow slow lighting changes.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub adaptive: Option<AdaptiveThresholds>,
+    /// Blob area limits per class, `[min, max]` px, in class order (ball, home, away, id0, …):
+    /// a blob outside its class's limits is dropped (a class without an entry keeps every blob
+    /// of at least `min_area`). A lone lime blob the size of a field line is no id patch.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub area_limits: Vec<[u32; 2]>,
+    /// A team patch with no id patch beside it is no robot (else it is reported without id
+    /// or heading, as opponents wearing only a team patch are in some leagues).
+    pub require_id: bool,
 }
 
 /// Online re-estimation of the class thresholds from the pixels of the objects found.
@@ -108,6 +117,8 @@ impl Default for CameraVisionConfig {
             thresholds: None,
             threshold_margin: 0.15,
             adaptive: None,
+            area_limits: Vec::new(),
+            require_id: false,
         }
     }
 }
@@ -269,6 +280,10 @@ pub struct CameraVision {
     band: Option<(u32, u32)>,
     /// Frames still to scan whole, as the strategy server asked [§3.8 rule 2].
     forced: u32,
+    /// Where objects may be (everywhere when absent).
+    region: Option<Region>,
+    /// Blobs of the last frame that the region or a class's area limits dropped.
+    rejected: Vec<Blob>,
 }
 
 impl CameraVision {
@@ -312,7 +327,20 @@ impl CameraVision {
             full_scans: 0,
             band: None,
             forced: 0,
+            region: None,
+            rejected: Vec::new(),
         })
+    }
+
+    /// Sets the region of interest: blobs centred outside it never become objects.
+    pub fn set_region(&mut self, region: Option<Region>) {
+        self.region = region;
+    }
+
+    /// The blobs of the last frame dropped by the region of interest or an area limit (for
+    /// annotation: what the set-up rejected, and why it found nothing there).
+    pub fn rejected(&self) -> &[Blob] {
+        &self.rejected
     }
 
     /// Re-posts the colour tables with new thresholds (cheap enough to do every frame).
@@ -512,7 +540,39 @@ impl CameraVision {
         if let Some(tol) = self.cfg.merge_tolerance {
             merge(&mut self.blobs, tol);
         }
+        self.rejected.clear();
+        if !self.cfg.area_limits.is_empty() {
+            let limits = &self.cfg.area_limits;
+            let rejected = &mut self.rejected;
+            self.blobs.retain(|b| {
+                let keep = limits
+                    .get(b.class as usize - 1)
+                    .is_none_or(|[lo, hi]| b.area >= *lo && b.area <= *hi);
+                if !keep {
+                    rejected.push(*b);
+                }
+                keep
+            });
+        }
         &self.blobs
+    }
+
+    /// Drops the blobs centred outside the region of interest (kept in `rejected`).
+    fn apply_region(&mut self, camera: &dyn Projection, row_scale: f64, row_offset: f64) {
+        let Some(region) = &self.region else {
+            return;
+        };
+        let (ball_z, robot_z) = (self.cfg.ball_radius, self.cfg.robot_height);
+        let rejected = &mut self.rejected;
+        self.blobs.retain(|b| {
+            let px = [b.cx(), b.cy() * row_scale + row_offset];
+            let z = if b.class == BALL { ball_z } else { robot_z };
+            let keep = region.contains(px, camera.pixel_to_plane(px, z));
+            if !keep {
+                rejected.push(*b);
+            }
+            keep
+        });
     }
 
     /// Turns the current blobs into detections.
@@ -606,6 +666,7 @@ impl CameraVision {
         // identity or heading; the tracker keeps their labels consistent.
         for (ti, t) in self.blobs.iter().enumerate() {
             if used_t[ti]
+                || self.cfg.require_id
                 || !(t.class == HOME || t.class == AWAY)
                 || (t.area as f64) < 0.5 * expected
             {
@@ -737,6 +798,7 @@ impl CameraVision {
                             || (b.max_y + 1 == w.y + w.h && w.y + w.h < height))
                 })
             });
+            self.apply_region(camera, row_scale, row_offset);
             self.objects(camera, out, row_scale, row_offset);
             let found = out.balls.len().min(1) + out.robots_home.len() + out.robots_away.len();
             if !cut && found >= self.last.len() {
@@ -757,6 +819,7 @@ impl CameraVision {
         self.segment(img, width, height, None);
         self.pixels_processed += processed;
         self.full_scans += 1;
+        self.apply_region(camera, row_scale, row_offset);
         self.objects(camera, out, row_scale, row_offset);
         self.remember(out);
         self.adapt(img, width, height);
@@ -889,6 +952,101 @@ mod tests {
             }
         }
         img
+    }
+
+    /// A 320 × 240 camera 2 m over the field centre, 100 px per metre on the floor.
+    const WIDE: PinholeCamera = PinholeCamera {
+        width: 320,
+        height: 240,
+        focal_px: 200.0,
+        cx: 159.5,
+        cy: 119.5,
+        height_m: 2.0,
+        k1: 0.0,
+        x0: 0.0,
+    };
+
+    /// A dark 320 × 240 frame with rectangles `(x0, y0, w, h, colour)` painted on it.
+    fn painted(rects: &[(usize, usize, usize, usize, [u8; 3])]) -> Vec<u8> {
+        let mut img = vec![20u8; 320 * 240 * 3];
+        for &(x0, y0, w, h, c) in rects {
+            for y in y0..y0 + h {
+                for x in x0..x0 + w {
+                    img[(y * 320 + x) * 3..(y * 320 + x) * 3 + 3].copy_from_slice(&c);
+                }
+            }
+        }
+        img
+    }
+
+    /// A jacket (team patch and id patch side by side) with its team patch at `(x, y)`.
+    fn jacket(x: usize, y: usize) -> [(usize, usize, usize, usize, [u8; 3]); 2] {
+        let c = colours();
+        [(x, y, 3, 7, c.home_team), (x + 4, y, 3, 7, c.ids[0])]
+    }
+
+    fn wide_vision(cfg: CameraVisionConfig) -> CameraVision {
+        let c = colours();
+        let cfg = CameraVisionConfig {
+            incremental: false,
+            thresholds: Some(c.derive_thresholds_for(System::YuvPrime, 0.15, 0.8, 1.25)),
+            ..cfg
+        };
+        CameraVision::new(cfg, c).unwrap()
+    }
+
+    /// Issue 17's ghosts: a jacket-coloured pattern outside the field (lime clutter beyond the
+    /// walls in a real recording) is a robot until a region of interest keeps objects to the
+    /// field and its margin; the blobs it drops are kept for annotation.
+    #[test]
+    fn nothing_outside_the_field_region_becomes_an_object() {
+        let field = robosoc_geom::FieldPreset::Vsss3v3.geometry();
+        let mut rects = jacket(150, 115).to_vec();
+        rects.extend(jacket(100, 10)); // 1 m beyond the side wall
+        let img = painted(&rects);
+        let mut v = wide_vision(CameraVisionConfig::default());
+        let mut out = DetectionFrame::default();
+        v.detect(&img, 320, 240, &WIDE, &[], &mut out);
+        assert_eq!(out.robots_home.len(), 2, "{out:?}");
+        v.set_region(Some(Region::field(field.clone(), 0.03)));
+        let mut out = DetectionFrame::default();
+        v.detect(&img, 320, 240, &WIDE, &[], &mut out);
+        assert_eq!(out.robots_home.len(), 1, "{out:?}");
+        let r = &out.robots_home[0];
+        assert!(r.x.abs() < 0.1 && r.y.abs() < 0.1, "{r:?}");
+        assert_eq!(r.robot_id, Some(0));
+        assert_eq!(v.rejected().len(), 2);
+    }
+
+    /// Area limits per class drop a blob too large for its class (a field line in an id
+    /// colour), and `require_id` drops a team patch with no id patch instead of reporting a
+    /// robot without identity.
+    #[test]
+    fn area_limits_and_the_id_requirement_drop_what_cannot_be_a_jacket() {
+        let c = colours();
+        let mut rects = jacket(150, 115).to_vec();
+        rects.push((200, 150, 3, 7, c.home_team)); // a team patch alone
+        rects.push((60, 60, 40, 3, c.ids[0])); // a line in the id colour
+        let img = painted(&rects);
+        let run = |cfg: CameraVisionConfig| {
+            let mut v = wide_vision(cfg);
+            let mut out = DetectionFrame::default();
+            v.detect(&img, 320, 240, &WIDE, &[], &mut out);
+            (out, v.rejected().len())
+        };
+        let (out, rejected) = run(CameraVisionConfig::default());
+        assert_eq!(out.robots_home.len(), 2, "{out:?}");
+        assert_eq!(out.robots_home[0].robot_id, None);
+        assert_eq!(rejected, 0);
+        // Class order: ball, home, away, id0.
+        let (out, rejected) = run(CameraVisionConfig {
+            area_limits: vec![[0, u32::MAX], [0, u32::MAX], [0, u32::MAX], [10, 60]],
+            require_id: true,
+            ..Default::default()
+        });
+        assert_eq!(out.robots_home.len(), 1, "{out:?}");
+        assert_eq!(out.robots_home[0].robot_id, Some(0));
+        assert_eq!(rejected, 1, "the 120 px line");
     }
 
     fn run(adaptive: bool) -> Vec<bool> {
