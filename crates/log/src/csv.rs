@@ -101,6 +101,58 @@ fn ball_row(f: &Frame, b: &BallState) -> String {
     )
 }
 
+/// The columns of `detections.csv` (also what `robosoc vision detect --csv` writes): one row per
+/// object per frame, empty cells for what an object does not have (a ball's team, a robot's
+/// area, a robot seen without its id patch's id and orientation).
+pub const DETECTIONS_HEADER: &str =
+    "frame,t_capture,object,team,robot_id,x,y,orientation,confidence,pixel_x,pixel_y,area";
+
+/// One row of `detections.csv`: a ball (no team) or a robot.
+#[derive(Debug, Clone, Copy)]
+pub struct DetectionRow<'a> {
+    /// Frame number.
+    pub frame: u64,
+    /// Capture time (s).
+    pub t: f64,
+    /// `home` or `away` for a robot; `None` for the ball.
+    pub team: Option<&'a str>,
+    /// The robot's id, if its id patch was seen.
+    pub robot_id: Option<u32>,
+    /// Field position (m).
+    pub x: f64,
+    /// Field position (m).
+    pub y: f64,
+    /// Heading (rad), if known.
+    pub orientation: Option<f64>,
+    /// Detection confidence.
+    pub confidence: f32,
+    /// Image position (px).
+    pub pixel: [f32; 2],
+    /// Blob area (px), for a ball.
+    pub area: Option<u32>,
+}
+
+impl std::fmt::Display for DetectionRow<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            self.frame,
+            self.t,
+            if self.team.is_some() { "robot" } else { "ball" },
+            self.team.unwrap_or(""),
+            opt(self.robot_id),
+            self.x,
+            self.y,
+            opt(self.orientation),
+            self.confidence,
+            self.pixel[0],
+            self.pixel[1],
+            opt(self.area)
+        )
+    }
+}
+
 /// Writes the frames as tidy CSV files in `dir` (one row per object per frame):
 /// `detections.csv`, `tracked.csv`, `truth.csv`, `commands.csv`, `events.csv`, `changes.csv`,
 /// `timings.csv`, `repositioned.csv`.
@@ -110,11 +162,7 @@ pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError>
         .map_err(|e| LogError::Io(format!("cannot create {}", dir.display()), e))?;
     let state_header =
         "frame,time,object,team,id,x,y,theta,vx,vy,omega,visible,missing_frames,health";
-    let mut det = Csv::create(
-        dir,
-        "detections.csv",
-        "frame,t_capture,object,team,robot_id,x,y,orientation,confidence,pixel_x,pixel_y,area",
-    )?;
+    let mut det = Csv::create(dir, "detections.csv", DETECTIONS_HEADER)?;
     let mut tracked = Csv::create(dir, "tracked.csv", state_header)?;
     let mut truth = Csv::create(dir, "truth.csv", state_header)?;
     let mut cmds = Csv::create(
@@ -143,32 +191,39 @@ pub fn export_csv(frames: &[Frame], dir: &Path) -> Result<Vec<String>, LogError>
         }
         if let Some(d) = &f.detection {
             for b in &d.balls {
-                det.line(&format!(
-                    "{},{},ball,,,{},{},,{},{},{},{}",
-                    f.frame_number,
-                    d.t_capture,
-                    b.x,
-                    b.y,
-                    b.confidence,
-                    b.pixel_x,
-                    b.pixel_y,
-                    b.area
-                ))?;
+                det.line(
+                    &DetectionRow {
+                        frame: f.frame_number,
+                        t: d.t_capture,
+                        team: None,
+                        robot_id: None,
+                        x: b.x,
+                        y: b.y,
+                        orientation: None,
+                        confidence: b.confidence,
+                        pixel: [b.pixel_x, b.pixel_y],
+                        area: Some(b.area),
+                    }
+                    .to_string(),
+                )?;
             }
             for (team, robots) in [("home", &d.robots_blue), ("away", &d.robots_yellow)] {
                 for r in robots {
-                    det.line(&format!(
-                        "{},{},robot,{team},{},{},{},{},{},{},{},",
-                        f.frame_number,
-                        d.t_capture,
-                        opt(r.robot_id),
-                        r.x,
-                        r.y,
-                        opt(r.orientation),
-                        r.confidence,
-                        r.pixel_x,
-                        r.pixel_y
-                    ))?;
+                    det.line(
+                        &DetectionRow {
+                            frame: f.frame_number,
+                            t: d.t_capture,
+                            team: Some(team),
+                            robot_id: r.robot_id,
+                            x: r.x,
+                            y: r.y,
+                            orientation: r.orientation,
+                            confidence: r.confidence,
+                            pixel: [r.pixel_x, r.pixel_y],
+                            area: None,
+                        }
+                        .to_string(),
+                    )?;
                 }
             }
         }

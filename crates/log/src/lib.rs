@@ -19,7 +19,7 @@ mod reader;
 pub mod record;
 mod writer;
 
-pub use csv::export_csv;
+pub use csv::{export_csv, DetectionRow, DETECTIONS_HEADER};
 pub use error::{Error, LogError};
 pub use positions::{read_position_index, PositionIndex};
 pub use reader::{read_log, LogContents, LogReader, Recovery};

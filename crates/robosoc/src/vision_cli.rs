@@ -92,7 +92,7 @@ pub(crate) enum VisionCommand {
         after_help = "Example:\n  robosoc vision calibrate frame.png --class ball --rect 55,318,10,10 --space yuv-prime --thresholds th.toml"
     )]
     Calibrate {
-        /// Image (PNG/JPEG) or video (first frame).
+        /// Image (PNG/JPEG) or video (its first frame, or the one `--frame` / `--time` picks).
         image: PathBuf,
         /// Class name: ball, home, away, id0, id1, …
         #[arg(long)]
@@ -100,6 +100,15 @@ pub(crate) enum VisionCommand {
         /// Rectangle X,Y,W,H in pixels.
         #[arg(long, value_parser = robosoc_vision::files::parse_rect)]
         rect: Vec<[u32; 4]>,
+        /// Sample this video frame (0 = the first).
+        #[arg(long, conflicts_with = "time")]
+        frame: Option<usize>,
+        /// Sample the video frame at this time (s), at the video's frame rate.
+        #[arg(long)]
+        time: Option<f64>,
+        /// Remove the class from the thresholds file (undo a bad sample) instead of sampling.
+        #[arg(long, conflicts_with_all = ["rect", "add"])]
+        remove: bool,
         /// Colour space of the thresholds.
         #[arg(long, value_enum, default_value = "yuv-prime")]
         space: SpaceArg,
@@ -147,6 +156,10 @@ pub(crate) enum VisionCommand {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        /// Write every frame's detections to this CSV file (the columns of a log's
+        /// detections.csv).
+        #[arg(long)]
+        csv: Option<PathBuf>,
     },
     /// Adaptive thresholds under a slow lighting ramp with flicker: detection and error per
     /// interval, fixed thresholds against adaptive ones.
@@ -255,16 +268,47 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             image,
             class,
             rect,
+            frame,
+            time,
+            remove,
             space,
             margin,
             luma,
             add,
             thresholds,
         } => {
-            use robosoc_vision::files::{calibrate_class, ThresholdsFile};
+            use robosoc_vision::files::{
+                calibrate_class, overlapping_classes, two_colours, ThresholdsFile,
+            };
             use robosoc_vision::lut::System;
+            if remove {
+                if !thresholds.exists() {
+                    return Err(usage(format!("{} does not exist", thresholds.display())));
+                }
+                let mut file = ThresholdsFile::load(&thresholds)?;
+                let before = file.classes.len();
+                file.classes.retain(|c| c.name != class);
+                if file.classes.len() == before {
+                    return Err(usage(format!(
+                        "{} has no class '{class}' (classes: {})",
+                        thresholds.display(),
+                        file.classes
+                            .iter()
+                            .map(|c| c.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )));
+                }
+                file.areas.remove(&class);
+                file.save(&thresholds)?;
+                println!("{class} removed from {}", thresholds.display());
+                return Ok(());
+            }
             if rect.is_empty() {
                 return Err(usage("give at least one --rect X,Y,W,H"));
+            }
+            if time.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
+                return Err(usage("--time must be 0 s or later"));
             }
             if !(0.0..=500.0).contains(&margin) || !(0.0..=100.0).contains(&luma) {
                 return Err(usage("--margin must be 0..500 and --luma 0..100 (percent)"));
@@ -274,10 +318,30 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 SpaceArg::YuvPrime => System::YuvPrime,
             };
             let mut src = robosoc_capture::open(&image).map_err(runtime)?;
-            let img = src
-                .next_frame()
-                .map_err(runtime)?
-                .ok_or_else(|| runtime(format!("no frame in {}", image.display())))?;
+            let wanted = match (frame, time) {
+                (Some(n), _) => n,
+                (None, Some(t)) => {
+                    let fps = src.fps().ok_or_else(|| {
+                        usage(format!(
+                            "{} has no frame rate: use --frame",
+                            image.display()
+                        ))
+                    })?;
+                    (t * fps).round() as usize
+                }
+                (None, None) => 0,
+            };
+            let mut img = None;
+            for k in 0..=wanted {
+                img = src.next_frame().map_err(runtime)?;
+                if img.is_none() {
+                    return Err(usage(format!(
+                        "{} has {k} frame(s); frame {wanted} is past its end",
+                        image.display()
+                    )));
+                }
+            }
+            let img = img.ok_or_else(|| runtime(format!("no frame in {}", image.display())))?;
             let mut file = if thresholds.exists() {
                 ThresholdsFile::load(&thresholds)?
             } else {
@@ -304,6 +368,24 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             }
             let mut c = None::<robosoc_vision::lut::ClassThresholds>;
             for r in &rect {
+                if let Some((share, a, b)) = two_colours(&img, *r, system) {
+                    eprintln!(
+                        "warning: rectangle {},{},{},{} spans two colours ({:.0} % of its pixels \
+                         near ({:.0}, {:.0}, {:.0}), the rest near ({:.0}, {:.0}, {:.0})): the \
+                         class takes in both; sample inside one patch",
+                        r[0],
+                        r[1],
+                        r[2],
+                        r[3],
+                        share * 100.0,
+                        a[0],
+                        a[1],
+                        a[2],
+                        b[0],
+                        b[1],
+                        b[2]
+                    );
+                }
                 let t = calibrate_class(&img, *r, &class, system, margin / 100.0, luma / 100.0)
                     .map_err(usage)?;
                 c = Some(match c {
@@ -330,6 +412,15 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 file.classes.push(c.clone());
             }
             file.save(&thresholds)?;
+            for (a, b) in overlapping_classes(&file.ordered()) {
+                if a == class || b == class {
+                    eprintln!(
+                        "warning: the {a} and {b} boxes overlap: a colour in both counts as {a} \
+                         only; narrow one (sample again without --add) or remove it with \
+                         `--class {class} --remove`"
+                    );
+                }
+            }
             println!(
                 "{} {:?}: min {:?} max {:?} → {}",
                 class,
@@ -348,6 +439,7 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             frames,
             realtime,
             json,
+            csv,
         } => {
             use robosoc_runtime::detect::detect;
             use robosoc_vision::files::ThresholdsFile;
@@ -362,6 +454,10 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 realtime,
             )
             .map_err(runtime)?;
+            if let Some(p) = &csv {
+                robosoc_runtime::detect::write_csv(p, &report.detections, report.fps)
+                    .map_err(runtime)?;
+            }
             if json {
                 let v = serde_json::json!({
                     "frames": report.frames,

@@ -635,3 +635,72 @@ fn a_closed_stdout_pipe_ends_the_command_quietly() {
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `vision detect --annotate out.mp4` wrote 25 fps whatever the source (issue 17); it now keeps
+/// the source's rate, and `--csv` writes every frame's detections with times at that rate.
+#[test]
+fn annotated_video_keeps_the_source_rate_and_csv_has_every_frame() {
+    use std::process::Command;
+    if Command::new("ffprobe").arg("-version").output().is_err() {
+        eprintln!("SKIPPED: ffmpeg/ffprobe not installed (apt-get install ffmpeg)");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("robosoc-annotate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = dir.join("src.mp4");
+    let made = Command::new("ffmpeg")
+        .args([
+            "-v",
+            "error",
+            "-y",
+            "-f",
+            "lavfi",
+            "-i",
+            "testsrc=size=320x240:rate=30",
+        ])
+        .args(["-frames:v", "12", "-pix_fmt", "yuv420p"])
+        .arg(&src)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let data = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+    let (out, csv) = (dir.join("out.mp4"), dir.join("det.csv"));
+    let (c, _, e) = common::robosoc(&[
+        "vision",
+        "detect",
+        src.to_str().unwrap(),
+        "--thresholds",
+        data.join("vss-static/thresholds.toml").to_str().unwrap(),
+        "--annotate",
+        out.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let probe = Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0"])
+        .args([
+            "-show_entries",
+            "stream=r_frame_rate,nb_frames",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), "30/1,12");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(robosoc_log::DETECTIONS_HEADER));
+    let mut rows = 0;
+    for l in lines {
+        rows += 1;
+        let cells: Vec<&str> = l.split(',').collect();
+        assert_eq!(cells.len(), 12, "{l}");
+        let frame: f64 = cells[0].parse().unwrap();
+        let t: f64 = cells[1].parse().unwrap();
+        assert!((t - frame / 30.0).abs() < 1e-9, "{l}");
+    }
+    // The test pattern's colour bars fall into some classes: rows, not only a header.
+    assert!(rows > 0);
+}

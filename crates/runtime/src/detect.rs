@@ -29,6 +29,8 @@ pub struct ObjectStats {
 pub struct DetectReport {
     /// Frames processed.
     pub frames: usize,
+    /// The source's frame rate (25 when it has none, as a directory of images).
+    pub fps: f64,
     /// Per-frame detections.
     pub detections: Vec<DetectionFrame>,
     /// Per-object statistics.
@@ -88,7 +90,7 @@ pub fn detect(
                     "-s",
                     &format!("{w}x{h}"),
                     "-r",
-                    "25",
+                    &fps.to_string(),
                     "-i",
                     "-",
                     "-pix_fmt",
@@ -161,10 +163,69 @@ pub fn detect(
     let ring = ring.map(|r| r.stats());
     Ok(DetectReport {
         frames: n,
+        fps,
         stats: statistics(&detections),
         detections,
         ring,
     })
+}
+
+/// Writes per-frame detections as CSV (the columns of a log's `detections.csv`, times at the
+/// source's frame rate `fps`), so a spreadsheet or a script reads a video's results without
+/// the JSON report.
+pub fn write_csv(path: &Path, dets: &[DetectionFrame], fps: f64) -> crate::Result<()> {
+    use std::io::Write;
+    let fail = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(fail)?);
+    writeln!(out, "{}", robosoc_log::DETECTIONS_HEADER).map_err(fail)?;
+    for d in dets {
+        let t = d.frame_number as f64 / fps;
+        let row = |team, robot_id, x, y, orientation, confidence, pixel: [f32; 2], area| {
+            robosoc_log::DetectionRow {
+                frame: d.frame_number,
+                t,
+                team,
+                robot_id,
+                x,
+                y,
+                orientation,
+                confidence,
+                pixel,
+                area,
+            }
+        };
+        for b in &d.balls {
+            let r = row(
+                None,
+                None,
+                b.x,
+                b.y,
+                None,
+                b.confidence,
+                [b.pixel_x, b.pixel_y],
+                Some(b.area),
+            );
+            writeln!(out, "{r}").map_err(fail)?;
+        }
+        for (team, robots) in [("home", &d.robots_home), ("away", &d.robots_away)] {
+            for r in robots {
+                let p = [r.pixel_x, r.pixel_y];
+                let r = row(
+                    Some(team),
+                    r.robot_id,
+                    r.x,
+                    r.y,
+                    r.orientation,
+                    r.confidence,
+                    p,
+                    None,
+                );
+                writeln!(out, "{r}").map_err(fail)?;
+            }
+        }
+    }
+    out.flush().map_err(fail)?;
+    Ok(())
 }
 
 /// The statistics key of a robot: `home3`, or `home-noid` for robots seen without an id patch

@@ -261,6 +261,88 @@ pub fn calibrate_class(
         .ok_or_else(|| Error::BadInput("empty rectangle".into()))
 }
 
+/// Two colours in one sampled rectangle: the share of the smaller cluster and the two cluster
+/// centres (in the classifier's colour space), when a rectangle spans two colours — a patch
+/// and the floor around it, or two patches. `None` when its pixels form one colour.
+///
+/// Two-means on the converted pixels; one colour under uneven light spreads along luminance,
+/// so only a chroma separation above a sixth of a chroma channel's range, with at least 10 %
+/// of the pixels on each side, counts as two colours.
+pub fn two_colours(
+    img: &RgbImage,
+    rect: [u32; 4],
+    system: System,
+) -> Option<(f64, [f64; 3], [f64; 3])> {
+    let [x, y, w, h] = rect;
+    let px: Vec<[f64; 3]> = (y..(y + h).min(img.height()))
+        .flat_map(|j| (x..(x + w).min(img.width())).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let [r, g, b] = img.get_pixel(i, j).0;
+            system.convert(r, g, b).map(f64::from)
+        })
+        .collect();
+    if px.len() < 10 {
+        return None;
+    }
+    let ranges = system.space().ranges();
+    let span = |k: usize| (ranges[k].1 - ranges[k].0) as f64;
+    // Start from the two pixels farthest apart in chroma.
+    let chroma =
+        |a: &[f64; 3], b: &[f64; 3]| ((a[1] - b[1]) / span(1)).hypot((a[2] - b[2]) / span(2));
+    let first = px[0];
+    let mut a = *px
+        .iter()
+        .max_by(|p, q| chroma(p, &first).total_cmp(&chroma(q, &first)))?;
+    let mut b = *px
+        .iter()
+        .max_by(|p, q| chroma(p, &a).total_cmp(&chroma(q, &a)))?;
+    let mut in_a = 0;
+    for _ in 0..10 {
+        let (mut sa, mut sb) = ([0.0; 3], [0.0; 3]);
+        let (mut na, mut nb) = (0usize, 0usize);
+        for p in &px {
+            let (s, n) = if chroma(p, &a) <= chroma(p, &b) {
+                (&mut sa, &mut na)
+            } else {
+                (&mut sb, &mut nb)
+            };
+            for k in 0..3 {
+                s[k] += p[k];
+            }
+            *n += 1;
+        }
+        if na == 0 || nb == 0 {
+            return None;
+        }
+        a = sa.map(|v| v / na as f64);
+        b = sb.map(|v| v / nb as f64);
+        in_a = na;
+    }
+    let share = in_a.min(px.len() - in_a) as f64 / px.len() as f64;
+    let apart = ((a[1] - b[1]) / span(1))
+        .abs()
+        .max(((a[2] - b[2]) / span(2)).abs());
+    (share >= 0.10 && apart > 1.0 / 6.0).then_some((share, a, b))
+}
+
+/// Pairs of classes whose boxes overlap: a colour inside both is classified as only one of
+/// them (the first in class order), so one of the two loses those pixels.
+pub fn overlapping_classes(classes: &[ClassThresholds]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (i, a) in classes.iter().enumerate() {
+        for b in &classes[i + 1..] {
+            let empty = |c: &ClassThresholds| (0..3).any(|k| c.min[k] > c.max[k]);
+            if empty(a) || empty(b) {
+                continue;
+            }
+            if (0..3).all(|k| a.min[k] <= b.max[k] && b.min[k] <= a.max[k]) {
+                out.push((a.name.clone(), b.name.clone()));
+            }
+        }
+    }
+    out
+}
+
 /// Landmarks file: pixel positions of named field landmarks.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -392,6 +474,43 @@ mod tests {
         // Round trip: the new keys are written back.
         t.save(&d.join("u.toml")).unwrap();
         assert_eq!(ThresholdsFile::load(&d.join("u.toml")).unwrap(), t);
+    }
+
+    /// A rectangle on a patch is one colour; one that takes in the floor beside the patch is
+    /// two, and the warning says so; a patch under a light gradient is still one.
+    #[test]
+    fn a_rectangle_spanning_two_colours_is_found() {
+        let mut img = RgbImage::from_pixel(20, 10, image::Rgb([40, 40, 40]));
+        for y in 0..10 {
+            for x in 0..10 {
+                let shade = 150 + 10 * x as u8;
+                img.put_pixel(x, y, image::Rgb([shade / 5, shade, shade / 4]));
+            }
+        }
+        assert_eq!(two_colours(&img, [0, 0, 10, 10], System::YuvPrime), None);
+        let (share, _, _) = two_colours(&img, [4, 0, 12, 10], System::YuvPrime).unwrap();
+        assert!((share - 0.5).abs() < 0.01, "{share}");
+        // A 1 × 1 rectangle has too few pixels to say.
+        assert_eq!(two_colours(&img, [9, 0, 1, 1], System::YuvPrime), None);
+    }
+
+    #[test]
+    fn overlapping_class_boxes_are_named() {
+        let c = |name: &str, min: [i32; 3], max: [i32; 3]| ClassThresholds {
+            name: name.into(),
+            min,
+            max,
+        };
+        let classes = [
+            c("ball", [0, 0, 0], [10, 10, 10]),
+            c("home", [5, 5, 5], [20, 20, 20]),
+            c("away", [11, 0, 0], [30, 4, 30]),
+            c("id0", [1, 1, 1], [0, 0, 0]),
+        ];
+        assert_eq!(
+            overlapping_classes(&classes),
+            [("ball".to_string(), "home".to_string())]
+        );
     }
 
     #[test]
