@@ -1,6 +1,6 @@
 //! Drawing what vision found over the picture (`robosoc vision detect --annotate`).
 
-use crate::{CameraVision, DetectionFrame, Projection};
+use crate::{CameraVision, DetectionFrame, Projection, Region};
 use image::{Rgb, RgbImage};
 use robosoc_geom::Vec2;
 
@@ -75,14 +75,114 @@ fn line(img: &mut RgbImage, a: [f64; 2], b: [f64; 2], c: [u8; 3]) {
     }
 }
 
-/// Draws blobs and objects over the picture: boxes around blobs, a circle and heading line per
-/// robot labelled `H<id>` / `A<id>`, a circle labelled `B` on the ball.
+/// A polyline of field points (m, at height `z`) drawn through the projection, finely sampled
+/// so a distorted lens bends it as it bends the real lines.
+fn field_path(img: &mut RgbImage, proj: &dyn Projection, pts: &[Vec2], z: f64, c: [u8; 3]) {
+    for w in pts.windows(2) {
+        let n = 24;
+        let mut prev = proj.project(w[0], z);
+        for k in 1..=n {
+            let p = w[0] + (w[1] - w[0]) * (k as f64 / n as f64);
+            let px = proj.project(p, z);
+            line(img, prev, px, c);
+            prev = px;
+        }
+    }
+}
+
+/// The outline of the field and its goals, grown by `m` (m) on every side.
+fn outline(g: &robosoc_geom::FieldGeometry, m: f64) -> Vec<Vec2> {
+    let (hl, hw) = (g.half_length() + m, g.width / 2.0 + m);
+    let (gx, gy) = (g.half_length() + g.goal_depth + m, g.goal_width / 2.0 + m);
+    [
+        (-hl, -hw),
+        (hl, -hw),
+        (hl, -gy),
+        (gx, -gy),
+        (gx, gy),
+        (hl, gy),
+        (hl, hw),
+        (-hl, hw),
+        (-hl, gy),
+        (-gx, gy),
+        (-gx, -gy),
+        (-hl, -gy),
+        (-hl, -hw),
+    ]
+    .iter()
+    .map(|&(x, y)| Vec2::new(x, y))
+    .collect()
+}
+
+/// Draws the region of interest: the field's lines reprojected through the calibration (to
+/// check the fit against the picture) and the region's edge, or a mask's edge.
+fn region(img: &mut RgbImage, vision: &CameraVision, proj: &dyn Projection) {
+    const LINES: [u8; 3] = [0, 230, 230];
+    const EDGE: [u8; 3] = [255, 0, 255];
+    match vision.region() {
+        Some(Region::Field { geometry, margin }) => {
+            field_path(img, proj, &outline(geometry, 0.0), 0.0, LINES);
+            let hw = geometry.width / 2.0;
+            field_path(
+                img,
+                proj,
+                &[Vec2::new(0.0, -hw), Vec2::new(0.0, hw)],
+                0.0,
+                LINES,
+            );
+            let r = geometry.centre_circle_radius;
+            let circle: Vec<Vec2> = (0..=48)
+                .map(|k| Vec2::from_angle(k as f64 / 48.0 * std::f64::consts::TAU) * r)
+                .collect();
+            field_path(img, proj, &circle, 0.0, LINES);
+            field_path(img, proj, &outline(geometry, *margin), 0.0, EDGE);
+        }
+        Some(Region::Mask(m)) | Some(Region::Both(_, m)) => {
+            if let Some(Region::Both(inner, _)) = vision.region() {
+                if let Region::Field { geometry, margin } = inner.as_ref() {
+                    field_path(img, proj, &outline(geometry, *margin), 0.0, EDGE);
+                }
+            }
+            let inside = |x: u32, y: u32| m.get_pixel(x, y).0[0] > 127;
+            for y in 0..m.height().min(img.height()) {
+                for x in 0..m.width().min(img.width()) {
+                    let edge = inside(x, y)
+                        && ((x + 1 < m.width() && !inside(x + 1, y))
+                            || (y + 1 < m.height() && !inside(x, y + 1))
+                            || (x > 0 && !inside(x - 1, y))
+                            || (y > 0 && !inside(x, y - 1)));
+                    if edge {
+                        put(img, x as i64, y as i64, EDGE);
+                    }
+                }
+            }
+        }
+        None => {}
+    }
+}
+
+/// Draws blobs and objects over the picture: the region of interest (reprojected field lines in
+/// cyan, the region's edge in magenta), boxes around blobs, a red cross through each blob the
+/// region or an area limit rejected, a circle and heading line per robot labelled `H<id>` /
+/// `A<id>`, a circle labelled `B` on the ball.
 pub fn annotate(
     img: &mut RgbImage,
     vision: &CameraVision,
     det: &DetectionFrame,
     proj: &dyn Projection,
 ) {
+    region(img, vision, proj);
+    for b in vision.rejected() {
+        let c = [255, 40, 40];
+        let (x0, y0, x1, y1) = (
+            b.min_x as f64 - 1.0,
+            b.min_y as f64 - 1.0,
+            b.max_x as f64 + 1.0,
+            b.max_y as f64 + 1.0,
+        );
+        line(img, [x0, y0], [x1, y1], c);
+        line(img, [x0, y1], [x1, y0], c);
+    }
     for b in vision.blobs() {
         let c = [200, 200, 200];
         for x in b.min_x..=b.max_x {
@@ -127,5 +227,42 @@ pub fn annotate(
             );
             text(img, p[0] as i64 + 18, p[1] as i64 - 18, &label, c);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::{colours, WIDE};
+    use crate::CameraVisionConfig;
+    use robosoc_geom::FieldPreset;
+
+    /// With a field region the picture shows the reprojected field (cyan), the region's edge
+    /// (magenta) and a red cross over a blob the region rejected.
+    #[test]
+    fn the_region_and_its_rejected_blobs_are_drawn() {
+        let (cam, colours) = (WIDE, colours());
+        let cfg = CameraVisionConfig {
+            incremental: false,
+            ..Default::default()
+        };
+        let mut v = CameraVision::new(cfg, colours).unwrap();
+        v.set_region(Some(Region::field(FieldPreset::Vsss3v3.geometry(), 0.03)));
+        // An orange disc 1 m beyond the side wall.
+        let mut img = RgbImage::from_pixel(320, 240, Rgb([20, 20, 20]));
+        for y in 5..15 {
+            for x in 40..50 {
+                img.put_pixel(x, y, Rgb([255, 125, 15]));
+            }
+        }
+        let mut det = DetectionFrame::default();
+        v.detect(img.as_raw(), 320, 240, &cam, &[], &mut det);
+        assert!(det.balls.is_empty());
+        assert_eq!(v.rejected().len(), 1);
+        annotate(&mut img, &v, &det, &cam);
+        let count = |c: [u8; 3]| img.pixels().filter(|p| p.0 == c).count();
+        assert!(count([0, 230, 230]) > 300, "field lines");
+        assert!(count([255, 0, 255]) > 300, "region edge");
+        assert!(count([255, 40, 40]) > 15, "rejected blob");
     }
 }

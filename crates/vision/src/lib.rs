@@ -76,3 +76,35 @@ pub trait Vision: Send {
         })
     }
 }
+
+/// Test fixtures shared by the stage's unit tests.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use crate::JacketColours;
+    use robosoc_geom::PinholeCamera;
+
+    /// The thesis-like jacket colours with one id colour.
+    pub fn colours() -> JacketColours {
+        JacketColours {
+            home_team: [30, 80, 235],
+            away_team: [245, 220, 30],
+            ids: vec![[40, 200, 60]],
+            ball: [255, 125, 15],
+            patch_area: 0.002,
+            heading_offset: 0.0,
+            patch_separation: 0.035,
+        }
+    }
+
+    /// A 320 × 240 camera 2 m over the field centre, 100 px per metre on the floor.
+    pub const WIDE: PinholeCamera = PinholeCamera {
+        width: 320,
+        height: 240,
+        focal_px: 200.0,
+        cx: 159.5,
+        cy: 119.5,
+        height_m: 2.0,
+        k1: 0.0,
+        x0: 0.0,
+    };
+}

@@ -337,6 +337,11 @@ impl CameraVision {
         self.region = region;
     }
 
+    /// The region of interest, if one is set.
+    pub fn region(&self) -> Option<&Region> {
+        self.region.as_ref()
+    }
+
     /// The blobs of the last frame dropped by the region of interest or an area limit (for
     /// annotation: what the set-up rejected, and why it found nothing there).
     pub fn rejected(&self) -> &[Blob] {
@@ -914,18 +919,7 @@ impl Vision for CameraVision {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn colours() -> JacketColours {
-        JacketColours {
-            home_team: [30, 80, 235],
-            away_team: [245, 220, 30],
-            ids: vec![[40, 200, 60]],
-            ball: [255, 125, 15],
-            patch_area: 0.002,
-            heading_offset: 0.0,
-            patch_separation: 0.035,
-        }
-    }
+    use crate::test_support::{colours, WIDE};
 
     const CAM: PinholeCamera = PinholeCamera {
         width: 64,
@@ -953,18 +947,6 @@ mod tests {
         }
         img
     }
-
-    /// A 320 × 240 camera 2 m over the field centre, 100 px per metre on the floor.
-    const WIDE: PinholeCamera = PinholeCamera {
-        width: 320,
-        height: 240,
-        focal_px: 200.0,
-        cx: 159.5,
-        cy: 119.5,
-        height_m: 2.0,
-        k1: 0.0,
-        x0: 0.0,
-    };
 
     /// A dark 320 × 240 frame with rectangles `(x0, y0, w, h, colour)` painted on it.
     fn painted(rects: &[(usize, usize, usize, usize, [u8; 3])]) -> Vec<u8> {
@@ -1112,6 +1094,7 @@ mod tests {
 #[cfg(test)]
 mod field_tests {
     use super::*;
+    use crate::test_support::colours;
 
     /// An interlaced frame of a moving ball: even rows show it at x = 20, odd rows at x = 30.
     #[test]
@@ -1136,15 +1119,7 @@ mod field_tests {
             k1: 0.0,
             x0: 0.0,
         };
-        let colours = JacketColours {
-            home_team: [30, 80, 235],
-            away_team: [245, 220, 30],
-            ids: vec![[40, 200, 60]],
-            ball: [255, 125, 15],
-            patch_area: 0.002,
-            heading_offset: 0.0,
-            patch_separation: 0.035,
-        };
+        let colours = colours();
         let cfg = CameraVisionConfig {
             incremental: false,
             min_area: 4,
