@@ -458,9 +458,18 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 robosoc_runtime::detect::write_csv(p, &report.detections, report.fps)
                     .map_err(runtime)?;
             }
+            if report.duplicate_ids > 0 {
+                eprintln!(
+                    "warning: {} time(s) two robots of one team wore the same id; the better fit \
+                     kept it and the other is reported without an id (are two id colours in \
+                     one class? see `vision calibrate`'s overlap warnings)",
+                    report.duplicate_ids
+                );
+            }
             if json {
                 let v = serde_json::json!({
                     "frames": report.frames,
+                    "duplicate_ids": report.duplicate_ids,
                     "objects": report.stats,
                     "ring": report.ring,
                     "detections": report.detections,

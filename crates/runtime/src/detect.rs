@@ -31,6 +31,8 @@ pub struct DetectReport {
     pub frames: usize,
     /// The source's frame rate (25 when it has none, as a directory of images).
     pub fps: f64,
+    /// Robots that lost their id to a better-fitting robot of the same team and id.
+    pub duplicate_ids: u64,
     /// Per-frame detections.
     pub detections: Vec<DetectionFrame>,
     /// Per-object statistics.
@@ -164,6 +166,7 @@ pub fn detect(
     Ok(DetectReport {
         frames: n,
         fps,
+        duplicate_ids: vision.duplicate_ids,
         stats: statistics(&detections),
         detections,
         ring,

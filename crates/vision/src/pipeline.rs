@@ -14,6 +14,30 @@ use crate::label::{self, filter_area, merge, Blob, LabelScratch, Labeller, Windo
 use crate::lut::{thresholds_from_samples, ClassThresholds, ColourTable, Space, System};
 use crate::{DetectionBall, DetectionFrame, DetectionRobot, Prediction, Vision, VisionInput};
 
+/// Two robots of one team with one id: the better fit (higher confidence) keeps it, the others
+/// are reported without an id — never merged, never both. Returns how many lost their id.
+fn demote_duplicates(robots: &mut [DetectionRobot]) -> u64 {
+    let mut lost = 0;
+    for i in 0..robots.len() {
+        let Some(id) = robots[i].robot_id else {
+            continue;
+        };
+        let best = (0..robots.len())
+            .filter(|&j| robots[j].robot_id == Some(id))
+            .max_by(|&a, &b| {
+                robots[a]
+                    .confidence
+                    .total_cmp(&robots[b].confidence)
+                    .then(b.cmp(&a))
+            });
+        if best != Some(i) {
+            robots[i].robot_id = None;
+            lost += 1;
+        }
+    }
+    lost
+}
+
 /// How an interlaced frame is read [§3.1.1].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -275,6 +299,9 @@ pub struct CameraVision {
     pub pixels_processed: u64,
     /// Frames that needed a full scan (start-up or a lost object).
     pub full_scans: u64,
+    /// Robots that lost their id because another robot of their team wore the same id and
+    /// fitted its jacket better (two id colours in one class, a reflection).
+    pub duplicate_ids: u64,
     /// Image columns `[x0, x1)` scanned fully every frame besides the tracking windows: the
     /// overlap band EFJI of the distributed set-up [§3.8, Fig 3.29].
     band: Option<(u32, u32)>,
@@ -325,6 +352,7 @@ impl CameraVision {
             last: Vec::new(),
             pixels_processed: 0,
             full_scans: 0,
+            duplicate_ids: 0,
             band: None,
             forced: 0,
             region: None,
@@ -580,14 +608,15 @@ impl CameraVision {
         });
     }
 
-    /// Turns the current blobs into detections.
+    /// Turns the current blobs into detections; returns how many robots lost their id to a
+    /// better-fitting robot of the same team and id.
     fn objects(
         &self,
         camera: &dyn Projection,
         out: &mut DetectionFrame,
         row_scale: f64,
         row_offset: f64,
-    ) {
+    ) -> u64 {
         let to_px = |b: &Blob| [b.cx(), b.cy() * row_scale + row_offset];
         let h = self.cfg.robot_height;
         let px_per_m = camera.px_per_m(h);
@@ -694,8 +723,11 @@ impl CameraVision {
                 out.robots_away.push(det);
             }
         }
+        let duplicates =
+            demote_duplicates(&mut out.robots_home) + demote_duplicates(&mut out.robots_away);
         out.robots_home.sort_by_key(|r| r.robot_id);
         out.robots_away.sort_by_key(|r| r.robot_id);
+        duplicates
     }
 
     /// Processes one image: classification, labelling, objects.
@@ -804,9 +836,10 @@ impl CameraVision {
                 })
             });
             self.apply_region(camera, row_scale, row_offset);
-            self.objects(camera, out, row_scale, row_offset);
+            let dup = self.objects(camera, out, row_scale, row_offset);
             let found = out.balls.len().min(1) + out.robots_home.len() + out.robots_away.len();
             if !cut && found >= self.last.len() {
+                self.duplicate_ids += dup;
                 self.remember(out);
                 self.adapt(img, width, height);
                 return;
@@ -825,7 +858,7 @@ impl CameraVision {
         self.pixels_processed += processed;
         self.full_scans += 1;
         self.apply_region(camera, row_scale, row_offset);
-        self.objects(camera, out, row_scale, row_offset);
+        self.duplicate_ids += self.objects(camera, out, row_scale, row_offset);
         self.remember(out);
         self.adapt(img, width, height);
     }
@@ -998,6 +1031,35 @@ mod tests {
         assert!(r.x.abs() < 0.1 && r.y.abs() < 0.1, "{r:?}");
         assert_eq!(r.robot_id, Some(0));
         assert_eq!(v.rejected().len(), 2);
+    }
+
+    /// Two jackets of one team wearing one id (issue 17: two robots whose id colours fell into
+    /// one class both came out as `away1`): the better fit keeps the id, the other is reported
+    /// without one and counted.
+    #[test]
+    fn a_duplicate_id_goes_to_the_better_fit_and_the_other_loses_it() {
+        let c = colours();
+        let mut rects = jacket(150, 115).to_vec();
+        // A smaller, worse-fitting jacket with the same colours 60 cm away.
+        rects.push((210, 115, 3, 4, c.home_team));
+        rects.push((214, 115, 3, 4, c.ids[0]));
+        let img = painted(&rects);
+        let mut v = wide_vision(CameraVisionConfig::default());
+        let mut out = DetectionFrame::default();
+        v.detect(&img, 320, 240, &WIDE, &[], &mut out);
+        assert_eq!(out.robots_home.len(), 2, "{out:?}");
+        let with_id: Vec<_> = out
+            .robots_home
+            .iter()
+            .filter(|r| r.robot_id.is_some())
+            .collect();
+        assert_eq!(with_id.len(), 1);
+        assert!(
+            with_id[0].x.abs() < 0.1,
+            "the full-size jacket keeps id 0: {:?}",
+            with_id[0]
+        );
+        assert_eq!(v.duplicate_ids, 1);
     }
 
     /// Area limits per class drop a blob too large for its class (a field line in an id
