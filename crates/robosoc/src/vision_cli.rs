@@ -10,6 +10,14 @@ use crate::failure::{runtime, usage, Failure};
 
 #[derive(Subcommand)]
 pub(crate) enum VisionCommand {
+    /// The named field landmarks a landmarks file may use, where each is on the field, and the
+    /// file's other keys — the first step of calibrating a real camera.
+    #[command(after_help = "Example:\n  robosoc vision landmarks --field vsss-3v3 > lm.toml")]
+    Landmarks {
+        /// Field preset.
+        #[arg(long, default_value = "vsss-3v3")]
+        field: String,
+    },
     /// A vision node of the distributed two-camera vision (thesis §3.8): processes one
     /// camera's half of the field (overlap band scanned fully, the rest tracked incrementally)
     /// and sends SSL-Vision detection frames with its camera id to the strategy server
@@ -263,6 +271,41 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             } else {
                 print!("{}", b.markdown());
             }
+        }
+        VisionCommand::Landmarks { field } => {
+            use robosoc_vision::calibrate::{describe_landmark, landmarks};
+            let g = robosoc_geom::FieldPreset::from_name(&field)
+                .map_err(|e| usage(e.to_string()))?
+                .geometry();
+            println!("# A landmarks file for `vision detect --landmarks` and `vision node`.");
+            println!(
+                "# Give the pixel (column, row) of at least four landmarks you can see, spread"
+            );
+            println!(
+                "# over the picture; more improve the fit. Field coordinates in metres: +x to"
+            );
+            println!("# the right end, +y to the top side, origin at the centre.");
+            println!("field = \"{field}\"");
+            println!(
+                "# Height (m) of the camera's lens above the floor: patches 7.5 cm up and the"
+            );
+            println!("# ball's centre are mapped on their own planes, not the floor.");
+            println!("camera_height = 2.0");
+            println!("# Fit a radial lens distortion term too (needs landmarks near the edges).");
+            println!("fit_distortion = false");
+            println!();
+            for (name, p) in landmarks(&g) {
+                println!(
+                    "# {name:<22} ({:+.3}, {:+.3}) m  {}",
+                    p.x,
+                    p.y,
+                    describe_landmark(&name)
+                );
+            }
+            println!();
+            println!(
+                "[[points]]\nname = \"centre\"\npixel = [0.0, 0.0]   # replace with the pixel"
+            );
         }
         VisionCommand::Calibrate {
             image,

@@ -704,3 +704,30 @@ fn annotated_video_keeps_the_source_rate_and_csv_has_every_frame() {
     // The test pattern's colour bars fall into some classes: rows, not only a header.
     assert!(rows > 0);
 }
+
+/// Landmark names were found only in the error for a wrong one (issue 17): `vision landmarks`
+/// lists every one with its field position and what it is, as a landmarks file to fill in.
+#[test]
+fn vision_landmarks_lists_every_landmark_as_a_file_to_fill_in() {
+    let (c, out, e) = common::robosoc(&["vision", "landmarks", "--field", "vsss-3v3"]);
+    assert_eq!(c, 0, "{e}");
+    let t: toml::Table = toml::from_str(&out).unwrap();
+    assert_eq!(t["field"].as_str(), Some("vsss-3v3"));
+    assert!(
+        t["camera_height"].as_float().is_some() && t["fit_distortion"].as_bool() == Some(false)
+    );
+    assert_eq!(t["points"].as_array().map(|p| p.len()), Some(1));
+    for name in [
+        "centre",
+        "left-top-corner-end",
+        "right-bottom-post",
+        "centre-line-top",
+    ] {
+        assert!(
+            out.contains(&format!("# {name} ")),
+            "{name} missing:\n{out}"
+        );
+    }
+    let (c, _, e) = common::robosoc(&["vision", "landmarks", "--field", "nowhere"]);
+    assert_eq!(c, 2, "{e}");
+}

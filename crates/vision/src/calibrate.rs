@@ -46,6 +46,39 @@ pub fn landmarks(f: &FieldGeometry) -> Vec<(String, Vec2)> {
     out
 }
 
+/// What a landmark of [`landmarks`] is, in words a user finds on the field: `right` is the +x
+/// end, `top` the +y side (field coordinates; where they are in the picture depends on the
+/// camera).
+pub fn describe_landmark(name: &str) -> String {
+    let side = |s: &str| match s {
+        "right" => "the right (+x) end",
+        "left" => "the left (−x) end",
+        "top" => "the top (+y) side",
+        _ => "the bottom (−y) side",
+    };
+    let parts: Vec<&str> = name.split('-').collect();
+    match parts.as_slice() {
+        ["centre"] => "the centre spot".into(),
+        ["centre", "line", s] => format!("where the centre line meets the wall on {}", side(s)),
+        [x, y, "corner", "end"] => format!(
+            "the corner triangle at {} and {}: its vertex on the end wall",
+            side(x),
+            side(y)
+        ),
+        [x, y, "corner", "side"] => format!(
+            "the corner triangle at {} and {}: its vertex on the side wall",
+            side(x),
+            side(y)
+        ),
+        [x, y, "post"] => format!(
+            "the goal post at {}, on {} (where the goal line meets the goal mouth)",
+            side(x),
+            side(y)
+        ),
+        _ => "not a landmark".into(),
+    }
+}
+
 /// A fitted image ↔ field mapping.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Calibration {
@@ -255,6 +288,19 @@ impl Calibration {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_landmark_is_described() {
+        let f = robosoc_geom::FieldPreset::Vsss3v3.geometry();
+        for (name, _) in landmarks(&f) {
+            let d = describe_landmark(&name);
+            assert_ne!(d, "not a landmark", "{name}");
+        }
+        assert_eq!(
+            describe_landmark("left-top-corner-end"),
+            "the corner triangle at the left (−x) end and the top (+y) side: its vertex on the end wall"
+        );
+    }
     use robosoc_geom::{FieldPreset, PinholeCamera};
 
     fn cam(k1: f64) -> PinholeCamera {
