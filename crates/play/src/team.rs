@@ -825,7 +825,9 @@ impl Strategy for StbcTeam {
             // penalty (VSSReferee), and a robot backing off can only give that away.
             let in_their_area = b.0 > length - f.goal_area_depth * 100.0 - rw
                 && (b.1 - y_half).abs() < f.goal_area_width * 50.0 + rw;
-            let (intent, leaf) = if !in_their_area {
+            // Off (the thesis's team): no stall watch is kept at all.
+            let unjam_on = plays.unjam_s > 0.0 || plays.unjam_other_s > 0.0;
+            let (intent, leaf) = if unjam_on && !in_their_area {
                 let tracked = ctx.world.robot(id);
                 let walls = (fr.hl, fr.hw);
                 let after = (plays.unjam_s, plays.unjam_other_s);
