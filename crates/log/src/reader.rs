@@ -223,7 +223,14 @@ impl<R: Read> LogReader<R> {
                 }
             }
             Record::Footer(_) if op == OP_FOOTER => {
-                self.recovery.complete = true;
+                // The file is whole only with its closing magic after the footer: a cut inside
+                // it is a truncated file (every frame is still there).
+                let whole = self.ensure(total + MAGIC.len()) && {
+                    let end = self.pos + total;
+                    &self.buf[end..end + MAGIC.len()] == MAGIC
+                };
+                self.recovery.complete = whole;
+                self.recovery.truncated |= !whole;
                 self.done = true;
                 Step::End
             }

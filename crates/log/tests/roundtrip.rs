@@ -147,6 +147,21 @@ fn check_truncated(bytes: &[u8], cut: usize, frames: &[Frame], dir: &Path) -> Op
     }
 }
 
+/// A file cut inside its closing magic, after the footer, is truncated, not complete (the
+/// property test found a one-byte cut read as a complete file); every frame is still read.
+#[test]
+fn a_cut_in_the_closing_magic_is_a_truncated_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.mcap");
+    let frames = write(&path, 120);
+    let bytes = std::fs::read(&path).unwrap();
+    for cut in bytes.len() - 7..bytes.len() {
+        assert_eq!(check_truncated(&bytes, cut, &frames, dir.path()), Some(120));
+    }
+    let whole = read_log(&path).unwrap();
+    assert!(whole.recovery.clean());
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(40))]
     #[test]
