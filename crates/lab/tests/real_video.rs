@@ -34,8 +34,7 @@ fn real_static_scene_all_objects_found() {
     let report = robosoc_runtime::detect::detect(
         &video,
         &th,
-        Some(&data.join("landmarks.toml")),
-        "vsss-3v3",
+        robosoc_runtime::detect::Mapping::Landmarks(&data.join("landmarks.toml")),
         None,
         None,
         false,
@@ -62,6 +61,60 @@ fn real_static_scene_all_objects_found() {
             s.jitter_mm
         );
     }
+}
+
+/// The league's full tag set (10 blue, 10 yellow two-patch tags, drawn upright in two rows
+/// in id order): every tag decoded with its team and id in every frame, each at its place in
+/// the rows, and every heading pointing down the picture (from the team bar to the id
+/// patches), as the tags are drawn.
+#[test]
+fn the_league_tag_set_is_decoded_in_every_frame() {
+    let video = shared().join("data/video/vss-tag-set-1280x720.mp4");
+    if !video.exists() || !ffmpeg() {
+        eprintln!("SKIPPED: the tag-set video or ffmpeg is absent");
+        return;
+    }
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/vss-tag-set");
+    let th = robosoc_vision::files::ThresholdsFile::load(&data.join("thresholds.toml")).unwrap();
+    let report = robosoc_runtime::detect::detect(
+        &video,
+        &th,
+        robosoc_runtime::detect::Mapping::Flat(536.0),
+        None,
+        None,
+        false,
+    )
+    .unwrap();
+    assert_eq!(report.frames, 125);
+    assert_eq!(report.duplicate_ids, 0);
+    for d in &report.detections {
+        assert!(d.balls.is_empty());
+        for (list, row_y) in [(&d.robots_home, 0.32), (&d.robots_away, 0.16)] {
+            let ids: Vec<_> = list.iter().map(|r| r.robot_id).collect();
+            assert_eq!(
+                ids,
+                (0..10).map(Some).collect::<Vec<_>>(),
+                "frame {}",
+                d.frame_number
+            );
+            let mut last_x = f64::NEG_INFINITY;
+            for r in list.iter() {
+                // Ids run left to right along each row, as drawn.
+                assert!(r.x > last_x + 0.08, "{r:?}");
+                last_x = r.x;
+                assert!((r.y - row_y).abs() < 0.01, "{r:?}");
+                let heading = r.orientation.unwrap().to_degrees();
+                assert!((heading + 90.0).abs() < 8.0, "{r:?}");
+            }
+        }
+    }
+}
+
+fn ffmpeg() -> bool {
+    std::process::Command::new("ffprobe")
+        .arg("-version")
+        .output()
+        .is_ok()
 }
 
 #[test]

@@ -102,9 +102,15 @@ pub(crate) enum VisionCommand {
     Calibrate {
         /// Image (PNG/JPEG) or video (its first frame, or the one `--frame` / `--time` picks).
         image: PathBuf,
-        /// Class name: ball, home, away, id0, id1, …
+        /// Class name: ball, home, away, id0, id1, … or an id colour a pattern's id table names
+        /// (red, green, cyan, magenta for `--pattern league-two-patch`).
         #[arg(long)]
         class: String,
+        /// The pattern(s) robots wear, written to the file: thesis, league-two-patch,
+        /// one-id-circle (repeat for a field with several; edit the file's [[patterns]] for
+        /// other geometry). Absent: the file's patterns stay as they are.
+        #[arg(long, value_parser = robosoc_vision::pattern::Preset::from_name, conflicts_with = "remove")]
+        pattern: Vec<robosoc_vision::pattern::Preset>,
         /// Rectangle X,Y,W,H in pixels.
         #[arg(long, value_parser = robosoc_vision::files::parse_rect)]
         rect: Vec<[u32; 4]>,
@@ -151,6 +157,10 @@ pub(crate) enum VisionCommand {
         /// Field preset, when no landmarks are given.
         #[arg(long, default_value = "vsss-3v3")]
         field: String,
+        /// No field in the picture (a tag sheet, a bench test): the image is a flat plane at
+        /// this many pixels per metre, centred, +x right and +y up.
+        #[arg(long, conflicts_with = "landmarks")]
+        scale: Option<f64>,
         /// Draw blobs and objects into this PNG (first frame) or video (.mp4).
         #[arg(long)]
         annotate: Option<PathBuf>,
@@ -314,6 +324,7 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             frame,
             time,
             remove,
+            pattern,
             space,
             margin,
             luma,
@@ -399,9 +410,19 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                     mask: None,
                     areas: Default::default(),
                     require_id: false,
+                    patterns: vec![],
                     dir: Default::default(),
                 }
             };
+            if !pattern.is_empty() {
+                file.patterns = pattern
+                    .iter()
+                    .map(|p| robosoc_vision::pattern::PatternSpec {
+                        preset: Some(*p),
+                        ..Default::default()
+                    })
+                    .collect();
+            }
             if file.system.space() != system.space() {
                 return Err(usage(format!(
                     "{} holds {:?} thresholds; calibrate with the same --space",
@@ -478,6 +499,7 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             thresholds,
             landmarks,
             field,
+            scale,
             annotate,
             frames,
             realtime,
@@ -487,16 +509,14 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             use robosoc_runtime::detect::detect;
             use robosoc_vision::files::ThresholdsFile;
             let th = ThresholdsFile::load(&thresholds)?;
-            let report = detect(
-                &input,
-                &th,
-                landmarks.as_deref(),
-                &field,
-                annotate.as_deref(),
-                frames,
-                realtime,
-            )
-            .map_err(runtime)?;
+            use robosoc_runtime::detect::Mapping;
+            let mapping = match (&landmarks, scale) {
+                (Some(p), _) => Mapping::Landmarks(p),
+                (None, Some(s)) => Mapping::Flat(s),
+                (None, None) => Mapping::Field(&field),
+            };
+            let report = detect(&input, &th, mapping, annotate.as_deref(), frames, realtime)
+                .map_err(runtime)?;
             if let Some(p) = &csv {
                 robosoc_runtime::detect::write_csv(p, &report.detections, report.fps)
                     .map_err(runtime)?;

@@ -41,13 +41,22 @@ pub struct DetectReport {
     pub ring: Option<robosoc_capture::ring::RingStats>,
 }
 
+/// How image pixels map to field coordinates.
+#[derive(Debug, Clone, Copy)]
+pub enum Mapping<'a> {
+    /// A landmarks file fitted to the image.
+    Landmarks(&'a Path),
+    /// No landmarks: the field of this preset fills the image.
+    Field(&'a str),
+    /// No field in view (a tag sheet, a bench test): this many pixels per metre, centred.
+    Flat(f64),
+}
+
 /// Detects on an image, directory or video; writes annotated output when asked.
-#[allow(clippy::too_many_arguments)]
 pub fn detect(
     input: &Path,
     thresholds: &ThresholdsFile,
-    landmarks: Option<&Path>,
-    preset: &str,
+    mapping: Mapping<'_>,
     annotate_out: Option<&Path>,
     max_frames: Option<usize>,
     realtime: bool,
@@ -63,13 +72,17 @@ pub fn detect(
     } else {
         Some(capture::open(input)?)
     };
-    let (cal, field) = match landmarks {
-        Some(p) => load_landmarks(p, w, h)?,
-        None => (
-            default_calibration(w, h, preset)?,
-            robosoc_geom::FieldPreset::from_name(preset)
-                .map_err(|e| e.to_string())?
-                .geometry(),
+    let preset_field = |preset: &str| -> crate::Result<robosoc_geom::FieldGeometry> {
+        Ok(robosoc_geom::FieldPreset::from_name(preset)
+            .map_err(|e| e.to_string())?
+            .geometry())
+    };
+    let (cal, field) = match mapping {
+        Mapping::Landmarks(p) => load_landmarks(p, w, h)?,
+        Mapping::Field(preset) => (default_calibration(w, h, preset)?, preset_field(preset)?),
+        Mapping::Flat(px_per_m) => (
+            robosoc_vision::calibrate::Calibration::flat(w, h, px_per_m)?,
+            preset_field("vsss-3v3")?,
         ),
     };
     let video_out = annotate_out.filter(|p| {

@@ -262,6 +262,27 @@ impl Calibration {
         Ok(best)
     }
 
+    /// A flat scene with no field in view (a tag sheet, a bench test): `px_per_m` pixels per
+    /// metre, the image centre at the origin, +x to the right and +y up, no parallax.
+    pub fn flat(width: u32, height: u32, px_per_m: f64) -> Result<Self, Error> {
+        if !(px_per_m.is_finite() && px_per_m > 0.0) {
+            return Err(Error::BadInput(format!(
+                "the scale must be a positive number of pixels per metre, got {px_per_m}"
+            )));
+        }
+        let (cx, cy) = ((width as f64 - 1.0) / 2.0, (height as f64 - 1.0) / 2.0);
+        let s = 1.0 / px_per_m;
+        Ok(Calibration {
+            h: [[s, 0.0, -cx * s], [0.0, -s, cy * s], [0.0, 0.0, 1.0]],
+            k1: 0.0,
+            cx,
+            cy,
+            camera_height: 1e9,
+            nadir: Vec2::ZERO,
+            rms_error: 0.0,
+        })
+    }
+
     /// Pixel → floor point (m).
     pub fn pixel_to_floor(&self, px: [f64; 2]) -> Vec2 {
         let u = self.undistort(px);

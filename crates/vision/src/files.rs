@@ -4,6 +4,7 @@
 
 use crate::calibrate::{landmarks, Calibration, Correspondence};
 use crate::lut::{thresholds_from_samples, ClassThresholds, System};
+use crate::pattern::{Patch, PatternSpec, Preset};
 use crate::Error;
 use crate::{CameraVision, CameraVisionConfig, JacketColours, Region};
 use image::RgbImage;
@@ -48,6 +49,10 @@ pub struct ThresholdsFile {
     /// A team patch with no id patch is no robot.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub require_id: bool,
+    /// The patterns robots wear, `[[patterns]]` (absent: the thesis jacket with
+    /// `patch_separation` and `heading_offset_deg`). See `robosoc_vision::pattern`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub patterns: Vec<PatternSpec>,
     /// The directory the file was read from (a relative `mask` is found there).
     #[serde(skip)]
     pub dir: PathBuf,
@@ -97,6 +102,11 @@ impl ThresholdsFile {
                     format!("areas.{name}: the minimum {lo} is above the maximum {hi}"),
                 ));
             }
+        }
+        for (k, spec) in self.patterns.iter().enumerate() {
+            spec.pattern()
+                .and_then(|pat| pat.table(&names).map(|_| ()))
+                .map_err(|e| Error::file("thresholds", p, format!("patterns[{k}]: {e}")))?;
         }
         if let Some(m) = self.field_margin {
             if !(m.is_finite() && m >= 0.0) {
@@ -159,20 +169,37 @@ impl ThresholdsFile {
         std::fs::rename(&tmp, p).map_err(|e| Error::unreadable("cannot write", p, e))
     }
 
-    /// The classes in pipeline order (ball, home, away, id0…); absent ones never match.
+    /// The classes in pipeline order: ball, home, away, `id0`… `id<max>`, then the other
+    /// (named) id colours in file order; absent ones never match.
     pub fn ordered(&self) -> Vec<ClassThresholds> {
+        let number = |c: &ClassThresholds| {
+            c.name
+                .strip_prefix("id")
+                .and_then(|n| n.parse::<usize>().ok())
+        };
         let ids = self
             .classes
             .iter()
-            .filter_map(|c| {
-                c.name
-                    .strip_prefix("id")
-                    .and_then(|n| n.parse::<usize>().ok())
-            })
+            .filter_map(number)
             .max()
             .map_or(0, |m| m + 1);
         let mut names = vec!["ball".to_string(), "home".into(), "away".into()];
         names.extend((0..ids).map(|k| format!("id{k}")));
+        for c in &self.classes {
+            if !names.contains(&c.name) {
+                names.push(c.name.clone());
+            }
+        }
+        // Colours a pattern's id table names but not yet sampled: their ids never match.
+        for spec in &self.patterns {
+            if let Ok(pat) = spec.pattern() {
+                for n in pat.id_classes(&[]) {
+                    if !names.contains(&n) {
+                        names.push(n);
+                    }
+                }
+            }
+        }
         names
             .into_iter()
             .map(|n| {
@@ -189,6 +216,27 @@ impl ThresholdsFile {
             .collect()
     }
 
+    /// The patterns the file asks for: its `[[patterns]]`, or the thesis jacket with the
+    /// file's `patch_separation` and `heading_offset_deg`.
+    pub fn pattern_specs(&self) -> Vec<PatternSpec> {
+        if !self.patterns.is_empty() {
+            return self.patterns.clone();
+        }
+        let base = Preset::Thesis.pattern();
+        let sep = self.patch_separation / 2.0;
+        let at = |p: Patch, x: f64| Patch {
+            offset: [x, 0.0],
+            ..p
+        };
+        vec![PatternSpec {
+            preset: Some(Preset::Thesis),
+            team: Some(at(base.team, -sep)),
+            patches: Some(vec![at(base.patches[0], sep)]),
+            heading_offset_deg: Some(self.heading_offset_deg),
+            ..Default::default()
+        }]
+    }
+
     /// A vision pipeline using these thresholds.
     pub fn vision(&self, incremental: bool) -> Result<CameraVision, Error> {
         let ordered = self.ordered();
@@ -203,6 +251,7 @@ impl ThresholdsFile {
                 .map(|c| self.areas.get(&c.name).copied().unwrap_or([0, u32::MAX]))
                 .collect(),
             require_id: self.require_id,
+            patterns: self.pattern_specs(),
             thresholds: Some(ordered),
             ..Default::default()
         };
@@ -510,6 +559,48 @@ mod tests {
         assert_eq!(
             overlapping_classes(&classes),
             [("ball".to_string(), "home".to_string())]
+        );
+    }
+
+    /// Patterns are read from the file and written back; a colour the id table names but not
+    /// yet sampled is a class that never matches (so a file can be calibrated class by class),
+    /// and a broken pattern is refused with its place in the file.
+    #[test]
+    fn patterns_are_read_from_the_file() {
+        let d = tmp("patterns");
+        let p = write(
+            &d,
+            "t.toml",
+            &format!(
+                "system = \"yuv-prime\"\n{CLASSES}[[classes]]\nname = \"red\"\nmin = [0, 0, 0]\n\
+                 max = [10, 10, 10]\n[[patterns]]\npreset = \"league-two-patch\"\n\
+                 [[patterns]]\npreset = \"thesis\"\nids = [[\"red\"]]\n"
+            ),
+        );
+        let t = ThresholdsFile::load(&p).unwrap();
+        let names: Vec<String> = t.ordered().into_iter().map(|c| c.name).collect();
+        assert_eq!(
+            names,
+            ["ball", "home", "away", "id0", "red", "green", "cyan", "magenta"]
+        );
+        let v = t.vision(false).unwrap();
+        let pats = v.patterns();
+        assert_eq!(pats.len(), 2);
+        assert_eq!(pats[0].name, "league-two-patch");
+        t.save(&d.join("u.toml")).unwrap();
+        assert_eq!(ThresholdsFile::load(&d.join("u.toml")).unwrap(), t);
+        let bad = write(
+            &d,
+            "b.toml",
+            &format!(
+                "system = \"yuv-prime\"\n{CLASSES}[[patterns]]\npreset = \"thesis\"\n\
+                 [[patterns]]\npreset = \"league-two-patch\"\ntolerance = 2.0\n"
+            ),
+        );
+        let err = ThresholdsFile::load(&bad).unwrap_err().to_string();
+        assert!(
+            err.contains("patterns[1]") && err.contains("tolerance"),
+            "{err}"
         );
     }
 

@@ -23,6 +23,7 @@ mod ideal;
 pub mod label;
 pub mod lut;
 pub mod merge;
+pub mod pattern;
 mod pipeline;
 pub mod region;
 pub mod stereo;
@@ -30,7 +31,8 @@ pub mod stereo;
 pub use error::Error;
 pub use ideal::{IdealVision, IdealVisionConfig};
 pub use pipeline::{
-    AdaptiveThresholds, CameraVision, CameraVisionConfig, FieldMode, JacketColours, Projection,
+    AdaptiveThresholds, CameraVision, CameraVisionConfig, FieldMode, JacketColours, PatternFit,
+    Projection,
 };
 pub use region::Region;
 pub use robosoc_types::{DetectionBall, DetectionFrame, DetectionRobot, Prediction};

@@ -6,8 +6,10 @@
 use robosoc_geom::{normalize_angle, PinholeCamera, Side, Vec2};
 
 use crate::calibrate::Calibration;
+use crate::pattern::{rigid_fit, Pattern, PatternSpec};
 use crate::region::Region;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 use crate::error::{invalid, Error};
 use crate::label::{self, filter_area, merge, Blob, LabelScratch, Labeller, Window};
@@ -97,6 +99,10 @@ pub struct CameraVisionConfig {
     /// A team patch with no id patch beside it is no robot (else it is reported without id
     /// or heading, as opponents wearing only a team patch are in some leagues).
     pub require_id: bool,
+    /// The patterns robots wear (all are tried; the best fit wins); absent: the thesis jacket
+    /// with the jacket colours' patch area and separation.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub patterns: Vec<PatternSpec>,
 }
 
 /// Online re-estimation of the class thresholds from the pixels of the objects found.
@@ -143,6 +149,7 @@ impl Default for CameraVisionConfig {
             adaptive: None,
             area_limits: Vec::new(),
             require_id: false,
+            patterns: Vec::new(),
         }
     }
 }
@@ -195,7 +202,6 @@ pub struct JacketColours {
 const BALL: u8 = 1;
 const HOME: u8 = 2;
 const AWAY: u8 = 3;
-const FIRST_ID: u8 = 4;
 
 impl JacketColours {
     /// Thresholds covering each colour from 45 % to 130 % brightness (shading, vignetting,
@@ -279,6 +285,95 @@ impl Projection for Calibration {
     }
 }
 
+/// A pattern ready for fitting: its patch centres, areas and id table in class numbers.
+#[derive(Debug, Clone)]
+struct Compiled {
+    pattern: Pattern,
+    /// Team marker then id patches (m, robot frame).
+    model: Vec<Vec2>,
+    /// Their areas (m²).
+    areas: Vec<f64>,
+    /// Class sequence → id.
+    table: BTreeMap<Vec<u8>, u32>,
+    /// The classes each slot may have.
+    slot_classes: Vec<Vec<u8>>,
+    /// Largest residual accepted (m).
+    gate: f64,
+}
+
+impl Compiled {
+    fn new(pattern: Pattern, classes: &[String]) -> Result<Self, Error> {
+        pattern.validate()?;
+        let table = pattern.table(classes)?;
+        let slots = pattern.patches.len();
+        let mut slot_classes = vec![Vec::new(); slots];
+        for seq in table.keys() {
+            for (k, c) in seq.iter().enumerate() {
+                if !slot_classes[k].contains(c) {
+                    slot_classes[k].push(*c);
+                }
+            }
+        }
+        Ok(Compiled {
+            model: std::iter::once(&pattern.team)
+                .chain(&pattern.patches)
+                .map(|p| p.centre())
+                .collect(),
+            areas: std::iter::once(&pattern.team)
+                .chain(&pattern.patches)
+                .map(|p| p.area())
+                .collect(),
+            gate: pattern.tolerance * pattern.min_spacing(),
+            table,
+            slot_classes,
+            pattern,
+        })
+    }
+}
+
+/// One robot's pattern as fitted in the last frame (for drawing and reports).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatternFit {
+    /// Index of the pattern in [`CameraVision::patterns`].
+    pub pattern: usize,
+    /// The team.
+    pub side: Side,
+    /// The id read.
+    pub robot_id: u32,
+    /// The pattern's origin on the field (m).
+    pub centre: Vec2,
+    /// The pattern's +x direction on the field (rad); the heading adds its offset.
+    pub rotation: f64,
+    /// The fit's score, 0..1: blob areas against the patches' sizes times the centres' fit.
+    pub score: f64,
+    /// Largest distance of a blob centre from its patch's fitted centre (m).
+    pub residual: f64,
+}
+
+/// One way of reading a robot's pattern from the blobs: the blobs (team first), its score.
+struct Candidate {
+    score: f64,
+    blobs: Vec<usize>,
+    fit: PatternFit,
+}
+
+/// Calls `each` with every choice of one blob per slot from `lists`, no blob twice, after the
+/// blobs already in `choice`.
+fn choose(lists: &[Vec<usize>], choice: &mut Vec<usize>, each: &mut dyn FnMut(&[usize])) {
+    let k = choice.len() - 1;
+    if k == lists.len() {
+        each(choice);
+        return;
+    }
+    for &i in &lists[k] {
+        if !choice.contains(&i) {
+            choice.push(i);
+            choose(lists, choice, each);
+            choice.pop();
+        }
+    }
+}
+
 /// The camera vision pipeline.
 pub struct CameraVision {
     cfg: CameraVisionConfig,
@@ -311,6 +406,10 @@ pub struct CameraVision {
     region: Option<Region>,
     /// Blobs of the last frame that the region or a class's area limits dropped.
     rejected: Vec<Blob>,
+    /// The patterns robots wear.
+    patterns: Vec<Compiled>,
+    /// The patterns fitted in the last frame.
+    fits: Vec<PatternFit>,
 }
 
 impl CameraVision {
@@ -338,7 +437,10 @@ impl CameraVision {
         };
         let mut table = ColourTable::new(cfg.system);
         table.post(&thresholds)?;
+        let patterns = Self::compile(&cfg, &colours, &thresholds)?;
         Ok(CameraVision {
+            patterns,
+            fits: Vec::new(),
             gain: vec![1.0; thresholds.len()],
             initial: thresholds.clone(),
             current: thresholds,
@@ -360,6 +462,40 @@ impl CameraVision {
         })
     }
 
+    fn compile(
+        cfg: &CameraVisionConfig,
+        colours: &JacketColours,
+        thresholds: &[ClassThresholds],
+    ) -> Result<Vec<Compiled>, Error> {
+        let names: Vec<String> = thresholds.iter().map(|t| t.name.clone()).collect();
+        let patterns = if cfg.patterns.is_empty() {
+            vec![Pattern::jacket(
+                colours.patch_separation,
+                colours.patch_area,
+                colours.heading_offset,
+            )]
+        } else {
+            cfg.patterns
+                .iter()
+                .map(PatternSpec::pattern)
+                .collect::<Result<_, _>>()?
+        };
+        patterns
+            .into_iter()
+            .map(|p| Compiled::new(p, &names))
+            .collect()
+    }
+
+    /// The patterns robots are looked for in.
+    pub fn patterns(&self) -> Vec<&Pattern> {
+        self.patterns.iter().map(|c| &c.pattern).collect()
+    }
+
+    /// The patterns fitted in the last frame.
+    pub fn fits(&self) -> &[PatternFit] {
+        &self.fits
+    }
+
     /// Sets the region of interest: blobs centred outside it never become objects.
     pub fn set_region(&mut self, region: Option<Region>) {
         self.region = region;
@@ -378,7 +514,9 @@ impl CameraVision {
 
     /// Re-posts the colour tables with new thresholds (cheap enough to do every frame).
     pub fn set_thresholds(&mut self, t: &[ClassThresholds]) -> Result<(), Error> {
+        let patterns = Self::compile(&self.cfg, &self.colours, t)?;
         self.table.post(t)?;
+        self.patterns = patterns;
         self.initial = t.to_vec();
         self.current = t.to_vec();
         self.gain = vec![1.0; t.len()];
@@ -611,7 +749,7 @@ impl CameraVision {
     /// Turns the current blobs into detections; returns how many robots lost their id to a
     /// better-fitting robot of the same team and id.
     fn objects(
-        &self,
+        &mut self,
         camera: &dyn Projection,
         out: &mut DetectionFrame,
         row_scale: f64,
@@ -621,7 +759,6 @@ impl CameraVision {
         let h = self.cfg.robot_height;
         let px_per_m = camera.px_per_m(h);
         let area_scale = 1.0 / row_scale;
-        let expected = (self.colours.patch_area * px_per_m * px_per_m * area_scale).max(1.0);
         let ball_px = camera.px_per_m(self.cfg.ball_radius) * self.cfg.ball_radius;
         let ball_expected = std::f64::consts::PI * ball_px * ball_px * area_scale;
         let mut balls: Vec<&Blob> = self.blobs.iter().filter(|b| b.class == BALL).collect();
@@ -639,76 +776,137 @@ impl CameraVision {
                 pixel_y: px[1] as f32,
             });
         }
-        let max_sep = self.cfg.max_patch_separation * px_per_m;
-        let sep_px = self.colours.patch_separation * px_per_m;
-        // Both teams wear the same id colours, so pair globally: every id patch belongs to at
-        // most one robot of either team. In a scrum a neighbour's patch can be nearer than the
-        // robot's own: only pairs spaced like a jacket's patches count, nearest first.
-        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-        for (ti, t) in self
+        // Both teams wear the same id colours, so fit globally: every blob belongs to at most
+        // one robot of either team. In a scrum a neighbour's patch can be nearer than the
+        // robot's own: every pattern is fitted to every nearby choice of id blobs spaced like
+        // its patches, and the best scores are taken first.
+        let pts: Vec<Vec2> = self
             .blobs
             .iter()
-            .enumerate()
-            .filter(|(_, b)| b.class == HOME || b.class == AWAY)
-        {
-            for (ii, id) in self
-                .blobs
-                .iter()
-                .enumerate()
-                .filter(|(_, b)| b.class >= FIRST_ID)
-            {
-                let (a, b) = (to_px(t), to_px(id));
-                let d = (a[0] - b[0]).hypot(a[1] - b[1]);
-                if d <= max_sep && (d - sep_px).abs() <= 0.5 * sep_px {
-                    pairs.push((d, ti, ii));
-                }
-            }
-        }
-        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-        let mut used_t = vec![false; self.blobs.len()];
-        let mut used_i = vec![false; self.blobs.len()];
-        for (_, ti, ii) in pairs {
-            if used_t[ti] || used_i[ii] {
+            .map(|b| camera.pixel_to_plane(to_px(b), h))
+            .collect();
+        let px2 = px_per_m * px_per_m * area_scale;
+        let area_fit = |b: &Blob, m2: f64| {
+            let r = b.area as f64 / (m2 * px2).max(1.0);
+            r.min(1.0 / r)
+        };
+        let max_sep = self.cfg.max_patch_separation;
+        let mut cands: Vec<Candidate> = Vec::new();
+        for (ti, t) in self.blobs.iter().enumerate() {
+            if t.class != HOME && t.class != AWAY {
                 continue;
             }
-            used_t[ti] = true;
-            used_i[ii] = true;
-            let (t, id) = (&self.blobs[ti], &self.blobs[ii]);
-            let pt = camera.pixel_to_plane(to_px(t), h);
-            let pi = camera.pixel_to_plane(to_px(id), h);
-            let mid = (pt + pi) * 0.5;
-            let heading = normalize_angle((pi - pt).angle() + self.colours.heading_offset);
-            let conf = (t.area as f64 / expected).min(1.0) * (id.area as f64 / expected).min(1.0);
-            let px = camera.project(mid, h);
+            for (pi, c) in self.patterns.iter().enumerate() {
+                let lists: Vec<Vec<usize>> = c
+                    .slot_classes
+                    .iter()
+                    .enumerate()
+                    .map(|(k, classes)| {
+                        let want = c.model[0].distance(c.model[k + 1]);
+                        (0..self.blobs.len())
+                            .filter(|&i| {
+                                let d = pts[ti].distance(pts[i]);
+                                classes.contains(&self.blobs[i].class)
+                                    && d <= max_sep
+                                    && (d - want).abs() <= 2.0 * c.gate
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let mut choice = vec![ti];
+                let mut each = |choice: &[usize]| {
+                    let seq: Vec<u8> = choice[1..].iter().map(|&i| self.blobs[i].class).collect();
+                    let Some(&id) = c.table.get(&seq) else {
+                        return;
+                    };
+                    let seen: Vec<Vec2> = choice.iter().map(|&i| pts[i]).collect();
+                    let (centre, rotation, res) = rigid_fit(&c.model, &seen);
+                    let worst = res.iter().fold(0.0f64, |a, &r| a.max(r));
+                    if worst > c.gate {
+                        return;
+                    }
+                    let n = choice.len() as f64;
+                    let s = c.gate / 2.0;
+                    let fit = (-res.iter().map(|r| r * r).sum::<f64>() / (2.0 * n * s * s)).exp();
+                    let area = choice
+                        .iter()
+                        .zip(&c.areas)
+                        .map(|(&i, &a)| area_fit(&self.blobs[i], a).ln())
+                        .sum::<f64>()
+                        / n;
+                    cands.push(Candidate {
+                        score: fit * area.exp(),
+                        blobs: choice.to_vec(),
+                        fit: PatternFit {
+                            pattern: pi,
+                            side: if t.class == HOME {
+                                Side::Home
+                            } else {
+                                Side::Away
+                            },
+                            robot_id: id,
+                            centre,
+                            rotation,
+                            score: 0.0,
+                            residual: worst,
+                        },
+                    });
+                };
+                choose(&lists, &mut choice, &mut each);
+            }
+        }
+        cands.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.blobs.cmp(&b.blobs)));
+        let mut used = vec![false; self.blobs.len()];
+        let mut fits = Vec::new();
+        for cand in cands {
+            if cand.blobs.iter().any(|&i| used[i]) {
+                continue;
+            }
+            for &i in &cand.blobs {
+                used[i] = true;
+            }
+            let mut f = cand.fit;
+            f.score = cand.score;
+            let offset = self.patterns[f.pattern]
+                .pattern
+                .heading_offset_deg
+                .to_radians();
+            let px = camera.project(f.centre, h);
             let det = DetectionRobot {
-                confidence: conf as f32,
-                robot_id: Some((id.class - FIRST_ID) as u32),
-                x: mid.x,
-                y: mid.y,
-                orientation: Some(heading),
+                confidence: f.score as f32,
+                robot_id: Some(f.robot_id),
+                x: f.centre.x,
+                y: f.centre.y,
+                orientation: Some(normalize_angle(f.rotation + offset)),
                 pixel_x: px[0] as f32,
                 pixel_y: px[1] as f32,
                 height: h,
             };
-            if t.class == HOME {
-                out.robots_home.push(det);
-            } else {
-                out.robots_away.push(det);
+            match f.side {
+                Side::Home => out.robots_home.push(det),
+                Side::Away => out.robots_away.push(det),
             }
+            fits.push(f);
         }
         // Robots wearing only a team patch (opponents in many leagues): position without
         // identity or heading; the tracker keeps their labels consistent.
+        let team_area = self
+            .patterns
+            .iter()
+            .map(|c| c.areas[0])
+            .fold(f64::INFINITY, f64::min);
+        let expected = (team_area * px2).max(1.0);
         for (ti, t) in self.blobs.iter().enumerate() {
-            if used_t[ti]
+            if used[ti]
                 || self.cfg.require_id
                 || !(t.class == HOME || t.class == AWAY)
                 || (t.area as f64) < 0.5 * expected
             {
                 continue;
             }
-            let p = camera.pixel_to_plane(to_px(t), h);
+            let p = pts[ti];
             let det = DetectionRobot {
-                confidence: (t.area as f64 / expected).min(1.0) as f32 * 0.5,
+                confidence: area_fit(t, team_area) as f32 * 0.5,
                 robot_id: None,
                 x: p.x,
                 y: p.y,
@@ -723,6 +921,7 @@ impl CameraVision {
                 out.robots_away.push(det);
             }
         }
+        self.fits = fits;
         let duplicates =
             demote_duplicates(&mut out.robots_home) + demote_duplicates(&mut out.robots_away);
         out.robots_home.sort_by_key(|r| r.robot_id);
@@ -1199,5 +1398,192 @@ mod field_tests {
             l.pixel_y
         );
         assert!(e.area < 60, "a field holds half the rows");
+    }
+}
+
+#[cfg(test)]
+mod pattern_tests {
+    use super::*;
+    use crate::pattern::{Patch, Preset, Shape};
+
+    /// A 640 × 480 camera 2 m up with about 520 px per metre at the tags' height.
+    const CLOSE: PinholeCamera = PinholeCamera {
+        width: 640,
+        height: 480,
+        focal_px: 1000.0,
+        cx: 319.5,
+        cy: 239.5,
+        height_m: 2.0,
+        k1: 0.0,
+        x0: 0.0,
+    };
+    const BLUE: [u8; 3] = [30, 80, 235];
+    const YELLOW: [u8; 3] = [245, 220, 30];
+    const RED: [u8; 3] = [220, 30, 30];
+    const GREEN: [u8; 3] = [30, 200, 40];
+    const CYAN: [u8; 3] = [20, 190, 220];
+    const MAGENTA: [u8; 3] = [220, 30, 220];
+
+    fn inside(p: &Patch, q: Vec2) -> bool {
+        let d = q - p.centre();
+        match p.shape {
+            Shape::Rect => d.x.abs() <= p.size[0] / 2.0 && d.y.abs() <= p.size[1] / 2.0,
+            Shape::Circle => d.norm() <= p.size[0] / 2.0,
+        }
+    }
+
+    /// A robot to paint: x, y, heading, team colour, patch colours in slot order.
+    type Robot = (f64, f64, f64, [u8; 3], Vec<[u8; 3]>);
+
+    /// Paints robots wearing `pattern` at their poses with team and patch colours.
+    fn paint(pattern: &Pattern, robots: &[Robot]) -> Vec<u8> {
+        let mut img = vec![20u8; 640 * 480 * 3];
+        for py in 0..480 {
+            for px in 0..640 {
+                let q = CLOSE.pixel_to_plane([px as f64, py as f64], 0.075);
+                for (x, y, th, team, slots) in robots {
+                    let local = (q - Vec2::new(*x, *y)).rotated(-th);
+                    let colour = if inside(&pattern.team, local) {
+                        Some(*team)
+                    } else {
+                        pattern
+                            .patches
+                            .iter()
+                            .zip(slots)
+                            .find(|(p, _)| inside(p, local))
+                            .map(|(_, c)| *c)
+                    };
+                    if let Some(c) = colour {
+                        let i = (py * 640 + px) * 3;
+                        img[i..i + 3].copy_from_slice(&c);
+                    }
+                }
+            }
+        }
+        img
+    }
+
+    fn vision(patterns: &[Preset]) -> CameraVision {
+        let colours = JacketColours {
+            home_team: BLUE,
+            away_team: YELLOW,
+            ids: vec![RED, GREEN, CYAN, MAGENTA],
+            ball: [255, 125, 15],
+            patch_area: 0.002,
+            heading_offset: 0.0,
+            patch_separation: 0.035,
+        };
+        let mut t = colours.derive_thresholds_for(System::YuvPrime, 0.15, 0.8, 1.25);
+        for (c, name) in t[3..].iter_mut().zip(["red", "green", "cyan", "magenta"]) {
+            c.name = name.into();
+        }
+        let cfg = CameraVisionConfig {
+            incremental: false,
+            thresholds: Some(t),
+            robot_height: 0.075,
+            patterns: patterns
+                .iter()
+                .map(|p| PatternSpec {
+                    preset: Some(*p),
+                    ..Default::default()
+                })
+                .collect(),
+            ..Default::default()
+        };
+        CameraVision::new(cfg, colours).unwrap()
+    }
+
+    fn run(v: &mut CameraVision, img: &[u8]) -> DetectionFrame {
+        let mut det = DetectionFrame::default();
+        v.detect(img, 640, 480, &CLOSE, &[], &mut det);
+        det
+    }
+
+    /// Two-patch league tags, turned and touching: each robot's id is its colour pair in slot
+    /// order, its heading the tag's, its position the tag's centre; the mirror pair is the other
+    /// id; the fit scores near 1 because the configured geometry is the painted one.
+    #[test]
+    fn league_tags_are_read_by_colour_pair_and_order() {
+        let p = Preset::LeagueTwoPatch.pattern();
+        let robots = vec![
+            (0.0, 0.0, 0.5, BLUE, vec![RED, GREEN]),
+            (0.08, 0.0, -2.0, BLUE, vec![GREEN, RED]),
+            (-0.1, 0.1, 3.0, YELLOW, vec![MAGENTA, CYAN]),
+            (0.1, -0.12, 1.2, YELLOW, vec![CYAN, MAGENTA]),
+        ];
+        let mut v = vision(&[Preset::LeagueTwoPatch]);
+        let det = run(&mut v, &paint(&p, &robots));
+        let ids = |l: &[DetectionRobot]| l.iter().map(|r| r.robot_id).collect::<Vec<_>>();
+        assert_eq!(ids(&det.robots_home), [Some(0), Some(2)]);
+        assert_eq!(ids(&det.robots_away), [Some(7), Some(9)]);
+        let found =
+            |side: &[DetectionRobot], id| *side.iter().find(|r| r.robot_id == Some(id)).unwrap();
+        for (r, (x, y, th)) in [
+            (found(&det.robots_home, 0), (0.0, 0.0, 0.5)),
+            (found(&det.robots_home, 2), (0.08, 0.0, -2.0)),
+            (found(&det.robots_away, 9), (-0.1, 0.1, 3.0)),
+            (found(&det.robots_away, 7), (0.1, -0.12, 1.2)),
+        ] {
+            assert!(Vec2::new(r.x - x, r.y - y).norm() < 0.002, "{r:?}");
+            let err = normalize_angle(r.orientation.unwrap() - th);
+            assert!(err.abs() < 0.05, "{r:?} vs {th}");
+            assert!(r.confidence > 0.8, "{r:?}");
+        }
+        assert_eq!(v.fits().len(), 4);
+    }
+
+    /// Circle tags score against circles: the configured geometry, not a hard-coded rectangle,
+    /// is the yardstick (issue 17: circle tags used to score 0.00–0.25).
+    #[test]
+    fn circle_tags_score_against_their_own_geometry() {
+        let p = Preset::OneIdCircle.pattern();
+        let img = paint(&p, &[(0.05, 0.02, 1.0, BLUE, vec![GREEN])]);
+        let mut t = vision(&[Preset::OneIdCircle]);
+        let det = run(&mut t, &img);
+        assert_eq!(det.robots_home.len(), 1);
+        let r = det.robots_home[0];
+        assert!(r.robot_id.is_none(), "no class is named id<k>: {r:?}");
+        // With the id classes named by number the green circle is robot 1.
+        let mut v = vision(&[Preset::OneIdCircle]);
+        let mut th = v.thresholds().to_vec();
+        for (c, k) in th[3..].iter_mut().zip(0..) {
+            c.name = format!("id{k}");
+        }
+        v.set_thresholds(&th).unwrap();
+        let det = run(&mut v, &img);
+        let r = det.robots_home[0];
+        assert_eq!(r.robot_id, Some(1));
+        assert!(r.confidence > 0.8, "{r:?}");
+        assert!((r.orientation.unwrap() - 1.0).abs() < 0.05, "{r:?}");
+    }
+
+    /// A field with one-id jackets and two-patch tags: each robot is read with its own
+    /// pattern, the two-patch tag not as a one-id jacket of one of its patches.
+    #[test]
+    fn mixed_patterns_each_robot_is_read_with_its_own() {
+        let two = Preset::LeagueTwoPatch.pattern();
+        let mut one = Preset::Thesis.pattern();
+        one.ids = crate::pattern::IdTable::Table(vec![vec!["cyan".into()], vec!["red".into()]]);
+        let mut img = paint(&two, &[(0.0, 0.0, 0.3, BLUE, vec![GREEN, CYAN])]);
+        let other = paint(&one, &[(0.15, 0.1, -1.0, BLUE, vec![RED])]);
+        for (a, b) in img.iter_mut().zip(&other) {
+            if *b != 20 {
+                *a = *b;
+            }
+        }
+        let mut v = vision(&[Preset::LeagueTwoPatch]);
+        v.cfg.patterns.push(PatternSpec {
+            preset: Some(Preset::Thesis),
+            ids: Some(vec![vec!["cyan".into()], vec!["red".into()]]),
+            ..Default::default()
+        });
+        let th = v.thresholds().to_vec();
+        v.set_thresholds(&th).unwrap();
+        let det = run(&mut v, &img);
+        let mut got: Vec<_> = v.fits().iter().map(|f| (f.pattern, f.robot_id)).collect();
+        got.sort();
+        // Pattern 0 (two-patch) reads green+cyan = id 3; pattern 1 (one-id) reads red = id 1.
+        assert_eq!(got, [(0, 3), (1, 1)]);
+        assert_eq!(det.robots_home.len(), 2);
     }
 }
