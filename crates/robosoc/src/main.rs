@@ -8,6 +8,7 @@ mod camera_cli;
 mod failure;
 mod filter_cli;
 mod league_cli;
+mod lens_cli;
 mod log_cli;
 mod match_cli;
 mod motion_cli;

@@ -104,8 +104,23 @@ pub(crate) enum VisionCommand {
         image: PathBuf,
         /// Class name: ball, home, away, id0, id1, … or an id colour a pattern's id table names
         /// (red, green, cyan, magenta for `--pattern league-two-patch`).
-        #[arg(long)]
-        class: String,
+        #[arg(long, required_unless_present = "landmarks")]
+        class: Option<String>,
+        /// Instead of sampling a colour: fit the landmarks file's calibration to this picture
+        /// and print every landmark's residual, the RMS, the lens parameters and any warning.
+        #[arg(long, conflicts_with_all = ["class", "rect", "remove", "pattern", "add"])]
+        landmarks: Option<PathBuf>,
+        /// With --landmarks: write the fitted lens as OpenCV's camera matrix and distortion
+        /// coefficients (FileStorage .yml, or .json).
+        #[arg(long, requires = "landmarks")]
+        opencv_out: Option<PathBuf>,
+        /// With --landmarks: draw the landmarks (given: green cross, fitted: red circle) and the
+        /// field's lines through the fitted calibration into this PNG.
+        #[arg(long, requires = "landmarks")]
+        annotate: Option<PathBuf>,
+        /// With --landmarks: print JSON.
+        #[arg(long, requires = "landmarks")]
+        json: bool,
         /// The pattern(s) robots wear, written to the file: thesis, league-two-patch,
         /// one-id-circle (repeat for a field with several; edit the file's [[patterns]] for
         /// other geometry). Absent: the file's patterns stay as they are.
@@ -301,8 +316,23 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             );
             println!("# ball's centre are mapped on their own planes, not the floor.");
             println!("camera_height = 2.0");
-            println!("# Fit a radial lens distortion term too (needs landmarks near the edges).");
-            println!("fit_distortion = false");
+            println!(
+                "# Lens terms to fit besides the homography: any of \"k1\", \"k2\", \"k3\", \"p1\","
+            );
+            println!(
+                "# \"p2\", \"centre\" (OpenCV's model). Each term needs landmarks spread to the"
+            );
+            println!(
+                "# picture's edges; check with `vision calibrate IMAGE --landmarks THIS_FILE`,"
+            );
+            println!(
+                "# which prints every landmark's residual and warns when terms are not settled."
+            );
+            println!("distortion = []");
+            println!(
+                "# Or start from an OpenCV calibration (camera matrix + distortion coefficients):"
+            );
+            println!("# opencv = \"camera.yml\"");
             println!();
             for (name, p) in landmarks(&g) {
                 println!(
@@ -325,12 +355,27 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             time,
             remove,
             pattern,
+            landmarks,
+            opencv_out,
+            annotate,
+            json,
             space,
             margin,
             luma,
             add,
             thresholds,
         } => {
+            if let Some(lm) = landmarks {
+                let img = read_frame(&image, frame, time)?;
+                return crate::lens_cli::fit(
+                    &img,
+                    &lm,
+                    opencv_out.as_deref(),
+                    annotate.as_deref(),
+                    json,
+                );
+            }
+            let class = class.expect("clap requires --class without --landmarks");
             use robosoc_vision::files::{
                 calibrate_class, overlapping_classes, two_colours, ThresholdsFile,
             };
@@ -361,9 +406,6 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
             if rect.is_empty() {
                 return Err(usage("give at least one --rect X,Y,W,H"));
             }
-            if time.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
-                return Err(usage("--time must be 0 s or later"));
-            }
             if !(0.0..=500.0).contains(&margin) || !(0.0..=100.0).contains(&luma) {
                 return Err(usage("--margin must be 0..500 and --luma 0..100 (percent)"));
             }
@@ -371,31 +413,7 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
                 SpaceArg::Yuv => System::YuvShift,
                 SpaceArg::YuvPrime => System::YuvPrime,
             };
-            let mut src = robosoc_capture::open(&image).map_err(runtime)?;
-            let wanted = match (frame, time) {
-                (Some(n), _) => n,
-                (None, Some(t)) => {
-                    let fps = src.fps().ok_or_else(|| {
-                        usage(format!(
-                            "{} has no frame rate: use --frame",
-                            image.display()
-                        ))
-                    })?;
-                    (t * fps).round() as usize
-                }
-                (None, None) => 0,
-            };
-            let mut img = None;
-            for k in 0..=wanted {
-                img = src.next_frame().map_err(runtime)?;
-                if img.is_none() {
-                    return Err(usage(format!(
-                        "{} has {k} frame(s); frame {wanted} is past its end",
-                        image.display()
-                    )));
-                }
-            }
-            let img = img.ok_or_else(|| runtime(format!("no frame in {}", image.display())))?;
+            let img = read_frame(&image, frame, time)?;
             let mut file = if thresholds.exists() {
                 ThresholdsFile::load(&thresholds)?
             } else {
@@ -715,4 +733,40 @@ pub(crate) fn cmd_vision(v: VisionCommand) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// The frame of an image or video that `--frame N` or `--time T` picks (the first by default).
+fn read_frame(
+    image: &std::path::Path,
+    frame: Option<usize>,
+    time: Option<f64>,
+) -> Result<image::RgbImage, Failure> {
+    if time.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
+        return Err(usage("--time must be 0 s or later"));
+    }
+    let mut src = robosoc_capture::open(image).map_err(runtime)?;
+    let wanted = match (frame, time) {
+        (Some(n), _) => n,
+        (None, Some(t)) => {
+            let fps = src.fps().ok_or_else(|| {
+                usage(format!(
+                    "{} has no frame rate: use --frame",
+                    image.display()
+                ))
+            })?;
+            (t * fps).round() as usize
+        }
+        (None, None) => 0,
+    };
+    let mut img = None;
+    for k in 0..=wanted {
+        img = src.next_frame().map_err(runtime)?;
+        if img.is_none() {
+            return Err(usage(format!(
+                "{} has {k} frame(s); frame {wanted} is past its end",
+                image.display()
+            )));
+        }
+    }
+    img.ok_or_else(|| runtime(format!("no frame in {}", image.display())))
 }

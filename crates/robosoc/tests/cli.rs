@@ -714,7 +714,8 @@ fn vision_landmarks_lists_every_landmark_as_a_file_to_fill_in() {
     let t: toml::Table = toml::from_str(&out).unwrap();
     assert_eq!(t["field"].as_str(), Some("vsss-3v3"));
     assert!(
-        t["camera_height"].as_float().is_some() && t["fit_distortion"].as_bool() == Some(false)
+        t["camera_height"].as_float().is_some()
+            && t["distortion"].as_array().is_some_and(|d| d.is_empty())
     );
     assert_eq!(t["points"].as_array().map(|p| p.len()), Some(1));
     for name in [
@@ -722,6 +723,9 @@ fn vision_landmarks_lists_every_landmark_as_a_file_to_fill_in() {
         "left-top-corner-end",
         "right-bottom-post",
         "centre-line-top",
+        "left-top-goal-area",
+        "right-penalty-mark",
+        "left-bottom-free-ball",
     ] {
         assert!(
             out.contains(&format!("# {name} ")),
@@ -730,4 +734,102 @@ fn vision_landmarks_lists_every_landmark_as_a_file_to_fill_in() {
     }
     let (c, _, e) = common::robosoc(&["vision", "landmarks", "--field", "nowhere"]);
     assert_eq!(c, 2, "{e}");
+}
+
+/// `vision calibrate IMAGE --landmarks F` prints every landmark's residual, the RMS and the
+/// lens, writes OpenCV's form and a check picture; a landmark given twice, a NaN pixel and a
+/// zero camera height are refused with one clear message (issue 19's D2 / D9 found NaN hung
+/// the solver and a zero height gave NaN coordinates).
+#[test]
+fn vision_calibrate_fits_landmarks_and_reports_each_residual() {
+    let dir = tempfile::tempdir().unwrap();
+    let img = dir.path().join("f.png");
+    image::RgbImage::from_pixel(640, 480, image::Rgb([30, 30, 30]))
+        .save(&img)
+        .unwrap();
+    let lm = dir.path().join("lm.toml");
+    let pts = [
+        // 373.33 px per metre, centred: an exact homography.
+        ("centre", 319.5, 239.5),
+        ("left-top-post", 39.5, 164.833333333333),
+        ("left-bottom-post", 39.5, 314.166666666667),
+        ("right-top-post", 599.5, 164.833333333333),
+        ("right-bottom-post", 599.5, 314.166666666667),
+        ("centre-line-top", 319.5, -3.166666666667),
+    ];
+    let body = |pts: &[(&str, f64, f64)], extra: &str| {
+        let mut s = format!("field = \"vsss-3v3\"\n{extra}\n");
+        for (n, x, y) in pts {
+            // TOML spells NaN `nan`.
+            let x = if x.is_nan() {
+                "nan".to_string()
+            } else {
+                x.to_string()
+            };
+            s += &format!("[[points]]\nname = \"{n}\"\npixel = [{x}, {y}]\n");
+        }
+        s
+    };
+    std::fs::write(&lm, body(&pts, "")).unwrap();
+    let cv = dir.path().join("cam.yml");
+    let check = dir.path().join("check.png");
+    let (c, out, e) = common::robosoc(&[
+        "vision",
+        "calibrate",
+        img.to_str().unwrap(),
+        "--landmarks",
+        lm.to_str().unwrap(),
+        "--opencv-out",
+        cv.to_str().unwrap(),
+        "--annotate",
+        check.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    assert!(out.contains("6 landmarks on 640×480"), "{out}");
+    assert!(
+        out.contains("left-bottom-post") && out.contains("RMS 0.00 px"),
+        "{out}"
+    );
+    let yml = std::fs::read_to_string(&cv).unwrap();
+    assert!(yml.starts_with("%YAML:1.0") && yml.contains("distortion_coefficients"));
+    assert!(check.exists());
+    for (extra, pts2, needle) in [
+        (
+            "",
+            vec![pts[0], pts[1], pts[2], pts[3], pts[0]],
+            "given twice",
+        ),
+        (
+            "camera_height = 0.0",
+            pts.to_vec(),
+            "camera_height must be a positive",
+        ),
+        (
+            "",
+            vec![
+                pts[0],
+                pts[1],
+                pts[2],
+                ("right-top-post", f64::NAN, 3.0),
+                pts[4],
+            ],
+            "not a finite number",
+        ),
+        (
+            "distortion = [\"k1\", \"k2\", \"k3\", \"p1\", \"p2\", \"centre\"]",
+            pts[..5].to_vec(),
+            "10 equations for 15 unknowns",
+        ),
+    ] {
+        std::fs::write(&lm, body(&pts2, extra)).unwrap();
+        let (c, _, e) = common::robosoc(&[
+            "vision",
+            "calibrate",
+            img.to_str().unwrap(),
+            "--landmarks",
+            lm.to_str().unwrap(),
+        ]);
+        assert_ne!(c, 0);
+        assert!(e.contains(needle) && e.lines().count() <= 2, "{extra}: {e}");
+    }
 }

@@ -114,6 +114,88 @@ fn outline(g: &robosoc_geom::FieldGeometry, m: f64) -> Vec<Vec2> {
     .collect()
 }
 
+/// Draws the field's lines through the projection: the outline with the goals, the centre
+/// line and circle, the goal areas and the marks' crosses.
+pub fn field_lines(
+    img: &mut RgbImage,
+    proj: &dyn Projection,
+    g: &robosoc_geom::FieldGeometry,
+    c: [u8; 3],
+) {
+    field_path(img, proj, &outline(g, 0.0), 0.0, c);
+    let (hl, hw) = (g.half_length(), g.width / 2.0);
+    field_path(
+        img,
+        proj,
+        &[Vec2::new(0.0, -hw), Vec2::new(0.0, hw)],
+        0.0,
+        c,
+    );
+    let r = g.centre_circle_radius;
+    let circle: Vec<Vec2> = (0..=48)
+        .map(|k| Vec2::from_angle(k as f64 / 48.0 * std::f64::consts::TAU) * r)
+        .collect();
+    field_path(img, proj, &circle, 0.0, c);
+    if g.goal_area_depth > 0.0 {
+        for s in [-1.0, 1.0] {
+            let (x0, x1, y) = (
+                s * hl,
+                s * (hl - g.goal_area_depth),
+                g.goal_area_width / 2.0,
+            );
+            let area = [
+                Vec2::new(x0, -y),
+                Vec2::new(x1, -y),
+                Vec2::new(x1, y),
+                Vec2::new(x0, y),
+            ];
+            field_path(img, proj, &area, 0.0, c);
+        }
+    }
+    for (name, p) in crate::calibrate::landmarks(g) {
+        if name.ends_with("free-ball") || name.ends_with("penalty-mark") {
+            let d = 0.025;
+            field_path(
+                img,
+                proj,
+                &[p - Vec2::new(d, 0.0), p + Vec2::new(d, 0.0)],
+                0.0,
+                c,
+            );
+            field_path(
+                img,
+                proj,
+                &[p - Vec2::new(0.0, d), p + Vec2::new(0.0, d)],
+                0.0,
+                c,
+            );
+        }
+    }
+}
+
+/// Draws a landmark calibration's check: the field's lines through it (cyan), each landmark
+/// as clicked (green cross) and where the fit puts it (red circle, with its index).
+pub fn calibration(
+    img: &mut RgbImage,
+    cal: &crate::calibrate::Calibration,
+    g: &robosoc_geom::FieldGeometry,
+) {
+    field_lines(img, cal, g, [0, 230, 230]);
+    for r in &cal.residuals {
+        let (x, y) = (r.pixel[0], r.pixel[1]);
+        line(img, [x - 6.0, y], [x + 6.0, y], [40, 255, 40]);
+        line(img, [x, y - 6.0], [x, y + 6.0], [40, 255, 40]);
+        circle(img, r.predicted[0], r.predicted[1], 4.0, [255, 40, 40]);
+        text(
+            img,
+            x as i64 + 6,
+            y as i64 + 6,
+            &r.index.to_string(),
+            [255, 255, 255],
+        );
+    }
+}
+
 /// Draws the region of interest: the field's lines reprojected through the calibration (to
 /// check the fit against the picture) and the region's edge, or a mask's edge.
 fn region(img: &mut RgbImage, vision: &CameraVision, proj: &dyn Projection) {
@@ -121,20 +203,7 @@ fn region(img: &mut RgbImage, vision: &CameraVision, proj: &dyn Projection) {
     const EDGE: [u8; 3] = [255, 0, 255];
     match vision.region() {
         Some(Region::Field { geometry, margin }) => {
-            field_path(img, proj, &outline(geometry, 0.0), 0.0, LINES);
-            let hw = geometry.width / 2.0;
-            field_path(
-                img,
-                proj,
-                &[Vec2::new(0.0, -hw), Vec2::new(0.0, hw)],
-                0.0,
-                LINES,
-            );
-            let r = geometry.centre_circle_radius;
-            let circle: Vec<Vec2> = (0..=48)
-                .map(|k| Vec2::from_angle(k as f64 / 48.0 * std::f64::consts::TAU) * r)
-                .collect();
-            field_path(img, proj, &circle, 0.0, LINES);
+            field_lines(img, proj, geometry, LINES);
             field_path(img, proj, &outline(geometry, *margin), 0.0, EDGE);
         }
         Some(Region::Mask(m)) | Some(Region::Both(_, m)) => {

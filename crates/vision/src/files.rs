@@ -2,7 +2,7 @@
 //! rectangle ([`ThresholdsFile`], spec `vision.md` §8.2, steps 1–6) and the landmark
 //! calibration ([`LandmarksFile`]).
 
-use crate::calibrate::{landmarks, Calibration, Correspondence};
+use crate::calibrate::{landmarks, Calibration, Correspondence, Lens, LensTerm};
 use crate::lut::{thresholds_from_samples, ClassThresholds, System};
 use crate::pattern::{Patch, PatternSpec, Preset};
 use crate::Error;
@@ -392,7 +392,7 @@ pub fn overlapping_classes(classes: &[ClassThresholds]) -> Vec<(String, String)>
     out
 }
 
-/// Landmarks file: pixel positions of named field landmarks.
+/// Landmarks file: pixel positions of named field landmarks, and the lens terms to fit.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LandmarksFile {
@@ -401,11 +401,21 @@ pub struct LandmarksFile {
     /// Camera height (m), for markers above the floor.
     #[serde(default = "default_height")]
     pub camera_height: f64,
-    /// Fit a radial distortion term.
+    /// Fit the radial term k1 (the older files' switch; `distortion = ["k1"]` is the same).
     #[serde(default)]
     pub fit_distortion: bool,
+    /// Lens terms to fit: any of `k1`, `k2`, `k3`, `p1`, `p2`, `centre`.
+    #[serde(default)]
+    pub distortion: Vec<LensTerm>,
+    /// Start from (and, for the terms not freed, keep) the lens of an OpenCV calibration:
+    /// a FileStorage `.yml` or a `.json`, relative to this file.
+    #[serde(default)]
+    pub opencv: Option<PathBuf>,
     /// The points.
     pub points: Vec<LandmarkPoint>,
+    /// The directory the file was read from.
+    #[serde(skip)]
+    pub dir: PathBuf,
 }
 
 fn default_height() -> f64 {
@@ -422,6 +432,94 @@ pub struct LandmarkPoint {
     pub pixel: [f64; 2],
 }
 
+impl LandmarksFile {
+    /// Reads a landmarks file.
+    pub fn load(p: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(p)
+            .map_err(|e| Error::unreadable("cannot read landmarks", p, e))?;
+        let mut file: LandmarksFile = toml::from_str(&text)
+            .map_err(|e| Error::file("landmarks", p, e.to_string().trim().replace('\n', " ")))?;
+        file.dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok(file)
+    }
+
+    /// The lens terms to fit.
+    pub fn terms(&self) -> Vec<LensTerm> {
+        let mut t = self.distortion.clone();
+        if self.fit_distortion {
+            t.push(LensTerm::K1);
+        }
+        t.sort();
+        t.dedup();
+        t
+    }
+
+    /// Fits the calibration for a `width` × `height` camera; gives the field too. `p` names
+    /// the file in errors.
+    pub fn fit(
+        &self,
+        p: &Path,
+        width: u32,
+        height: u32,
+    ) -> Result<(Calibration, robosoc_geom::FieldGeometry), Error> {
+        let field = FieldPreset::from_name(&self.field)
+            .map_err(|e| Error::file("landmarks", p, e.to_string()))?
+            .geometry();
+        let known = landmarks(&field);
+        let mut pairs = Vec::new();
+        for (i, pt) in self.points.iter().enumerate() {
+            let (_, pos) = known.iter().find(|(n, _)| *n == pt.name).ok_or_else(|| {
+                Error::file(
+                    "landmarks",
+                    p,
+                    format!(
+                        "unknown landmark '{}' (known: {}; `robosoc vision landmarks` lists them)",
+                        pt.name,
+                        known
+                            .iter()
+                            .map(|k| k.0.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })?;
+            if self.points[..i].iter().any(|q| q.name == pt.name) {
+                return Err(Error::file(
+                    "landmarks",
+                    p,
+                    format!("landmark '{}' is given twice", pt.name),
+                ));
+            }
+            pairs.push(Correspondence {
+                pixel: pt.pixel,
+                field: *pos,
+            });
+        }
+        let lens = match &self.opencv {
+            Some(f) => {
+                let l = crate::opencv::read(&self.dir.join(f))?;
+                let out = |v: f64, max: u32| !(0.0..=max as f64).contains(&v);
+                if out(l.cx, width) || out(l.cy, height) {
+                    return Err(Error::file(
+                        "landmarks",
+                        p,
+                        format!(
+                            "the OpenCV calibration's principal point ({:.0}, {:.0}) is outside \
+                             the {width}×{height} picture: was it made at another size?",
+                            l.cx, l.cy
+                        ),
+                    ));
+                }
+                l
+            }
+            None => Lens::ideal(width, height),
+        };
+        let cal = Calibration::fit_lens(&pairs, lens, &self.terms(), self.camera_height)
+            .map_err(|e| Error::file("landmarks", p, e))?;
+        Ok((cal, field))
+    }
+}
+
 /// Fits a calibration from a landmarks file.
 pub fn load_calibration(p: &Path, width: u32, height: u32) -> Result<Calibration, Error> {
     load_landmarks(p, width, height).map(|(c, _)| c)
@@ -433,45 +531,7 @@ pub fn load_landmarks(
     width: u32,
     height: u32,
 ) -> Result<(Calibration, robosoc_geom::FieldGeometry), Error> {
-    let text =
-        std::fs::read_to_string(p).map_err(|e| Error::unreadable("cannot read landmarks", p, e))?;
-    let file: LandmarksFile = toml::from_str(&text)
-        .map_err(|e| Error::file("landmarks", p, e.to_string().trim().replace('\n', " ")))?;
-    let field = FieldPreset::from_name(&file.field)
-        .map_err(|e| Error::BadInput(e.to_string()))?
-        .geometry();
-    let known = landmarks(&field);
-    let mut pairs = Vec::new();
-    for pt in &file.points {
-        let (_, pos) = known.iter().find(|(n, _)| *n == pt.name).ok_or_else(|| {
-            Error::file(
-                "landmarks",
-                p,
-                format!(
-                    "unknown landmark '{}' (known: {})",
-                    pt.name,
-                    known
-                        .iter()
-                        .map(|k| k.0.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            )
-        })?;
-        pairs.push(Correspondence {
-            pixel: pt.pixel,
-            field: *pos,
-        });
-    }
-    let cal = Calibration::fit(
-        &pairs,
-        width,
-        height,
-        file.camera_height,
-        file.fit_distortion,
-    )
-    .map_err(|e| Error::file("landmarks", p, e))?;
-    Ok((cal, field))
+    LandmarksFile::load(p)?.fit(p, width, height)
 }
 
 #[cfg(test)]

@@ -23,6 +23,7 @@ mod ideal;
 pub mod label;
 pub mod lut;
 pub mod merge;
+pub mod opencv;
 pub mod pattern;
 mod pipeline;
 pub mod region;
