@@ -110,6 +110,92 @@ fn the_league_tag_set_is_decoded_in_every_frame() {
     }
 }
 
+/// The real field with mixed patterns (`vss-static-5v5-1047x730.mp4`) against our own labels
+/// (tests/data/vss-static-5v5/labels.toml): in every frame exactly the labelled robots and the
+/// ball — right team, right id (the two-patch tag by its colour pair and order), centre within
+/// 6 px, heading within 20° — and nothing else; the lens fit's residuals are small.
+#[test]
+fn the_real_mixed_pattern_field_matches_our_labels() {
+    let video = shared().join("data/video/vss-static-5v5-1047x730.mp4");
+    if !video.exists() || !ffmpeg() {
+        eprintln!("SKIPPED: the 5 v 5 clip or ffmpeg is absent");
+        return;
+    }
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/vss-static-5v5");
+    let labels: toml::Table =
+        toml::from_str(&std::fs::read_to_string(data.join("labels.toml")).unwrap()).unwrap();
+    let px = |v: &toml::Value| -> [f64; 2] {
+        let a = v.as_array().unwrap();
+        [
+            a[0].as_integer().unwrap() as f64,
+            a[1].as_integer().unwrap() as f64,
+        ]
+    };
+    let ball = px(&labels["ball"]["pixel"]);
+    let robots: Vec<(String, u32, [f64; 2], f64)> = labels["robots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                r["team"].as_str().unwrap().to_string(),
+                r["id"].as_integer().unwrap() as u32,
+                px(&r["pixel"]),
+                r["heading"].as_integer().unwrap() as f64,
+            )
+        })
+        .collect();
+    let lm = data.join("landmarks.toml");
+    let (cal, _) = robosoc_vision::files::load_landmarks(&lm, 1047, 730).unwrap();
+    assert!(
+        cal.rms_pixels < 3.0 && cal.rms_error < 0.005,
+        "{} px",
+        cal.rms_pixels
+    );
+    let th = robosoc_vision::files::ThresholdsFile::load(&data.join("thresholds.toml")).unwrap();
+    let report = robosoc_runtime::detect::detect(
+        &video,
+        &th,
+        robosoc_runtime::detect::Mapping::Landmarks(&lm),
+        None,
+        None,
+        false,
+    )
+    .unwrap();
+    assert_eq!(report.frames, 250);
+    assert_eq!(report.duplicate_ids, 0);
+    let near =
+        |a: [f64; 2], b: [f32; 2], tol: f64| (a[0] - b[0] as f64).hypot(a[1] - b[1] as f64) <= tol;
+    for d in &report.detections {
+        assert_eq!(d.balls.len(), 1, "frame {}", d.frame_number);
+        assert!(near(ball, [d.balls[0].pixel_x, d.balls[0].pixel_y], 6.0));
+        let seen: Vec<(&str, &robosoc_vision::DetectionRobot)> = d
+            .robots_home
+            .iter()
+            .map(|r| ("home", r))
+            .chain(d.robots_away.iter().map(|r| ("away", r)))
+            .collect();
+        assert_eq!(
+            seen.len(),
+            robots.len(),
+            "frame {}: {seen:?}",
+            d.frame_number
+        );
+        for (team, id, pixel, heading) in &robots {
+            let (_, r) = seen
+                .iter()
+                .find(|(t, r)| t == team && r.robot_id == Some(*id))
+                .unwrap_or_else(|| panic!("frame {}: no {team}{id}", d.frame_number));
+            assert!(
+                near(*pixel, [r.pixel_x, r.pixel_y], 6.0),
+                "{team}{id}: {r:?}"
+            );
+            let err = robosoc_geom::normalize_angle(r.orientation.unwrap() - heading.to_radians());
+            assert!(err.abs() < 20f64.to_radians(), "{team}{id}: {r:?}");
+        }
+    }
+}
+
 fn ffmpeg() -> bool {
     std::process::Command::new("ffprobe")
         .arg("-version")

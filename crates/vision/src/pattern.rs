@@ -147,6 +147,7 @@ impl Preset {
                 ids: IdTable::ByClassNumber,
                 heading_offset_deg: 0.0,
                 tolerance: 0.25,
+                first_id: 0,
             },
             Preset::LeagueTwoPatch => {
                 let pairs = [
@@ -176,6 +177,7 @@ impl Preset {
                     ),
                     heading_offset_deg: 0.0,
                     tolerance: 0.25,
+                    first_id: 0,
                 }
             }
             Preset::OneIdCircle => Pattern {
@@ -185,6 +187,7 @@ impl Preset {
                 ids: IdTable::ByClassNumber,
                 heading_offset_deg: 0.0,
                 tolerance: 0.25,
+                first_id: 0,
             },
         }
     }
@@ -216,6 +219,9 @@ pub struct Pattern {
     /// Largest distance of a blob centre from its fitted patch centre, as a fraction of the
     /// smallest distance between two of the pattern's patch centres.
     pub tolerance: f64,
+    /// The id of the table's first row (rows are numbered on from it; with `id<k>` classes,
+    /// added to k), so two patterns on one field can number their robots apart.
+    pub first_id: u32,
 }
 
 /// A pattern as written in a thresholds file: a preset, a full description, or a preset with
@@ -244,6 +250,9 @@ pub struct PatternSpec {
     /// Fit tolerance (see [`Pattern::tolerance`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
+    /// The id of the table's first row (see [`Pattern::first_id`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_id: Option<u32>,
 }
 
 impl PatternSpec {
@@ -289,6 +298,7 @@ impl PatternSpec {
                 .tolerance
                 .or(base.as_ref().map(|b| b.tolerance))
                 .unwrap_or(0.25),
+            first_id: self.first_id.unwrap_or(0),
         };
         p.validate()?;
         Ok(p)
@@ -307,6 +317,7 @@ impl Pattern {
             ids: IdTable::ByClassNumber,
             heading_offset_deg: heading_offset.to_degrees(),
             tolerance: 0.25,
+            first_id: 0,
         }
     }
 
@@ -431,13 +442,13 @@ impl Pattern {
                         .iter()
                         .map(|n| index(n))
                         .collect::<Result<Vec<_>, _>>()?;
-                    out.insert(seq, k as u32);
+                    out.insert(seq, self.first_id + k as u32);
                 }
             }
             IdTable::ByClassNumber => {
                 for (i, c) in classes.iter().enumerate().skip(3) {
                     if let Some(k) = class_number(c) {
-                        out.insert(vec![i as u8 + 1], k);
+                        out.insert(vec![i as u8 + 1], self.first_id + k);
                     }
                 }
             }
