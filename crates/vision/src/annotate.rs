@@ -232,7 +232,8 @@ fn region(img: &mut RgbImage, vision: &CameraVision, proj: &dyn Projection) {
 
 /// Draws blobs and objects over the picture: the region of interest (reprojected field lines in
 /// cyan, the region's edge in magenta), boxes around blobs, a red cross through each blob the
-/// region or an area limit rejected, a circle and heading line per robot labelled `H<id>` /
+/// region or an area limit rejected, each fitted pattern's patches where the fit puts them (so
+/// a wrong id or a mirrored read shows), a circle and heading line per robot labelled `H<id>` /
 /// `A<id>`, a circle labelled `B` on the ball.
 pub fn annotate(
     img: &mut RgbImage,
@@ -279,6 +280,27 @@ pub fn annotate(
             [255, 255, 255],
         );
     }
+    let patterns = vision.patterns();
+    for f in vision.fits() {
+        let (list, c) = match f.side {
+            robosoc_geom::Side::Home => (&det.robots_home, [80, 160, 255]),
+            robosoc_geom::Side::Away => (&det.robots_away, [255, 230, 40]),
+        };
+        let Some(r) = list.iter().find(|r| r.robot_id == Some(f.robot_id)) else {
+            continue;
+        };
+        let Some(p) = patterns.get(f.pattern) else {
+            continue;
+        };
+        for patch in std::iter::once(&p.team).chain(&p.patches) {
+            let pts: Vec<Vec2> = patch
+                .outline()
+                .into_iter()
+                .map(|q| f.centre + q.rotated(f.rotation))
+                .collect();
+            field_path(img, proj, &pts, r.height, c);
+        }
+    }
     for (tag, list, c) in [
         ("H", &det.robots_home, [80, 160, 255]),
         ("A", &det.robots_away, [255, 230, 40]),
@@ -305,6 +327,40 @@ mod tests {
     use crate::test_support::{colours, WIDE};
     use crate::CameraVisionConfig;
     use robosoc_geom::FieldPreset;
+
+    /// Each fitted pattern is drawn where the fit puts its patches: a robot's outline in its
+    /// team's colour around its jacket.
+    #[test]
+    fn each_fitted_pattern_is_drawn_over_its_jacket() {
+        let (cam, colours) = (WIDE, colours());
+        let cfg = CameraVisionConfig {
+            incremental: false,
+            ..Default::default()
+        };
+        let mut v = CameraVision::new(cfg, colours.clone()).unwrap();
+        let mut img = RgbImage::from_pixel(320, 240, Rgb([20, 20, 20]));
+        // A jacket at the centre: team patch left of the id patch, 3 × 7 px each.
+        for y in 116..123 {
+            for x in 155..158 {
+                img.put_pixel(x, y, Rgb(colours.home_team));
+            }
+            for x in 159..162 {
+                img.put_pixel(x, y, Rgb(colours.ids[0]));
+            }
+        }
+        let mut det = DetectionFrame::default();
+        v.detect(img.as_raw(), 320, 240, &cam, &[], &mut det);
+        assert_eq!(v.fits().len(), 1);
+        let before = img.pixels().filter(|p| p.0 == [80, 160, 255]).count();
+        annotate(&mut img, &v, &det, &cam);
+        // The outline hugs the jacket: blue pixels within a few px of it, beyond the circle.
+        let near = (150..167)
+            .flat_map(|x| (111..128).map(move |y| (x, y)))
+            .filter(|&(x, y)| img.get_pixel(x, y).0 == [80, 160, 255])
+            .count();
+        assert_eq!(before, 0);
+        assert!(near >= 12, "{near}");
+    }
 
     /// With a field region the picture shows the reprojected field (cyan), the region's edge
     /// (magenta) and a red cross over a blob the region rejected.
