@@ -413,6 +413,10 @@ pub struct LandmarksFile {
     pub opencv: Option<PathBuf>,
     /// The points.
     pub points: Vec<LandmarkPoint>,
+    /// Landmarks kept out of the fit and only checked against it: how well the calibration
+    /// maps points it was not fitted to.
+    #[serde(default)]
+    pub checks: Vec<LandmarkPoint>,
     /// The directory the file was read from.
     #[serde(skip)]
     pub dir: PathBuf,
@@ -454,20 +458,16 @@ impl LandmarksFile {
         t
     }
 
-    /// Fits the calibration for a `width` × `height` camera; gives the field too. `p` names
-    /// the file in errors.
-    pub fn fit(
+    /// The correspondences of `points` on `field`; an unknown or repeated name is refused.
+    fn pairs(
         &self,
         p: &Path,
-        width: u32,
-        height: u32,
-    ) -> Result<(Calibration, robosoc_geom::FieldGeometry), Error> {
-        let field = FieldPreset::from_name(&self.field)
-            .map_err(|e| Error::file("landmarks", p, e.to_string()))?
-            .geometry();
-        let known = landmarks(&field);
+        field: &robosoc_geom::FieldGeometry,
+        points: &[LandmarkPoint],
+    ) -> Result<Vec<Correspondence>, Error> {
+        let known = landmarks(field);
         let mut pairs = Vec::new();
-        for (i, pt) in self.points.iter().enumerate() {
+        for (i, pt) in points.iter().enumerate() {
             let (_, pos) = known.iter().find(|(n, _)| *n == pt.name).ok_or_else(|| {
                 Error::file(
                     "landmarks",
@@ -483,7 +483,7 @@ impl LandmarksFile {
                     ),
                 )
             })?;
-            if self.points[..i].iter().any(|q| q.name == pt.name) {
+            if points[..i].iter().any(|q| q.name == pt.name) {
                 return Err(Error::file(
                     "landmarks",
                     p,
@@ -495,6 +495,45 @@ impl LandmarksFile {
                 field: *pos,
             });
         }
+        Ok(pairs)
+    }
+
+    /// The residuals of the `checks` landmarks against a calibration fitted to the points.
+    pub fn check_residuals(
+        &self,
+        p: &Path,
+        cal: &Calibration,
+        field: &robosoc_geom::FieldGeometry,
+    ) -> Result<Vec<crate::calibrate::Residual>, Error> {
+        Ok(self
+            .pairs(p, field, &self.checks)?
+            .iter()
+            .enumerate()
+            .map(|(index, c)| {
+                let predicted = cal.field_to_pixel(c.field, 0.0);
+                crate::calibrate::Residual {
+                    index,
+                    pixel: c.pixel,
+                    predicted,
+                    pixel_error: (predicted[0] - c.pixel[0]).hypot(predicted[1] - c.pixel[1]),
+                    floor_error: cal.pixel_to_floor(c.pixel).distance(c.field),
+                }
+            })
+            .collect())
+    }
+
+    /// Fits the calibration for a `width` × `height` camera; gives the field too. `p` names
+    /// the file in errors.
+    pub fn fit(
+        &self,
+        p: &Path,
+        width: u32,
+        height: u32,
+    ) -> Result<(Calibration, robosoc_geom::FieldGeometry), Error> {
+        let field = FieldPreset::from_name(&self.field)
+            .map_err(|e| Error::file("landmarks", p, e.to_string()))?
+            .geometry();
+        let pairs = self.pairs(p, &field, &self.points)?;
         let lens = match &self.opencv {
             Some(f) => {
                 let l = crate::opencv::read(&self.dir.join(f))?;
