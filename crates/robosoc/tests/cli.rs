@@ -820,6 +820,17 @@ fn vision_calibrate_fits_landmarks_and_reports_each_residual() {
             pts[..5].to_vec(),
             "10 equations for 15 unknowns",
         ),
+        (
+            "",
+            vec![
+                pts[0],
+                pts[1],
+                pts[2],
+                ("right-top-post", 900.0, 164.8),
+                pts[4],
+            ],
+            "outside the 640×480 picture",
+        ),
     ] {
         std::fs::write(&lm, body(&pts2, extra)).unwrap();
         let (c, _, e) = common::robosoc(&[

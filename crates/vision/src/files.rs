@@ -534,6 +534,33 @@ impl LandmarksFile {
             .map_err(|e| Error::file("landmarks", p, e.to_string()))?
             .geometry();
         let pairs = self.pairs(p, &field, &self.points)?;
+        // A pixel well off the picture cannot have been read off it (a corner just outside,
+        // found by extending the lines, is fine): a file for another camera or size?
+        let (mx, my) = (0.05 * width as f64, 0.05 * height as f64);
+        // (A pixel that is not a number is refused by the fit, with its own message.)
+        let off = |px: [f64; 2]| {
+            px.iter().all(|v| v.is_finite())
+                && !(px[0] >= -mx
+                    && px[1] >= -my
+                    && px[0] <= width as f64 + mx
+                    && px[1] <= height as f64 + my)
+        };
+        if let Some(pt) = self
+            .points
+            .iter()
+            .chain(&self.checks)
+            .find(|q| off(q.pixel))
+        {
+            return Err(Error::file(
+                "landmarks",
+                p,
+                format!(
+                    "landmark '{}' at ({}, {}) is outside the {width}×{height} picture: are \
+                     these landmarks for another camera or size?",
+                    pt.name, pt.pixel[0], pt.pixel[1]
+                ),
+            ));
+        }
         let lens = match &self.opencv {
             Some(f) => {
                 let l = crate::opencv::read(&self.dir.join(f))?;

@@ -262,7 +262,7 @@ impl PatternSpec {
         let base = self.preset.map(Preset::pattern);
         let missing = |what: &str| {
             invalid(
-                "pattern",
+                "pattern:",
                 format!("without a preset, '{what}' is needed (or give preset = \"thesis\", \"league-two-patch\" or \"one-id-circle\")"),
             )
         };
@@ -325,7 +325,7 @@ impl Pattern {
     /// finite, a circle with two diameters, two patches at one place, table rows of the wrong
     /// length, one colour sequence for two ids.
     pub fn validate(&self) -> Result<(), Error> {
-        let what = |m: String| invalid(format!("pattern '{}'", self.name), m);
+        let what = |m: String| invalid(format!("pattern '{}':", self.name), m);
         if self.patches.is_empty() {
             return Err(what("needs at least one id patch".into()));
         }
@@ -426,7 +426,7 @@ impl Pattern {
                 .map(|i| i as u8 + 1)
                 .ok_or_else(|| {
                     invalid(
-                        format!("pattern '{}'", self.name),
+                        format!("pattern '{}':", self.name),
                         format!(
                             "the id table names '{name}', which is no id colour class (classes: {})",
                             classes.join(", ")
