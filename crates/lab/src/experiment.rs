@@ -76,8 +76,10 @@ pub fn saves(
         ..MatchConfig::default()
     };
     cfg.vision.kind = vision;
-    cfg.referee.half_duration = 1.0e6;
+    cfg.referee.half_duration = robosoc_runtime::config::MAX_MATCH_S;
     cfg.referee.halves = 1;
+    // The shots are stepped here, not played to full time.
+    cfg.duration = Some(robosoc_runtime::config::MAX_MATCH_S);
     cfg.referee.stuck_time = 1.0e5;
     let mut m = Match::new(cfg)?;
     let field = m.simulator().field().clone();

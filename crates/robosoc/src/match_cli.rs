@@ -139,6 +139,9 @@ pub(crate) fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     if let Some(d) = a.duration {
         cfg.duration = Some(d);
     }
+    if let Some(note) = cfg.duration_note() {
+        eprintln!("note: {note}");
+    }
     if let Some(v) = &a.vision {
         cfg.vision.kind = match v.as_str() {
             "camera" => VisionKind::Camera,

@@ -12,6 +12,9 @@ use robosoc_sim::{CameraConfig, PhysicsParams, RefereeConfig, RobotProfile};
 use robosoc_vision::IdealVisionConfig;
 use serde::{Deserialize, Serialize};
 
+/// The longest match played (s): a day.
+pub const MAX_MATCH_S: f64 = 86_400.0;
+
 /// Which vision stage runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -355,10 +358,27 @@ impl MatchConfig {
 
     /// Frames to play.
     pub fn frames(&self) -> u64 {
-        let secs = self
-            .duration
-            .unwrap_or(self.referee.half_duration * self.referee.halves as f64);
+        let secs = self.duration.unwrap_or(self.full_time()).min(MAX_MATCH_S);
         (secs * robosoc_geom::FRAME_RATE).round() as u64
+    }
+
+    /// The match's full time: every half (s).
+    pub fn full_time(&self) -> f64 {
+        self.referee.half_duration * self.referee.halves as f64
+    }
+
+    /// A note when `duration` asks for more than the match lasts: the referee ends it at full
+    /// time (a match of 2 halves of 300 s stops at 600 s whatever the duration).
+    pub fn duration_note(&self) -> Option<String> {
+        let d = self.duration?;
+        let full = self.full_time();
+        (d > full + 1e-9).then(|| {
+            format!(
+                "the match ends at full time, {full} s ({} half/halves of {} s), before the {d} s \
+                 asked for; set referee.halves or referee.half_duration (in --config) to play longer",
+                self.referee.halves, self.referee.half_duration
+            )
+        })
     }
 
     /// Checks every part; the error names the offending setting.
@@ -389,8 +409,19 @@ impl MatchConfig {
             .into());
         }
         if let Some(d) = self.duration {
-            if !(d.is_finite() && d > 0.0 && d <= 24.0 * 3600.0) {
+            if !(d.is_finite() && d > 0.0 && d <= MAX_MATCH_S) {
                 return Err(format!("duration must be between 0 and 86400 s, got {d}").into());
+            }
+        } else {
+            // Without a duration the match runs to full time: bound it like a duration (a
+            // half of 1e300 s or 4294967295 halves used to run without end).
+            let full = self.full_time();
+            if full.is_nan() || full > MAX_MATCH_S {
+                return Err(format!(
+                    "referee.half_duration × referee.halves is {full} s: a match is at most \
+                     86400 s (set duration to play part of a longer one)"
+                )
+                .into());
             }
         }
         for p in self.teams.iter().filter_map(|t| t.params.as_ref()) {
@@ -463,5 +494,35 @@ mod tests {
             .contains("unknown team 'zidane'"));
         let c = MatchConfig::from_toml("[physics]\nsubsteps = 0").unwrap();
         assert!(c.validate().unwrap_err().to_string().contains("substeps"));
+    }
+
+    /// Issue 19's D10: a half of 1e300 s or 4294967295 halves ran without end; a duration past
+    /// full time was cut to full time without a word.
+    #[test]
+    fn a_match_without_end_is_refused_and_a_cut_duration_is_said() {
+        for extra in ["half_duration = 1e300", "halves = 4294967295"] {
+            let c = MatchConfig::from_toml(&format!("[referee]\n{extra}")).unwrap();
+            let e = c.validate().unwrap_err().to_string();
+            assert!(
+                e.contains("a match is at most 86400 s") || e.contains("within"),
+                "{extra}: {e}"
+            );
+        }
+        // A long match is allowed with a duration that plays part of it, and bounded.
+        let c = MatchConfig::from_toml("[referee]\nhalf_duration = 80000\nhalves = 4").unwrap();
+        assert!(c.validate().is_err());
+        let c = MatchConfig {
+            duration: Some(30.0),
+            ..c
+        };
+        c.validate().unwrap();
+        assert_eq!(c.frames(), 1800);
+        let c = MatchConfig {
+            duration: Some(3600.0),
+            ..Default::default()
+        };
+        let note = c.duration_note().unwrap();
+        assert!(note.contains("600 s") && note.contains("3600 s"), "{note}");
+        assert_eq!(MatchConfig::default().duration_note(), None);
     }
 }

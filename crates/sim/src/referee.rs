@@ -104,14 +104,17 @@ impl RefereeConfig {
 
     /// Rejects settings the referee cannot run with.
     pub fn validate(&self) -> Result<(), Error> {
-        if !(self.half_duration.is_finite() && self.half_duration > 0.0) {
+        if !(self.half_duration.is_finite()
+            && self.half_duration > 0.0
+            && self.half_duration <= 86_400.0)
+        {
             return Err(invalid(
                 "referee.half_duration",
-                format!("must be positive, got {}", self.half_duration),
+                format!("must be within 0..86400 s, got {}", self.half_duration),
             ));
         }
-        if self.halves == 0 {
-            return Err(invalid("referee.halves", "must be at least 1"));
+        if self.halves == 0 || self.halves > 1000 {
+            return Err(invalid("referee.halves", "must be within 1..1000"));
         }
         if !(self.stuck_time.is_finite() && self.stuck_time > 0.0) {
             return Err(invalid("referee.stuck_time", "must be positive"));
