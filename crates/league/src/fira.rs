@@ -337,6 +337,34 @@ pub fn packet_placement(p: &Packet) -> Option<Placement> {
     Some(out)
 }
 
+/// Keeps the entries of a placement that a field can hold: positions on the field or in its
+/// goals, ball speeds up to `max_ball_speed` (m/s); returns what is kept and how many entries
+/// were refused. FIRASim accepted ±1e30 and the ball left the world until the next kick-off.
+pub fn placement_within(
+    pl: Placement,
+    field: &FieldGeometry,
+    max_ball_speed: f64,
+) -> (Placement, usize) {
+    let (hx, hy) = (field.half_length() + field.goal_depth, field.half_width());
+    let on = |p: Vec2| p.x.abs() <= hx && p.y.abs() <= hy;
+    let mut refused = 0;
+    let ball = pl.ball.filter(|(p, v)| {
+        let ok = on(*p) && v.norm() <= max_ball_speed;
+        refused += usize::from(!ok);
+        ok
+    });
+    let robots: Vec<(RobotId, Pose)> = pl
+        .robots
+        .into_iter()
+        .filter(|(_, pose)| {
+            let ok = on(Vec2::new(pose.x, pose.y));
+            refused += usize::from(!ok);
+            ok
+        })
+        .collect();
+    (Placement { ball, robots }, refused)
+}
+
 /// A replacement packet moving robots and, optionally, the ball (robosoc ids: home = blue;
 /// orientations sent in degrees, as FIRASim expects).
 pub fn replacement_packet(robots: &[(RobotId, Pose)], ball: Option<(Vec2, Vec2)>) -> Packet {
@@ -375,4 +403,43 @@ pub fn decode_environment(bytes: &[u8]) -> crate::Result<Environment> {
 /// Decodes a `Packet` datagram.
 pub fn decode_packet(bytes: &[u8]) -> crate::Result<Packet> {
     Packet::decode(bytes).map_err(crate::Error::malformed("FIRASim Packet"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 19's D11: a replacement to ±1e30 put the ball out of the world; entries the field
+    /// cannot hold are refused and counted, the rest applied.
+    #[test]
+    fn replacements_off_the_field_are_refused() {
+        let field = robosoc_geom::FieldPreset::Vsss3v3.geometry();
+        let home = RobotId::new(Side::Home, 0);
+        let away = RobotId::new(Side::Away, 1);
+        let p = replacement_packet(
+            &[
+                (home, Pose::new(0.3, 0.2, 1.0)),
+                (away, Pose::new(1e30, 0.0, 0.0)),
+            ],
+            Some((Vec2::new(-1e30, 0.0), Vec2::ZERO)),
+        );
+        let (kept, refused) = placement_within(packet_placement(&p).unwrap(), &field, 10.0);
+        assert_eq!(refused, 2);
+        assert!(kept.ball.is_none());
+        assert_eq!(kept.robots.len(), 1);
+        assert_eq!(kept.robots[0].0, home);
+        // Inside a goal is on the field; a ball at 50 m/s is not.
+        let p = replacement_packet(&[], Some((Vec2::new(0.8, 0.0), Vec2::new(50.0, 0.0))));
+        assert_eq!(
+            placement_within(packet_placement(&p).unwrap(), &field, 10.0).1,
+            1
+        );
+        let p = replacement_packet(&[], Some((Vec2::new(0.8, 0.0), Vec2::new(2.0, 0.0))));
+        assert!(
+            placement_within(packet_placement(&p).unwrap(), &field, 10.0)
+                .0
+                .ball
+                .is_some()
+        );
+    }
 }

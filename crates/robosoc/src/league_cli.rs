@@ -283,8 +283,8 @@ pub fn run_sim_serve(a: SimServeArgs) -> Result<(), Failure> {
     let sum = league::run_sim_serve(a.options())?;
     print_report(json, &sum, |s| {
         format!(
-            "robosoc sim serve: {} steps ({:.1} s simulated, {:.1} s wall), blue {} – {} yellow, {} replacements, {} bad packets\n",
-            s.steps, s.duration_s, s.wall_s, s.goals_blue, s.goals_yellow, s.replacements, s.bad_packets
+            "robosoc sim serve: {} steps ({:.1} s simulated, {:.1} s wall), blue {} – {} yellow, {} replacements ({} entries refused), {} bad packets\n",
+            s.steps, s.duration_s, s.wall_s, s.goals_blue, s.goals_yellow, s.replacements, s.refused_replacements, s.bad_packets
         )
     })
 }

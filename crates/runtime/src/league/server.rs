@@ -23,6 +23,9 @@ use crate::config::{MatchConfig, TeamConfig};
 use crate::pipeline::{Mode, TeamPipeline, Tracking};
 use crate::{Error, Result};
 
+/// The fastest ball a replacement may set (m/s): three times the hardest VSS shot.
+const MAX_BALL_SPEED: f64 = 10.0;
+
 /// The settings of `robosoc sim serve`: our simulator behind FIRASim's protocol.
 #[derive(Debug, Clone)]
 pub struct ServeOptions {
@@ -105,6 +108,9 @@ pub struct ServeSummary {
     pub packets: BTreeMap<String, u64>,
     /// Replacement packets applied.
     pub replacements: u64,
+    /// Replacement entries refused: a robot or the ball off the field and its goals, or a ball
+    /// faster than the simulator allows.
+    pub refused_replacements: u64,
     /// Datagrams that did not decode.
     pub bad_packets: u64,
     /// Synchronous steps taken on the time-out (a team was silent): the steps.
@@ -426,6 +432,14 @@ impl FiraServer {
             }
         };
         if let Some(pl) = fira::packet_placement(&p) {
+            let (pl, refused) = fira::placement_within(pl, self.sim.field(), MAX_BALL_SPEED);
+            if refused > 0 {
+                self.sum.refused_replacements += refused as u64;
+                eprintln!(
+                    "robosoc sim serve: refused {refused} replacement entr{} off the field or too fast",
+                    if refused == 1 { "y" } else { "ies" }
+                );
+            }
             self.sum.replacements += 1;
             self.repositioned = true;
             for (id, pose) in pl.robots {
