@@ -47,6 +47,21 @@ pub struct ChartSpec {
 impl ChartSpec {
     /// A spec from query parameters named like the CLI's options.
     pub fn from_params(p: &std::collections::HashMap<String, String>) -> Result<Self, Error> {
+        crate::recording::known_params(
+            p,
+            &[
+                "chart",
+                "source",
+                "intervals",
+                "var",
+                "vs",
+                "object",
+                "stat",
+                "from",
+                "to",
+            ],
+        )
+        .map_err(|e| e.to_string())?;
         let chart = p.get("chart").cloned().ok_or("chart: missing")?;
         if !CHART_KINDS.contains(&chart.as_str()) {
             return Err(
@@ -207,6 +222,26 @@ pub fn draw(
 ) -> Result<(), Error> {
     let a = spec;
     let io = |e: Error| e;
+    // A chart named .gif was written as SVG under that name: say which names work instead.
+    match out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("svg" | "png") => {}
+        _ => {
+            return Err(Error::InvalidQuery(format!(
+                "{}: the chart is written as .svg or .png, not {}",
+                out.display(),
+                out.extension()
+                    .map_or("a name without an extension".to_string(), |e| format!(
+                        ".{}",
+                        e.to_string_lossy()
+                    ))
+            )))
+        }
+    }
     if frames.is_empty() {
         return Err(Error::Log(format!(
             "{}: the log has no frames",
@@ -449,6 +484,39 @@ pub fn draw(
 #[cfg(test)]
 mod tests {
     use super::intervals;
+
+    /// Issue 19's D12: misspelt request parameters were ignored; a chart named .gif was
+    /// written as SVG.
+    #[test]
+    fn unknown_parameters_and_chart_names_are_refused() {
+        let q = |pairs: &[(&str, &str)]| {
+            pairs
+                .iter()
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .collect::<std::collections::HashMap<_, _>>()
+        };
+        let e = super::ChartSpec::from_params(&q(&[("chart", "heatmap"), ("objekt", "ball")]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown parameter 'objekt'"), "{e}");
+        let e =
+            crate::recording::params_query(std::path::Path::new("x"), &q(&[("smoothin", "none")]))
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("unknown parameter 'smoothin'"), "{e}");
+        let spec = super::ChartSpec::from_params(&q(&[("chart", "heatmap")])).unwrap();
+        let frames = [robosoc_log::proto::Frame::default()];
+        let e = super::draw(
+            &spec,
+            std::path::Path::new("x.mcap"),
+            &Default::default(),
+            &frames,
+            std::path::Path::new("/tmp/chart.gif"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("written as .svg or .png, not .gif"), "{e}");
+    }
 
     #[test]
     fn intervals_are_floor_sized_and_the_last_takes_the_leftover() {

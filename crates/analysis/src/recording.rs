@@ -528,6 +528,18 @@ pub fn params_query(
     label: &Path,
     p: &std::collections::HashMap<String, String>,
 ) -> StatsResult<StatsQuery> {
+    known_params(
+        p,
+        &[
+            "from",
+            "to",
+            "source",
+            "smoothing",
+            "ball_distance",
+            "v_min",
+            "preset",
+        ],
+    )?;
     let pick = |name: &str, default: &str, allowed: &[&str]| -> StatsResult<String> {
         let v = p.get(name).map_or(default, |s| s.as_str());
         if allowed.contains(&v) {
@@ -558,6 +570,19 @@ pub fn params_query(
         v_min: number("v_min")?,
         preset: pick("preset", "auto", &["auto", "robot", "human"])?,
     })
+}
+
+/// Refuses a request parameter not in `known` (a misspelt `form=` was silently ignored).
+pub fn known_params(
+    p: &std::collections::HashMap<String, String>,
+    known: &[&str],
+) -> StatsResult<()> {
+    let mut unknown: Vec<&String> = p.keys().filter(|k| !known.contains(&k.as_str())).collect();
+    unknown.sort();
+    match unknown.first() {
+        None => Ok(()),
+        Some(k) => Err(format!("unknown parameter '{k}' (known: {})", known.join(", ")).into()),
+    }
 }
 
 /// The window of the arguments, as frame numbers.

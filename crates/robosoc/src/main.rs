@@ -86,7 +86,7 @@ enum Command {
     /// The match-analysis web app: replay, raw-data viewer, statistics and charts of a log, or
     /// of a match played live.
     #[command(
-        after_help = "Examples:\n  robosoc serve demo.mcap --addr 127.0.0.1:8080\n  robosoc serve --live --seed 7 --log live.mcap"
+        after_help = "Examples:\n  robosoc serve demo.mcap --addr 127.0.0.1:8080\n  robosoc serve --live --seed 7 --live-log live.mcap"
     )]
     Serve(ServeArgs),
     /// Watch a live match from a terminal (a remote station): score, events, robot states;
@@ -201,5 +201,47 @@ fn run(cli: Cli) -> ExitCode {
             eprintln!("error: {}", f.message());
             ExitCode::from(f.code())
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// Every example in every `--help` parses as written (issue 19's D12: `serve --help`
+    /// showed `--log` for `--live-log`).
+    #[test]
+    fn every_help_example_parses() {
+        fn walk(c: &clap::Command, out: &mut Vec<String>) {
+            if let Some(h) = c.get_after_help() {
+                for line in h.to_string().lines() {
+                    if let Some(ex) = line.trim().strip_prefix("robosoc ") {
+                        out.push(ex.to_string());
+                    }
+                }
+            }
+            for s in c.get_subcommands() {
+                walk(s, out);
+            }
+        }
+        let mut examples = Vec::new();
+        walk(&Cli::command(), &mut examples);
+        assert!(examples.len() > 20, "{}", examples.len());
+        let mut bad = Vec::new();
+        for ex in &examples {
+            // The shell's redirections and pipes are not arguments.
+            let args = std::iter::once("robosoc").chain(
+                ex.split_whitespace()
+                    .take_while(|w| !matches!(*w, ">" | "|")),
+            );
+            if let Err(e) = Cli::try_parse_from(args) {
+                bad.push(format!(
+                    "robosoc {ex}\n  {}",
+                    e.to_string().lines().next().unwrap_or("")
+                ));
+            }
+        }
+        assert!(bad.is_empty(), "{}", bad.join("\n"));
     }
 }

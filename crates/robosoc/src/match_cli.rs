@@ -78,7 +78,7 @@ pub(crate) struct MatchArgs {
     /// printed at start).
     #[arg(long, requires = "serve")]
     token: Option<String>,
-    /// With --serve: most WebSocket clients at once (spectators and the controller).
+    /// With --serve: most spectators at once (the controller's seat is kept apart).
     #[arg(long, requires = "serve", default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     max_clients: u32,
     /// Print one JSON object instead of text.

@@ -625,3 +625,47 @@ async fn the_client_limit_refuses_one_more_and_frees_a_slot_on_leaving() {
     }
     assert!(ok, "a slot frees after a client leaves");
 }
+
+/// Issue 19's D6: a full house of spectators locked the controller out ("server is full");
+/// the controller's seat is kept apart. Wrong tokens are answered one at a time after a pause
+/// (about 4 800 a second were answered before).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_house_keeps_the_controllers_seat_and_token_guessing_is_slow() {
+    let srv = start(&[
+        "match",
+        "--duration",
+        "8",
+        "--serve",
+        "127.0.0.1:0",
+        "--token",
+        TOKEN,
+        "--max-clients",
+        "2",
+    ]);
+    let _a = connect(&srv.addr, "").await.unwrap();
+    let _b = connect(&srv.addr, "").await.unwrap();
+    let e = connect(&srv.addr, "").await.unwrap_err();
+    assert!(e.contains("503"), "{e}");
+    let mut ctl = connect(&srv.addr, &format!("?token={TOKEN}"))
+        .await
+        .unwrap();
+    match next(&mut ctl).await.unwrap() {
+        Body::Hello(h) => assert_eq!(h.role, "controller"),
+        other => panic!("{other:?}"),
+    }
+    let t0 = std::time::Instant::now();
+    let guesses = (0..5).map(|k| {
+        let addr = srv.addr.clone();
+        tokio::spawn(async move { connect(&addr, &format!("?token=guess-{k:08}")).await })
+    });
+    for g in guesses {
+        let e = g.await.unwrap().unwrap_err();
+        assert!(e.contains("401"), "{e}");
+    }
+    // Five guesses at once still take five pauses of 0.2 s.
+    assert!(
+        t0.elapsed() >= Duration::from_millis(900),
+        "{:?}",
+        t0.elapsed()
+    );
+}

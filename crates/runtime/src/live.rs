@@ -115,8 +115,11 @@ fn side_of(team: i32) -> Result<Side> {
 pub fn set_toml_path(text: &str, path: &str, value: &str, must_exist: bool) -> Result<String> {
     let mut table: toml::Table =
         toml::from_str(text).map_err(|e| format!("current parameters: {e}"))?;
+    // One value, nothing after it: `70\nx = 1` used to be acknowledged as 70 while the log
+    // kept the whole string.
     let v = toml::from_str::<toml::Table>(&format!("v = {value}"))
         .ok()
+        .filter(|t| t.len() == 1)
         .and_then(|mut t| t.remove("v"))
         .ok_or_else(|| {
             format!("'{value}' is not a value (numbers as 70, words in quotes as \"normal\")")
@@ -338,4 +341,21 @@ pub fn serve_log(log: &Path, addr: &str) -> Result<()> {
     start(addr, data, None)?
         .wait()
         .map_err(|e| Error::io("web server", std::io::Error::other(e)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 19's D12: `70` followed by more TOML was acknowledged as 70; one value only now.
+    #[test]
+    fn a_parameter_value_is_one_value() {
+        let text = "[roles]\nattack_line_pct = 60\n";
+        let next = set_toml_path(text, "roles.attack_line_pct", "70", true).unwrap();
+        assert!(next.contains("attack_line_pct = 70"), "{next}");
+        let e = set_toml_path(text, "roles.attack_line_pct", "70\nhack = 1", true)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("is not a value"), "{e}");
+    }
 }

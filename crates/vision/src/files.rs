@@ -108,6 +108,18 @@ impl ThresholdsFile {
                 .and_then(|pat| pat.table(&names).map(|_| ()))
                 .map_err(|e| Error::file("thresholds", p, format!("patterns[{k}]: {e}")))?;
         }
+        for (name, v) in [
+            ("patch_separation", self.patch_separation),
+            ("max_patch_separation", self.max_patch_separation),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v < 1.0) {
+                return Err(Error::file(
+                    "thresholds",
+                    p,
+                    format!("{name} must be a distance within 0..1 m, got {v}"),
+                ));
+            }
+        }
         if let Some(m) = self.field_margin {
             if !(m.is_finite() && m >= 0.0) {
                 return Err(Error::file(
@@ -737,6 +749,14 @@ mod tests {
             ("[areas]\nid7 = [1, 2]\n", "areas.id7: no such class"),
             ("[areas]\nball = [30, 20]\n", "areas.ball: the minimum 30"),
             ("field_margin = -0.1\n", "field_margin"),
+            (
+                "max_patch_separation = nan\n",
+                "max_patch_separation must be",
+            ),
+            (
+                "[[classes]]\nname = \"away\"\nmin = [0, 0, 0]\nmax = [1, 1, 1]\ncolour = 3\n",
+                "unknown field",
+            ),
         ] {
             let (head, tables) = if extra.starts_with('[') {
                 ("", extra)

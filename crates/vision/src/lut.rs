@@ -123,6 +123,7 @@ impl Space {
 
 /// One colour class: a box in the system's colour space [eq 3.8].
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ClassThresholds {
     /// Class name (`ball`, `blue`, `id0`, …).
     pub name: String,

@@ -159,13 +159,21 @@ fn health_name(h: i32) -> &'static str {
 /// [`MAX_FRAMES_PER_REQUEST`]) with every known object's pose from `source`. An object
 /// without a valid pose in a frame is reported `valid: false` at its last valid pose.
 pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::data::Error> {
+    let mut unknown: Vec<&String> = q
+        .keys()
+        .filter(|k| !["source", "from", "to"].contains(&k.as_str()))
+        .collect();
+    unknown.sort();
+    if let Some(k) = unknown.first() {
+        return Err(format!("unknown parameter '{k}' (known: source, from, to)").into());
+    }
     let source = q.get("source").map_or("tracked", |s| s.as_str());
     if !matches!(source, "tracked" | "detections" | "truth") {
         return Err(format!("source: '{source}' is not one of tracked, detections, truth").into());
     }
     let first = d.frames.first().map_or(0, |f| f.frame_number);
     let from = parse_u64(q, "from")?.unwrap_or(first);
-    let to = parse_u64(q, "to")?.unwrap_or(from + 300);
+    let to = parse_u64(q, "to")?.unwrap_or(from.saturating_add(300));
     if to <= from {
         return Err(format!("the range {from}..{to} is empty").into());
     }

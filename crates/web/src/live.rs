@@ -42,7 +42,8 @@ use proto::client_message::Command;
 pub struct LiveOptions {
     /// The controller's token; `None` means nobody may control.
     pub token: Option<String>,
-    /// Most simultaneous WebSocket clients.
+    /// Most simultaneous spectators (the controller's seat is kept apart: a full house of
+    /// spectators never locks the coach out).
     pub max_clients: usize,
     /// Largest message a client may send (bytes).
     pub max_message_bytes: usize,
@@ -133,9 +134,17 @@ pub struct Hub {
     state: RwLock<ControlState>,
     controller: AtomicBool,
     clients: AtomicUsize,
+    /// Spectators connected (the limit applies to them only).
+    spectators: AtomicUsize,
+    /// Wrong-token answers are given one at a time, each after a pause, so guessing the token
+    /// runs at a few tries a second, not thousands.
+    wrong_token: tokio::sync::Mutex<()>,
     frame_rate: f64,
     metadata: log::Metadata,
 }
+
+/// The pause before each wrong-token answer (at most 1 / this answers a second in all).
+const WRONG_TOKEN_PAUSE: std::time::Duration = std::time::Duration::from_millis(200);
 
 /// The match loop's end of the control channel.
 pub struct ControlPort {
@@ -220,6 +229,8 @@ pub fn hub(
         state: RwLock::new(state),
         controller: AtomicBool::new(false),
         clients: AtomicUsize::new(0),
+        spectators: AtomicUsize::new(0),
+        wrong_token: tokio::sync::Mutex::new(()),
         frame_rate,
         metadata,
     });
@@ -409,6 +420,8 @@ impl Drop for Slot {
         self.hub.clients.fetch_sub(1, Ordering::Relaxed);
         if self.role == Role::Controller {
             self.hub.controller.store(false, Ordering::Release);
+        } else {
+            self.hub.spectators.fetch_sub(1, Ordering::Relaxed);
         }
     }
 }
@@ -431,10 +444,12 @@ pub(crate) async fn ws_handler(
         (Some(t), _) if t.is_empty() => Role::Spectator,
         (Some(t), Some(real)) if same_token(t, real) => Role::Controller,
         _ => {
+            let _turn = hub.wrong_token.lock().await;
+            tokio::time::sleep(WRONG_TOKEN_PAUSE).await;
             return error(
                 StatusCode::UNAUTHORIZED,
                 "wrong controller token (connect without one to watch)".into(),
-            )
+            );
         }
     };
     let decimation = match q.get("rate") {
@@ -449,20 +464,26 @@ pub(crate) async fn ws_handler(
             }
         },
     };
-    if hub.clients.fetch_add(1, Ordering::AcqRel) >= hub.opts.max_clients {
-        hub.clients.fetch_sub(1, Ordering::AcqRel);
-        return error(
-            StatusCode::SERVICE_UNAVAILABLE,
-            format!("the server is full ({} clients)", hub.opts.max_clients),
-        );
+    match role {
+        Role::Spectator => {
+            if hub.spectators.fetch_add(1, Ordering::AcqRel) >= hub.opts.max_clients {
+                hub.spectators.fetch_sub(1, Ordering::AcqRel);
+                return error(
+                    StatusCode::SERVICE_UNAVAILABLE,
+                    format!("the server is full ({} spectators)", hub.opts.max_clients),
+                );
+            }
+        }
+        Role::Controller => {
+            if hub.controller.swap(true, Ordering::AcqRel) {
+                return error(
+                    StatusCode::CONFLICT,
+                    "a controller is already connected (only one at a time)".into(),
+                );
+            }
+        }
     }
-    if role == Role::Controller && hub.controller.swap(true, Ordering::AcqRel) {
-        hub.clients.fetch_sub(1, Ordering::AcqRel);
-        return error(
-            StatusCode::CONFLICT,
-            "a controller is already connected (only one at a time)".into(),
-        );
-    }
+    hub.clients.fetch_add(1, Ordering::AcqRel);
     let slot = Slot {
         hub: hub.clone(),
         role,

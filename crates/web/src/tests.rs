@@ -89,6 +89,9 @@ fn bad_frame_requests_are_refused_with_a_reason() {
         (vec![("from", "x")], "not a frame number"),
         (vec![("from", "5"), ("to", "5")], "empty"),
         (vec![("from", "0"), ("to", "100000")], "at most"),
+        // Issue 19's D12: a misspelt parameter was ignored; a huge `from` wrapped `from + 300`.
+        (vec![("form", "3")], "unknown parameter 'form'"),
+        (vec![("from", "18446744073709551615")], "is empty"),
     ] {
         let e = view_frames(&d, &q(&query)).unwrap_err();
         assert!(e.to_string().contains(want), "{e}");
