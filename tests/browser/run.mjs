@@ -308,7 +308,9 @@ try {
   await test('two browsers on one live match: the controller moves a slider, the spectator and the log see it', async () => {
     const liveLog = join(dir, 'controlled.mcap');
     const token = 'browser-test-token';
-    const { url: u } = await serve(['match', '--home', 'stbc', '--seed', '4', '--duration', '8', '--log', liveLog, '--serve', '127.0.0.1:0', '--token', token]);
+    // 20 s of match: on a loaded machine two browsers take seconds to load, and the slider must
+    // move while the match still runs (8 s failed once under load).
+    const { url: u } = await serve(['match', '--home', 'stbc', '--seed', '4', '--duration', '20', '--log', liveLog, '--serve', '127.0.0.1:0', '--token', token]);
     const ctl = await browser.newPage({ viewport: { width: 1280, height: 900 } });
     const spec = await browser.newPage({ viewport: { width: 1280, height: 900 } });
     await ctl.goto(`${u}?token=${token}`);
@@ -350,8 +352,8 @@ try {
     await spec.waitForFunction(() => document.getElementById('panel-message').textContent.includes('spectators may only watch'));
     await ctl.close();
     await spec.close();
-    // The log records the change on the frame it took effect.
-    for (let k = 0; k < 100; k++) {
+    // The log records the change on the frame it took effect (the match plays on to its end).
+    for (let k = 0; k < 300; k++) {
       try {
         if (JSON.parse(run('log', 'info', liveLog, '--json')).integrity === 'complete') break;
       } catch (e) { /* still being written */ }
