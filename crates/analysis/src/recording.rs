@@ -71,6 +71,9 @@ pub struct StatsReport {
     pub frame_rate: f64,
     /// Per robot.
     pub robots: Vec<RobotLine>,
+    /// What the numbers were computed despite (a damaged positions index, read around).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// A frame number from `N` or `mm:ss` at `rate` frames per second.
@@ -123,7 +126,7 @@ impl Recording {
 
 /// Computes the report for the arguments' window.
 pub fn compute(a: &StatsQuery) -> Result<StatsReport, Error> {
-    let rec = load(a)?;
+    let (rec, warnings) = load_noting(a)?;
     let from = match &a.from {
         Some(s) => Some(
             parse_frame(s, rec.rate).map_err(|e| Error::InvalidQuery(format!("--from: {e}")))?,
@@ -136,30 +139,48 @@ pub fn compute(a: &StatsQuery) -> Result<StatsReport, Error> {
         }
         None => None,
     };
-    report(&rec, a, from, to)
+    let mut r = report(&rec, a, from, to)?;
+    r.warnings = warnings;
+    Ok(r)
 }
 
 /// Reads the log named in the arguments and collects the positions of their source.
 pub fn load(a: &StatsQuery) -> Result<Recording, Error> {
+    load_noting(a).map(|(r, _)| r)
+}
+
+/// [`load`], and what it read around: a damaged positions index is left for the frames
+/// themselves (issue 19's D5: `stats` failed although every frame was intact).
+pub fn load_noting(a: &StatsQuery) -> Result<(Recording, Vec<String>), Error> {
+    let mut notes = Vec::new();
     // A finished log carries its tracked positions column by column: read those alone.
     if a.source == "tracked" {
         let open = |e: robosoc_log::LogError| {
             Error::Log(format!("cannot open log {}: {e}", a.log.display()))
         };
-        if let Some(ix) = read_position_index(&a.log).map_err(open)? {
-            let meta = LogReader::open(&a.log)
-                .map_err(open)?
-                .metadata()
-                .cloned()
-                .unwrap_or_default();
-            return Recording::from_index(&meta, &ix, &a.preset)
-                .map_err(|e| Error::Log(format!("{}: {e}", a.log.display())));
+        match read_position_index(&a.log) {
+            Ok(Some(ix)) => {
+                let meta = LogReader::open(&a.log)
+                    .map_err(open)?
+                    .metadata()
+                    .cloned()
+                    .unwrap_or_default();
+                return Recording::from_index(&meta, &ix, &a.preset)
+                    .map(|r| (r, notes))
+                    .map_err(|e| Error::Log(format!("{}: {e}", a.log.display())));
+            }
+            Ok(None) => {}
+            Err(e) => notes.push(format!(
+                "{}: {e}; the statistics are computed from the frames instead",
+                a.log.display()
+            )),
         }
     }
     let log = read_log(&a.log)
         .map_err(|e| Error::Log(format!("cannot open log {}: {e}", a.log.display())))?;
     let meta = log.metadata.clone().unwrap_or_default();
     Recording::build(&meta, &log.frames, &a.source, &a.preset)
+        .map(|r| (r, notes))
         .map_err(|e| Error::Log(format!("{}: {e}", a.log.display())))
 }
 
@@ -415,6 +436,7 @@ pub fn report(
         to_frame: to,
         frame_rate: rate,
         robots: lines,
+        warnings: Vec::new(),
     })
 }
 

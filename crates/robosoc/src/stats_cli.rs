@@ -65,6 +65,9 @@ impl StatsArgs {
 /// Runs `robosoc stats`.
 pub fn run(a: StatsArgs) -> Result<(), Failure> {
     let r = recording::compute(&a.query())?;
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
     if a.csv {
         print!("{}", csv(&r));
         Ok(())

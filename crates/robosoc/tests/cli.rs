@@ -540,6 +540,29 @@ fn stats_from_the_positions_index_equal_stats_from_the_frames() {
         };
         assert_eq!(stats(&log), stats(&cut), "{extra:?}");
     }
+    // Issue 19's D5: a damaged index (one flipped byte inside it) made stats exit 1 although
+    // every frame is intact; it warns and reads the frames.
+    let mut bad = bytes.clone();
+    bad[at + 200] ^= 0x55;
+    let damaged = dir.path().join("damaged.mcap");
+    std::fs::write(&damaged, &bad).unwrap();
+    let (c, out, e) = robosoc(&["stats", damaged.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+    assert!(
+        e.contains("warning:") && e.contains("computed from the frames"),
+        "{e}"
+    );
+    let mut v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(
+        v["warnings"].as_array().is_some_and(|w| w.len() == 1),
+        "{v}"
+    );
+    v["log"] = serde_json::Value::Null;
+    v.as_object_mut().unwrap().remove("warnings");
+    let (_, whole, _) = robosoc(&["stats", log.to_str().unwrap(), "--json"]);
+    let mut w: serde_json::Value = serde_json::from_str(&whole).unwrap();
+    w["log"] = serde_json::Value::Null;
+    assert_eq!(v, w);
 }
 
 #[test]
