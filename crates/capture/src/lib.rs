@@ -256,6 +256,14 @@ impl Video {
             path: p.to_path_buf(),
             reason: "bad height",
         })?;
+        // The frame buffer is w × h × 3 bytes: a probed size that would overflow it (or a
+        // picture of nothing) is a bad video, not a wrapped allocation.
+        if frame_bytes(w, h).is_none() {
+            return Err(Error::BadVideo {
+                path: p.to_path_buf(),
+                reason: "frame size zero or beyond 16384 × 16384",
+            });
+        }
         let fps = match parts[2].split_once('/') {
             Some((a, b)) => a.parse::<f64>().unwrap_or(0.0) / b.parse::<f64>().unwrap_or(1.0),
             None => parts[2].parse().unwrap_or(0.0),
@@ -280,6 +288,15 @@ impl Video {
     }
 }
 
+/// Bytes of one RGB frame of `w` × `h`, for sizes up to 16384 × 16384 (none for an empty
+/// frame or a larger one).
+pub fn frame_bytes(w: u32, h: u32) -> Option<usize> {
+    if w == 0 || h == 0 || w > 16_384 || h > 16_384 {
+        return None;
+    }
+    (w as usize).checked_mul(h as usize)?.checked_mul(3)
+}
+
 impl FrameSource for Video {
     fn size(&self) -> (u32, u32) {
         self.size
@@ -291,7 +308,7 @@ impl FrameSource for Video {
 
     fn next_frame(&mut self) -> Result<Option<RgbImage>> {
         let (w, h) = self.size;
-        let mut buf = vec![0u8; (w * h * 3) as usize];
+        let mut buf = vec![0u8; frame_bytes(w, h).expect("checked when opened")];
         let out = self
             .child
             .stdout
@@ -321,5 +338,20 @@ impl Drop for Video {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+    }
+}
+
+#[cfg(test)]
+mod size_tests {
+    use super::frame_bytes;
+
+    /// Issue 19's D13: `w * h * 3` in u32 wrapped for a probed 65535 × 65535 video (a small
+    /// buffer for a huge frame); sizes are checked and computed without overflow.
+    #[test]
+    fn frame_sizes_are_checked() {
+        assert_eq!(frame_bytes(640, 480), Some(921_600));
+        assert_eq!(frame_bytes(16_384, 16_384), Some(805_306_368));
+        assert_eq!(frame_bytes(65_535, 65_535), None);
+        assert_eq!(frame_bytes(0, 480), None);
     }
 }

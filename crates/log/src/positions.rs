@@ -224,10 +224,18 @@ pub fn read_position_index(path: &Path) -> Result<Option<PositionIndex>, LogErro
     let mut at = 0usize;
     while at + 9 <= summary.len() {
         let op = summary[at];
-        let rlen = u64::from_le_bytes(summary[at + 1..at + 9].try_into().unwrap()) as usize;
-        let Some(body) = summary.get(at + 9..at + 9 + rlen) else {
+        let rlen = u64::from_le_bytes(summary[at + 1..at + 9].try_into().unwrap());
+        // A length read from the file: checked, so a damaged one cannot overflow the sum.
+        let Some(end) = usize::try_from(rlen)
+            .ok()
+            .and_then(|r| (at + 9).checked_add(r))
+        else {
             return Ok(None);
         };
+        let Some(body) = summary.get(at + 9..end) else {
+            return Ok(None);
+        };
+        let rlen = end - at - 9;
         if let Ok(Record::AttachmentIndex(ix)) = mcap::parse_record(op, body) {
             if ix.name.starts_with(ATTACHMENT_PREFIX) && ix.media_type == MEDIA_TYPE {
                 blocks.push(ix);

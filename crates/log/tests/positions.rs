@@ -147,3 +147,22 @@ fn placements_blank_the_index_and_are_exported() {
     let text = std::fs::read_to_string(dir.path().join("repositioned.csv")).unwrap();
     assert_eq!(text, "frame\n20\n25\n");
 }
+
+/// Issue 19's D13: a record length read from a damaged summary was added without a check (an
+/// overflow: a panic in debug builds, a wrapped range in release). Now the index is just absent.
+#[test]
+fn a_huge_length_in_the_summary_is_no_index_and_no_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.mcap");
+    write(&path, 0..120);
+    let mut bytes = std::fs::read(&path).unwrap();
+    let n = bytes.len();
+    // The footer: opcode, length, summary start (u64), … then the 8-byte magic.
+    let footer = n - 8 - 29;
+    let summary_start =
+        u64::from_le_bytes(bytes[footer + 9..footer + 17].try_into().unwrap()) as usize;
+    bytes[summary_start + 1..summary_start + 9].copy_from_slice(&u64::MAX.to_le_bytes());
+    let bad = dir.path().join("bad.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    assert!(matches!(read_position_index(&bad), Ok(None) | Err(_)));
+}
