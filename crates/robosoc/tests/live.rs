@@ -669,3 +669,40 @@ async fn a_full_house_keeps_the_controllers_seat_and_token_guessing_is_slow() {
         t0.elapsed()
     );
 }
+
+/// Issue 19's D7: a controller that stopped reading kept the seat for ever (the coach got 409).
+/// It is pinged; silent past the timeout (10 s), it is closed and the seat is free again.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_controller_that_stops_reading_loses_the_seat() {
+    let srv = start(&[
+        "match",
+        "--duration",
+        "40",
+        "--serve",
+        "127.0.0.1:0",
+        "--token",
+        TOKEN,
+    ]);
+    // Connected, then never read again: no pong goes back.
+    let _stuck = connect(&srv.addr, &format!("?token={TOKEN}"))
+        .await
+        .unwrap();
+    let e = connect(&srv.addr, &format!("?token={TOKEN}"))
+        .await
+        .unwrap_err();
+    assert!(e.contains("409"), "{e}");
+    let mut freed = None;
+    for k in 0..60 {
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        if let Ok(ws) = connect(&srv.addr, &format!("?token={TOKEN}")).await {
+            freed = Some((k, ws));
+            break;
+        }
+    }
+    let (k, mut ws) = freed.expect("the seat frees within 30 s");
+    assert!(k >= 10, "not before the timeout: {k}");
+    match next(&mut ws).await.unwrap() {
+        Body::Hello(h) => assert_eq!(h.role, "controller"),
+        other => panic!("{other:?}"),
+    }
+}

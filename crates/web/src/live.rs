@@ -143,6 +143,11 @@ pub struct Hub {
     metadata: log::Metadata,
 }
 
+/// How often clients are pinged.
+const PING_EVERY: std::time::Duration = std::time::Duration::from_secs(3);
+/// A client silent this long (no pong, no message), or whose sends stall this long, is closed.
+const PONG_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(10);
+
 /// The pause before each wrong-token answer (at most 1 / this answers a second in all).
 const WRONG_TOKEN_PAUSE: std::time::Duration = std::time::Duration::from_millis(200);
 
@@ -541,16 +546,33 @@ async fn client(socket: WebSocket, slot: Slot, decimation: u32) {
     let rate = hub.opts.max_messages_per_s.max(0.1);
     let mut bucket = rate;
     let mut refilled = Instant::now();
+    // A client that stops reading keeps nobody's seat: it is pinged, and one that has sent
+    // nothing (not even the pong) for PONG_TIMEOUT, or whose sends stall that long, is closed.
+    let mut heard = Instant::now();
+    let mut ping = tokio::time::interval(PING_EVERY);
+    ping.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    macro_rules! send {
+        ($m:expr) => {
+            match tokio::time::timeout(PONG_TIMEOUT, tx.send($m)).await {
+                Ok(Ok(())) => {}
+                _ => break,
+            }
+        };
+    }
     loop {
         tokio::select! {
+            _ = ping.tick() => {
+                if heard.elapsed() > PONG_TIMEOUT {
+                    break;
+                }
+                send!(Message::Ping(Vec::new().into()));
+            }
             f = frames.recv() => match f {
                 Ok(f) => {
                     if !f.notice && f.frame_number % decimation as u64 != 0 {
                         continue;
                     }
-                    if tx.send(Message::Binary(f.bytes)).await.is_err() {
-                        break;
-                    }
+                    send!(Message::Binary(f.bytes));
                 }
                 // Fell behind: the oldest frames were dropped for this client only.
                 Err(broadcast::error::RecvError::Lagged(_)) => continue,
@@ -558,17 +580,16 @@ async fn client(socket: WebSocket, slot: Slot, decimation: u32) {
             },
             a = answers.recv() => {
                 if let Some(body) = a {
-                    if tx.send(server_bytes(body)).await.is_err() {
-                        break;
-                    }
+                    send!(server_bytes(body));
                 }
             }
             m = rx.next() => {
+                heard = Instant::now();
                 let data = match m {
                     Some(Ok(Message::Binary(b))) => b,
                     Some(Ok(Message::Text(_))) => {
                         let body = reject(0, "messages are binary protobuf (robosoc.live.ClientMessage)");
-                        if tx.send(server_bytes(body)).await.is_err() { break; }
+                        send!(server_bytes(body));
                         continue;
                     }
                     Some(Ok(Message::Close(_))) | None | Some(Err(_)) => break,
@@ -584,7 +605,7 @@ async fn client(socket: WebSocket, slot: Slot, decimation: u32) {
                     handle(&hub, role, &data, &answers_tx)
                 };
                 if let Some(body) = body {
-                    if tx.send(server_bytes(body)).await.is_err() { break; }
+                    send!(server_bytes(body));
                 }
             }
         }
