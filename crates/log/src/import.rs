@@ -21,6 +21,9 @@ struct ImportFrame {
     number: u64,
     players: Vec<(i32, u32, f64, f64)>,
     ball: Option<(f64, f64)>,
+    /// Objects with a row but no position in this frame.
+    untracked: Vec<(i32, u32)>,
+    untracked_ball: bool,
 }
 
 /// What was imported.
@@ -30,6 +33,8 @@ pub struct ImportSummary {
     pub frames: u64,
     /// Frames the recording skips (gaps in its frame count).
     pub missing_frames: u64,
+    /// Rows whose object was not tracked in that frame (empty or NaN coordinates).
+    pub untracked_rows: u64,
     /// Players (home, away).
     pub players: (usize, usize),
     /// Frame rate (Hz).
@@ -374,6 +379,7 @@ pub fn epts(data: &Path, meta: &Path, out: &Path, mass: f64) -> Result<ImportSum
     Ok(ImportSummary {
         frames: frames.len() as u64,
         missing_frames: span - frames.len() as u64,
+        untracked_rows: 0,
         players: m.players,
         frame_rate: m.rate,
         pitch: (m.length, m.width),
@@ -394,42 +400,93 @@ pub fn csv(
     }
     let text = std::fs::read_to_string(data)
         .map_err(|e| Error::Io(format!("cannot read {}", data.display()), e))?;
-    let mut frames: Vec<ImportFrame> = Vec::new();
+    // Frames by number: a recording's gaps stay gaps (an empty frame for every missing number
+    // turned a 124 kB sample into a 241.6 MB log of 144 minutes).
+    let mut by_number: std::collections::BTreeMap<u64, ImportFrame> = Default::default();
+    let mut untracked = 0u64;
     for (ln, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || (ln == 0 && line.starts_with("frame")) {
             continue;
         }
-        let bad = || format!("{}:{}: expected frame,object,x,y", data.display(), ln + 1);
+        let at = |what: String| format!("{}:{}: {what}", data.display(), ln + 1);
         let cols: Vec<&str> = line.split(',').map(str::trim).collect();
         let [frame, object, x, y] = cols[..] else {
-            return Err(bad().into());
+            return Err(at(format!("expected frame,object,x,y ({} fields)", cols.len())).into());
         };
-        let frame: usize = frame.parse().map_err(|_| bad())?;
-        let (x, y): (f64, f64) = (x.parse().map_err(|_| bad())?, y.parse().map_err(|_| bad())?);
+        let frame: u64 = frame
+            .parse()
+            .map_err(|_| at(format!("frame: '{frame}' is not a frame number")))?;
         if frame > 10_000_000 {
-            return Err(format!("{}:{}: frame number too large", data.display(), ln + 1).into());
+            return Err(at("frame number too large".into()).into());
         }
-        while frames.len() <= frame {
-            let number = frames.len() as u64;
-            frames.push(ImportFrame {
-                number,
-                ..ImportFrame::default()
-            });
-        }
-        let f = &mut frames[frame];
-        if object == "ball" {
-            f.ball = Some((x, y));
+        // An empty field (how pandas writes NaN) or nan: the object is not tracked in this
+        // frame; the row is counted, not stored as a visible object at NaN.
+        let coord = |name: &str, v: &str| -> Result<Option<f64>, String> {
+            if v.is_empty() || v.eq_ignore_ascii_case("nan") {
+                return Ok(None);
+            }
+            match v.parse::<f64>() {
+                Ok(n) if n.is_finite() => Ok(Some(n)),
+                _ => Err(at(format!("{name}: '{v}' is not a number"))),
+            }
+        };
+        let (x, y) = (coord("x", x)?, coord("y", y)?);
+        let key = if object == "ball" {
+            None
         } else {
-            let (team, id) = object.split_once(':').ok_or_else(bad)?;
+            let (team, id) = object
+                .split_once(':')
+                .ok_or_else(|| at(format!("object: '{object}' is not ball, home:N or away:N")))?;
             let team = match team {
                 "home" => proto::Team::Home as i32,
                 "away" => proto::Team::Away as i32,
-                _ => return Err(bad().into()),
+                _ => {
+                    return Err(
+                        at(format!("object: '{object}' is not ball, home:N or away:N")).into(),
+                    )
+                }
             };
-            let id: u32 = id.parse().map_err(|_| bad())?;
-            f.players.push((team, id, x, y));
+            let id: u32 = id
+                .parse()
+                .map_err(|_| at(format!("object: '{object}' has no player number")))?;
+            Some((team, id))
+        };
+        let f = by_number.entry(frame).or_insert_with(|| ImportFrame {
+            number: frame,
+            ..ImportFrame::default()
+        });
+        let dup = match key {
+            None => f.ball.is_some() || f.untracked_ball,
+            Some((t, i)) => {
+                f.players.iter().any(|p| (p.0, p.1) == (t, i)) || f.untracked.contains(&(t, i))
+            }
+        };
+        if dup {
+            return Err(at(format!("{object} appears twice in frame {frame}")).into());
         }
+        match (key, x.zip(y)) {
+            (None, Some(p)) => f.ball = Some(p),
+            (None, None) => {
+                f.untracked_ball = true;
+                untracked += 1;
+            }
+            (Some((t, i)), Some((x, y))) => f.players.push((t, i, x, y)),
+            (Some(k), None) => {
+                f.untracked.push(k);
+                untracked += 1;
+            }
+        }
+    }
+    let mut frames: Vec<ImportFrame> = by_number.into_values().collect();
+    let missing = match (frames.first(), frames.last()) {
+        (Some(a), Some(b)) => b.number - a.number + 1 - frames.len() as u64,
+        _ => 0,
+    };
+    // Numbered from the first, as the EPTS import does.
+    let first = frames.first().map_or(0, |f| f.number);
+    for f in &mut frames {
+        f.number -= first;
     }
     if frames.is_empty() {
         return Err(format!("{}: no rows", data.display()).into());
@@ -443,7 +500,8 @@ pub fn csv(
     write(out, md, &frames, rate)?;
     Ok(ImportSummary {
         frames: frames.len() as u64,
-        missing_frames: 0,
+        missing_frames: missing,
+        untracked_rows: untracked,
         players: (home, objs.len() - home),
         frame_rate: rate,
         pitch,

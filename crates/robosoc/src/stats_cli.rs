@@ -169,8 +169,8 @@ pub fn run_import(c: ImportCommand) -> Result<(), Failure> {
     };
     print_report(json, &summary, |s| {
         format!(
-            "imported {} frames ({} skipped by the recording) at {} Hz, {} + {} players, pitch {} × {} m\n",
-            s.frames, s.missing_frames, s.frame_rate, s.players.0, s.players.1, s.pitch.0, s.pitch.1
+            "imported {} frames ({} skipped by the recording, {} rows untracked) at {} Hz, {} + {} players, pitch {} × {} m\n",
+            s.frames, s.missing_frames, s.untracked_rows, s.frame_rate, s.players.0, s.players.1, s.pitch.0, s.pitch.1
         )
     })
 }

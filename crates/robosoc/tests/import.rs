@@ -96,5 +96,56 @@ fn csv_positions_import_and_a_constant_speed_run_is_measured() {
         log.to_str().unwrap(),
     ]);
     assert_eq!(c, 1);
-    assert!(e.contains(":2: expected frame,object,x,y"), "{e}");
+    assert!(e.contains(":2: x: 'abc' is not a number"), "{e}");
+}
+
+/// Issue 19's D16: real tracking data with gaps in its frame numbers (200 frames spread over
+/// 4 630..265 050) became a 241.6 MB log of empty frames, "0 skipped"; an empty x/y (pandas'
+/// NaN) was an error without the field's name while `nan` became a visible player at NaN;
+/// duplicate rows were taken. Gaps stay gaps, untracked rows are counted, duplicates refused.
+#[test]
+fn csv_gaps_stay_gaps_and_untracked_rows_are_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("g.csv");
+    let mut text = String::from("frame,object,x,y\n");
+    for k in 0..200u64 {
+        let f = 4630 + k * 1308;
+        text.push_str(&format!("{f},home:1,{},0\n", k as f64 * 0.01));
+        text.push_str(&format!("{f},ball,1,1\n"));
+    }
+    text.push_str("4630,away:2,,\n4630,away:3,nan,nan\n");
+    std::fs::write(&csv, &text).unwrap();
+    let log = dir.path().join("g.mcap");
+    let import = |csv: &std::path::Path| {
+        robosoc(&[
+            "import",
+            "csv",
+            csv.to_str().unwrap(),
+            "--out",
+            log.to_str().unwrap(),
+            "--rate",
+            "25",
+            "--json",
+        ])
+    };
+    let (c, out, e) = import(&csv);
+    assert_eq!(c, 0, "{e}");
+    let s: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(s["frames"], 200);
+    assert_eq!(s["missing_frames"], (199 * 1308 + 1 - 200) as u64);
+    assert_eq!(s["untracked_rows"], 2);
+    assert!(std::fs::metadata(&log).unwrap().len() < 1_000_000);
+    let (c, info, e) = robosoc(&["log", "info", log.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+    let info: serde_json::Value = serde_json::from_str(&info).unwrap();
+    assert_eq!(info["frames"], 200, "{info}");
+    // No player at NaN: the untracked ones are not in the log at all.
+    let (c, st, e) = robosoc(&["stats", log.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+    assert!(!st.contains("NaN") && !st.contains("null"), "{st}");
+    // A duplicate row is refused, naming the line.
+    std::fs::write(&csv, "frame,object,x,y\n0,home:1,1,1\n0,home:1,2,2\n").unwrap();
+    let (c, _, e) = import(&csv);
+    assert_eq!(c, 1);
+    assert!(e.contains(":3: home:1 appears twice in frame 0"), "{e}");
 }
