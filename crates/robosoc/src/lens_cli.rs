@@ -79,18 +79,21 @@ pub(crate) fn fit(
         println!(
             "  #  landmark                    pixel              fit                 px     mm"
         );
-        for r in &cal.residuals {
+        let row = |r: &robosoc_vision::calibrate::Residual, name: &str| {
             println!(
                 "{:>3}  {:<26} ({:>7.1}, {:>6.1})  ({:>7.1}, {:>6.1})  {:>5.2}  {:>5.1}",
                 r.index,
-                file.points[r.index].name,
+                name,
                 r.pixel[0],
                 r.pixel[1],
                 r.predicted[0],
                 r.predicted[1],
                 r.pixel_error,
                 r.floor_error * 1000.0
-            );
+            )
+        };
+        for r in &cal.residuals {
+            row(r, &file.points[r.index].name);
         }
         println!(
             "RMS {:.2} px, {:.1} mm on the floor; max {:.2} px",
@@ -104,17 +107,7 @@ pub(crate) fn fit(
         if !checks.is_empty() {
             println!("held out of the fit (checks):");
             for r in &checks {
-                println!(
-                    "{:>3}  {:<26} ({:>7.1}, {:>6.1})  ({:>7.1}, {:>6.1})  {:>5.2}  {:>5.1}",
-                    r.index,
-                    file.checks[r.index].name,
-                    r.pixel[0],
-                    r.pixel[1],
-                    r.predicted[0],
-                    r.predicted[1],
-                    r.pixel_error,
-                    r.floor_error * 1000.0
-                );
+                row(r, &file.checks[r.index].name);
             }
             let rms = (checks.iter().map(|r| r.floor_error.powi(2)).sum::<f64>()
                 / checks.len() as f64)

@@ -509,6 +509,24 @@ impl Params<'_> {
     }
 }
 
+/// The Jacobian of the reprojection residuals of `pairs` at `v`, by central differences.
+fn jacobian(p: &Params<'_>, pairs: &[Correspondence], v: &[f64]) -> DMatrix<f64> {
+    let (mut plus, mut minus) = (Vec::new(), Vec::new());
+    let mut j = DMatrix::<f64>::zeros(2 * pairs.len(), v.len());
+    for k in 0..v.len() {
+        let h = 1e-7 * v[k].abs().max(1e-3);
+        let mut moved = v.to_vec();
+        moved[k] = v[k] + h;
+        p.residuals(&moved, pairs, &mut plus);
+        moved[k] = v[k] - h;
+        p.residuals(&moved, pairs, &mut minus);
+        for i in 0..plus.len() {
+            j[(i, k)] = (plus[i] - minus[i]) / (2.0 * h);
+        }
+    }
+    j
+}
+
 /// Levenberg–Marquardt on the reprojection residuals, numeric Jacobian, at most 200 steps;
 /// returns the parameters and JᵀJ at the solution (for the conditioning check).
 fn levenberg_marquardt(
@@ -526,20 +544,7 @@ fn levenberg_marquardt(
     let mut jtj = DMatrix::<f64>::zeros(n, n);
     for _ in 0..200 {
         let m = r.len();
-        let mut j = DMatrix::<f64>::zeros(m, n);
-        for k in 0..n {
-            let h = 1e-7 * v[k].abs().max(1e-3);
-            let mut up = v.clone();
-            up[k] += h;
-            let mut down = v.clone();
-            down[k] -= h;
-            p.residuals(&up, pairs, &mut r2);
-            let plus = r2.clone();
-            p.residuals(&down, pairs, &mut r2);
-            for i in 0..m {
-                j[(i, k)] = (plus[i] - r2[i]) / (2.0 * h);
-            }
-        }
+        let j = jacobian(p, pairs, &v);
         jtj = j.transpose() * &j;
         let g = j.transpose() * DMatrix::from_column_slice(m, 1, &r);
         let mut improved = false;
@@ -671,16 +676,11 @@ impl Calibration {
             });
         }
         cal.nadir = cal.pixel_to_floor([lens.cx, lens.cy]);
-        for (index, p) in pairs.iter().enumerate() {
-            let predicted = cal.field_to_pixel(p.field, 0.0);
-            cal.residuals.push(Residual {
-                index,
-                pixel: p.pixel,
-                predicted,
-                pixel_error: (predicted[0] - p.pixel[0]).hypot(predicted[1] - p.pixel[1]),
-                floor_error: cal.pixel_to_floor(p.pixel).distance(p.field),
-            });
-        }
+        cal.residuals = pairs
+            .iter()
+            .enumerate()
+            .map(|(index, p)| cal.residual(index, p))
+            .collect();
         let n = pairs.len() as f64;
         cal.rms_error = (cal
             .residuals
@@ -736,7 +736,6 @@ impl Calibration {
                 y0 = y0.min(p.field.y);
                 y1 = y1.max(p.field.y);
             }
-            let n = v.len();
             let worst = match jtj.clone().try_inverse() {
                 None => f64::INFINITY,
                 Some(cov) => {
@@ -750,19 +749,7 @@ impl Calibration {
                                     y0 + (y1 - y0) * j as f64 / 8.0,
                                 ),
                             };
-                            let mut g = DMatrix::<f64>::zeros(2, n);
-                            let (mut a, mut b) = (Vec::new(), Vec::new());
-                            for k in 0..n {
-                                let h = 1e-7 * v[k].abs().max(1e-3);
-                                let mut up = v.to_vec();
-                                up[k] += h;
-                                let mut down = v.to_vec();
-                                down[k] -= h;
-                                params.residuals(&up, &[q], &mut a);
-                                params.residuals(&down, &[q], &mut b);
-                                g[(0, k)] = (a[0] - b[0]) / (2.0 * h);
-                                g[(1, k)] = (a[1] - b[1]) / (2.0 * h);
-                            }
+                            let g = jacobian(params, &[q], v);
                             let c = &g * &cov * g.transpose();
                             worst = worst.max(CLICK * (c[(0, 0)] + c[(1, 1)]).max(0.0).sqrt());
                         }
@@ -817,6 +804,18 @@ impl Calibration {
             }
         }
         w
+    }
+
+    /// How far landmark `p` (number `index` of its list) lies from this calibration.
+    pub fn residual(&self, index: usize, p: &Correspondence) -> Residual {
+        let predicted = self.field_to_pixel(p.field, 0.0);
+        Residual {
+            index,
+            pixel: p.pixel,
+            predicted,
+            pixel_error: (predicted[0] - p.pixel[0]).hypot(predicted[1] - p.pixel[1]),
+            floor_error: self.pixel_to_floor(p.pixel).distance(p.field),
+        }
     }
 
     /// Pixel → floor point (m).
@@ -898,13 +897,18 @@ mod tests {
     }
 
     fn pairs(c: &PinholeCamera, noise: f64) -> Vec<Correspondence> {
+        seen(|p| c.project(p, 0.0), noise)
+    }
+
+    /// Every landmark of the 3 v 3 field where `project` puts it, with deterministic
+    /// pseudo-noise of `noise` px.
+    fn seen(project: impl Fn(Vec2) -> [f64; 2], noise: f64) -> Vec<Correspondence> {
         let f = FieldPreset::Vsss3v3.geometry();
         landmarks(&f)
             .into_iter()
             .enumerate()
             .map(|(i, (_, p))| {
-                let mut px = c.project(p, 0.0);
-                // Deterministic pseudo-noise.
+                let mut px = project(p);
                 px[0] += noise * ((i * 7919 % 13) as f64 / 6.0 - 1.0);
                 px[1] += noise * ((i * 104729 % 11) as f64 / 5.0 - 1.0);
                 Correspondence {
@@ -963,20 +967,7 @@ mod tests {
     fn seen_through(lens: &Lens, noise: f64) -> Vec<Correspondence> {
         // Floor → ideal normalised point: about 0.9 normalised units per metre, tilted a little.
         let m = Matrix3::new(0.9, 0.02, 0.01, 0.015, -0.88, -0.02, 0.01, -0.015, 1.0);
-        let f = FieldPreset::Vsss3v3.geometry();
-        landmarks(&f)
-            .into_iter()
-            .enumerate()
-            .map(|(i, (_, p))| {
-                let mut px = lens.to_pixel(apply(&m, p.x, p.y));
-                px[0] += noise * ((i * 7919 % 13) as f64 / 6.0 - 1.0);
-                px[1] += noise * ((i * 104729 % 11) as f64 / 5.0 - 1.0);
-                Correspondence {
-                    pixel: px,
-                    field: p,
-                }
-            })
-            .collect()
+        seen(|p| lens.to_pixel(apply(&m, p.x, p.y)), noise)
     }
 
     fn fisheye() -> Lens {

@@ -521,16 +521,7 @@ impl LandmarksFile {
             .pairs(p, field, &self.checks)?
             .iter()
             .enumerate()
-            .map(|(index, c)| {
-                let predicted = cal.field_to_pixel(c.field, 0.0);
-                crate::calibrate::Residual {
-                    index,
-                    pixel: c.pixel,
-                    predicted,
-                    pixel_error: (predicted[0] - c.pixel[0]).hypot(predicted[1] - c.pixel[1]),
-                    floor_error: cal.pixel_to_floor(c.pixel).distance(c.field),
-                }
-            })
+            .map(|(index, c)| cal.residual(index, c))
             .collect())
     }
 
