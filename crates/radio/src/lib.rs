@@ -4,8 +4,10 @@
 //!
 //! A packet per robot: `start, id, left, right, [checksum]`, speeds as signed 8- or 16-bit
 //! integers (little endian) scaled so that `scale` m/s is full scale. The bridge
-//! ([`run_bridge`]) forwards UDP packets to a serial port and commands every robot it has heard
-//! of to stop when the UDP side falls silent for longer than its timeout (link loss).
+//! ([`run_bridge`]) parses every UDP datagram into packets, forwards only whole valid batches
+//! (re-encoded, from allowed senders, for allowed ids) to a serial port, counts the rest, and
+//! commands every robot it has heard of to stop when valid commands stop for longer than its
+//! timeout (link loss).
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
@@ -46,7 +48,7 @@ impl From<String> for Error {
 /// The result of setting up a radio.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 use std::io::{self, Write};
-use std::net::UdpSocket;
+use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -377,74 +379,269 @@ impl Radio {
     }
 }
 
+/// Why the bridge refused a datagram: it must hold whole, valid packets of the configured
+/// format and nothing else, so a datagram of garbage never reaches the radio.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum DatagramError {
+    /// A datagram with no bytes.
+    #[error("empty datagram")]
+    Empty,
+    /// A length that is not a whole number of packets (or more than one per radio id).
+    #[error("{len} bytes is not a whole number of {packet}-byte packets (at most 256)")]
+    Length {
+        /// The datagram's length.
+        len: usize,
+        /// One packet's length.
+        packet: usize,
+    },
+    /// A packet whose start byte or checksum is wrong.
+    #[error("packet {index} has a bad start byte or checksum")]
+    Packet {
+        /// Which packet, from 0.
+        index: usize,
+    },
+    /// Two packets for one robot in one batch.
+    #[error("robot {0} appears twice")]
+    DuplicateId(u8),
+    /// A robot id outside the bridge's allowed ids.
+    #[error("robot {0} is not one of the allowed ids")]
+    UnknownId(u8),
+}
+
+impl RadioFormat {
+    /// Parses a datagram that holds one batch: whole packets of this format, back to back,
+    /// each with a good start byte and checksum, one per robot. Anything else is refused
+    /// whole, because a packet cut out of noise would drive a robot.
+    pub fn parse_datagram(&self, bytes: &[u8]) -> Result<Vec<(u8, WheelSpeeds)>, DatagramError> {
+        let n = self.packet_len();
+        if bytes.is_empty() {
+            return Err(DatagramError::Empty);
+        }
+        if !bytes.len().is_multiple_of(n) || bytes.len() / n > 256 {
+            return Err(DatagramError::Length {
+                len: bytes.len(),
+                packet: n,
+            });
+        }
+        let mut out: Vec<(u8, WheelSpeeds)> = Vec::with_capacity(bytes.len() / n);
+        for (index, p) in bytes.chunks_exact(n).enumerate() {
+            let got = self.decode(p);
+            let [(id, w)] = got[..] else {
+                return Err(DatagramError::Packet { index });
+            };
+            if out.iter().any(|&(i, _)| i == id) {
+                return Err(DatagramError::DuplicateId(id));
+            }
+            out.push((id, w));
+        }
+        Ok(out)
+    }
+}
+
+/// How a bridge runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BridgeConfig {
+    /// The packet format, on both sides.
+    pub format: RadioFormat,
+    /// Silence on the UDP side after which every robot heard of is commanded to stop.
+    pub timeout: Duration,
+    /// Stop batches per second while the UDP side is silent.
+    pub stop_rate_hz: f64,
+    /// Senders whose datagrams are accepted (an address with port 0 allows every port of
+    /// that host); empty allows everyone.
+    pub allow: Vec<SocketAddr>,
+    /// Robot ids that may be commanded; `None` allows all 256.
+    pub ids: Option<Vec<u8>>,
+}
+
+impl BridgeConfig {
+    /// A bridge for `format` with the given silence timeout, stopping at 20 Hz, open to every
+    /// sender and id.
+    pub fn new(format: RadioFormat, timeout: Duration) -> BridgeConfig {
+        BridgeConfig {
+            format,
+            timeout,
+            stop_rate_hz: 20.0,
+            allow: Vec::new(),
+            ids: None,
+        }
+    }
+
+    fn allows(&self, from: SocketAddr) -> bool {
+        self.allow.is_empty()
+            || self
+                .allow
+                .iter()
+                .any(|a| a.ip() == from.ip() && (a.port() == 0 || a.port() == from.port()))
+    }
+}
+
+/// Parses a comma-separated allow-list: `HOST` (every port) or `HOST:PORT`, IPv4 or IPv6.
+pub fn parse_allow_list(s: &str) -> Result<Vec<SocketAddr>> {
+    s.split(',')
+        .map(str::trim)
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            p.parse::<SocketAddr>()
+                .or_else(|_| {
+                    p.parse::<std::net::IpAddr>()
+                        .map(|ip| SocketAddr::new(ip, 0))
+                })
+                .map_err(|_| {
+                    Error::Invalid(format!(
+                        "allow-list: '{p}' is not an address (HOST or HOST:PORT)"
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// Parses robot ids: `0,1,2` or ranges `0-4,9`.
+pub fn parse_ids(s: &str) -> Result<Vec<u8>> {
+    let bad = |p: &str| Error::Invalid(format!("ids: '{p}' is not an id 0..255 or a range a-b"));
+    let mut ids = Vec::new();
+    for p in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (a, b) = match p.split_once('-') {
+            Some((a, b)) => (a.trim(), b.trim()),
+            None => (p, p),
+        };
+        let (a, b): (u8, u8) = (
+            a.parse().map_err(|_| bad(p))?,
+            b.parse().map_err(|_| bad(p))?,
+        );
+        if a > b {
+            return Err(bad(p));
+        }
+        ids.extend(a..=b);
+    }
+    if ids.is_empty() {
+        return Err(Error::Invalid("ids: no id given".into()));
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    Ok(ids)
+}
+
 /// What a bridge run did.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BridgeReport {
     /// Datagrams forwarded.
     pub forwarded: u64,
+    /// Robot packets forwarded (re-framed by the bridge).
+    pub packets: u64,
+    /// Datagrams refused as malformed: not whole valid packets of the format.
+    pub malformed: u64,
+    /// Datagrams refused for commanding a robot outside the allowed ids.
+    pub unknown_ids: u64,
+    /// Datagrams refused because their sender is not on the allow-list.
+    pub foreign: u64,
     /// Times the UDP side fell silent past the timeout (robots commanded to stop).
     pub link_losses: u64,
     /// Stop batches written.
     pub stops: u64,
 }
 
-/// Forwards radio packets arriving on `sock` to `link` until `quit` is set; when nothing
-/// arrives for `timeout`, writes stop packets for every robot heard of, `stop_rate_hz` times a
-/// second, until packets arrive again. Datagrams that hold no valid packet are dropped.
+impl BridgeReport {
+    /// Datagrams refused for any reason.
+    pub fn refused(&self) -> u64 {
+        self.malformed + self.unknown_ids + self.foreign
+    }
+}
+
+/// Forwards radio commands arriving on `sock` to `link` until `quit` is set. Every datagram
+/// is parsed into packets ([`RadioFormat::parse_datagram`]); only whole valid batches from
+/// allowed senders for allowed ids are forwarded, re-encoded by the bridge, and only they
+/// keep the link alive. When none arrives for the timeout, writes stop packets for every
+/// robot heard of, `stop_rate_hz` times a second, until commands arrive again.
 pub fn run_bridge(
     sock: &UdpSocket,
     link: &mut dyn RadioLink,
-    format: RadioFormat,
-    timeout: Duration,
-    stop_rate_hz: f64,
+    config: &BridgeConfig,
     quit: &AtomicBool,
     mut on_event: impl FnMut(&str),
 ) -> io::Result<BridgeReport> {
+    let format = config.format;
     let mut report = BridgeReport::default();
     let mut buf = vec![0u8; robosoc_league::udp::MAX_DATAGRAM];
     let mut ids: Vec<u8> = Vec::new();
     let mut last = Instant::now();
     let mut lost = false;
     let mut last_stop: Option<Instant> = None;
-    let stop_period = Duration::from_secs_f64(1.0 / stop_rate_hz.max(0.1));
+    let stop_period = Duration::from_secs_f64(1.0 / config.stop_rate_hz.max(0.1));
     sock.set_read_timeout(Some(Duration::from_millis(5)))?;
-    let mut stop_buf = Vec::new();
+    let mut out = Vec::new();
     while !quit.load(Ordering::Relaxed) {
-        if let Some((n, _)) = robosoc_league::udp::recv(sock, &mut buf)? {
-            let packets = format.decode(&buf[..n]);
-            // Garbage is dropped, and does not count as the link being alive.
-            if !packets.is_empty() {
-                for (id, _) in &packets {
-                    if !ids.contains(id) {
-                        ids.push(*id);
+        if let Some((n, from)) = robosoc_league::udp::recv(sock, &mut buf)? {
+            let verdict = if !config.allows(from) {
+                report.foreign += 1;
+                Err(format!("{from} is not on the allow-list"))
+            } else {
+                let unknown = |batch: &[(u8, WheelSpeeds)]| {
+                    let allowed = config.ids.as_ref()?;
+                    batch
+                        .iter()
+                        .map(|&(id, _)| id)
+                        .find(|id| !allowed.contains(id))
+                };
+                match format.parse_datagram(&buf[..n]) {
+                    Ok(batch) => match unknown(&batch) {
+                        Some(id) => {
+                            report.unknown_ids += 1;
+                            Err(format!("from {from}: {}", DatagramError::UnknownId(id)))
+                        }
+                        None => Ok(batch),
+                    },
+                    Err(e) => {
+                        report.malformed += 1;
+                        Err(format!("from {from}: {e}"))
                     }
                 }
-                link.send(&buf[..n])?;
-                report.forwarded += 1;
-                last = Instant::now();
-                if lost {
-                    lost = false;
-                    on_event("link back: forwarding commands again");
+            };
+            match verdict {
+                Ok(batch) => {
+                    out.clear();
+                    for &(id, w) in &batch {
+                        if !ids.contains(&id) {
+                            ids.push(id);
+                        }
+                        format.encode(id, w, &mut out);
+                    }
+                    link.send(&out)?;
+                    report.forwarded += 1;
+                    report.packets += batch.len() as u64;
+                    last = Instant::now();
+                    if lost {
+                        lost = false;
+                        on_event("link back: forwarding commands again");
+                    }
+                    continue;
                 }
-                continue;
+                Err(why) => {
+                    // Told for the first three and then at powers of two from 1024, so a flood cannot
+                    // flood the terminal too.
+                    let k = report.refused();
+                    if k <= 3 || (k.is_power_of_two() && k >= 1024) {
+                        on_event(&format!("refused datagram #{k}: {why}"));
+                    }
+                }
             }
         }
-        if last.elapsed() > timeout && !ids.is_empty() {
+        if last.elapsed() > config.timeout && !ids.is_empty() {
             if !lost {
                 lost = true;
                 report.link_losses += 1;
                 on_event(&format!(
                     "link lost: no commands for {:.0} ms, stopping {} robots",
-                    timeout.as_secs_f64() * 1e3,
+                    config.timeout.as_secs_f64() * 1e3,
                     ids.len()
                 ));
             }
             if last_stop.is_none_or(|t| t.elapsed() >= stop_period) {
-                stop_buf.clear();
+                out.clear();
                 for &id in &ids {
-                    format.encode(id, WheelSpeeds::STOP, &mut stop_buf);
+                    format.encode(id, WheelSpeeds::STOP, &mut out);
                 }
-                link.send(&stop_buf)?;
+                link.send(&out)?;
                 report.stops += 1;
                 last_stop = Some(Instant::now());
             }

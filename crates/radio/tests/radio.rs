@@ -6,7 +6,9 @@
 //! message and pass.
 
 use robosoc_geom::WheelSpeeds;
-use robosoc_radio::{run_bridge, Checksum, Radio, RadioFormat, RadioLink, SerialLink, UdpLink};
+use robosoc_radio::{
+    run_bridge, BridgeConfig, Checksum, Radio, RadioFormat, RadioLink, SerialLink, UdpLink,
+};
 use std::io;
 use std::net::UdpSocket;
 use std::path::PathBuf;
@@ -550,9 +552,18 @@ fn bridge_forwards_and_stops_on_silence() {
 
     std::thread::scope(|s| {
         let bridge = s.spawn(|| {
-            run_bridge(&sock, &mut link, f, timeout, 20.0, &quit, |e| {
-                events.lock().unwrap().push(e.to_string())
-            })
+            run_bridge(
+                &sock,
+                &mut link,
+                &BridgeConfig::new(f, timeout),
+                &quit,
+                |e| {
+                    // Refusals are told apart; this test follows the link's state.
+                    if !e.starts_with("refused datagram") {
+                        events.lock().unwrap().push(e.to_string())
+                    }
+                },
+            )
         });
 
         // Garbage first: random bytes (no valid packet) are dropped, not forwarded.
@@ -627,6 +638,7 @@ fn bridge_forwards_and_stops_on_silence() {
         assert!(tail.is_empty(), "{tail:02X?}");
 
         assert_eq!(report.forwarded, (phase1.len() + phase3.len() + 1) as u64);
+        assert_eq!(report.malformed, garbage.len() as u64);
         assert_eq!(report.link_losses, 1);
         assert_eq!(report.stops, (stops_seen + n_late) as u64);
         let ev = events.lock().unwrap();
@@ -651,9 +663,13 @@ fn bridge_stops_only_robots_heard_of_and_counts_each_loss() {
     let timeout = Duration::from_millis(50);
     let stop9 = encode(&f, 9, WheelSpeeds::STOP);
     let cmd9 = encode(&f, 9, ws(1.0, -0.5));
+    let config = BridgeConfig {
+        stop_rate_hz: 50.0,
+        ..BridgeConfig::new(f, timeout)
+    };
 
     std::thread::scope(|s| {
-        let bridge = s.spawn(|| run_bridge(&sock, &mut link, f, timeout, 50.0, &quit, |_| {}));
+        let bridge = s.spawn(|| run_bridge(&sock, &mut link, &config, &quit, |_| {}));
         // Silent from the start: nobody heard of, nothing written.
         std::thread::sleep(Duration::from_millis(120));
         assert!(read_until_quiet(far.as_mut(), Duration::from_millis(5)).is_empty());
@@ -710,9 +726,7 @@ fn bridge_notices_link_loss_while_garbage_arrives() {
             run_bridge(
                 sock,
                 &mut l,
-                f,
-                Duration::from_millis(100),
-                20.0,
+                &BridgeConfig::new(f, Duration::from_millis(100)),
                 quit,
                 |_| {},
             )
@@ -758,4 +772,182 @@ fn unicast_receivers_do_not_share_a_port() {
     let a = udp::receiver(group, lo, Duration::from_millis(5));
     let b = udp::receiver(group, lo, Duration::from_millis(5));
     assert!(a.is_ok() && b.is_ok());
+}
+
+// ---------------------------------------------------------------------------------------------
+// D3: the bridge parses every datagram and forwards only valid batches, re-framed
+
+/// xorshift bytes: the same noise every run.
+fn noise(x: &mut u32, n: usize) -> Vec<u8> {
+    (0..n)
+        .map(|_| {
+            *x ^= *x << 13;
+            *x ^= *x >> 17;
+            *x ^= *x << 5;
+            (*x >> 24) as u8
+        })
+        .collect()
+}
+
+#[test]
+fn a_datagram_is_whole_valid_packets_or_nothing() {
+    let f = RadioFormat::default();
+    let one = encode(&f, 3, ws(0.3, -0.3));
+    let two = command(&f, 1);
+    assert_eq!(f.parse_datagram(&one).unwrap().len(), 1);
+    assert_eq!(
+        f.parse_datagram(&two).unwrap(),
+        f.decode(&two),
+        "a good batch parses as the stream decoder reads it"
+    );
+    use robosoc_radio::DatagramError as E;
+    assert_eq!(f.parse_datagram(&[]), Err(E::Empty));
+    // A valid packet inside noise: the stream decoder finds it, the bridge must not.
+    let mut x = 99;
+    let mut embedded = noise(&mut x, 3);
+    embedded.extend_from_slice(&one);
+    embedded.extend_from_slice(&[1, 2, 3]);
+    assert_eq!(f.decode(&embedded).len(), 1);
+    assert_eq!(
+        f.parse_datagram(&embedded[1..]),
+        Err(E::Packet { index: 0 })
+    );
+    assert_eq!(
+        f.parse_datagram(&embedded),
+        Err(E::Length { len: 11, packet: 5 })
+    );
+    let mut bad = two.clone();
+    bad[9] ^= 1;
+    assert_eq!(f.parse_datagram(&bad), Err(E::Packet { index: 1 }));
+    let twice = [one.clone(), one.clone()].concat();
+    assert_eq!(f.parse_datagram(&twice), Err(E::DuplicateId(3)));
+    // 257 packets cannot be one batch of distinct robots.
+    let long = vec![0u8; 5 * 257];
+    assert!(matches!(f.parse_datagram(&long), Err(E::Length { .. })));
+}
+
+#[test]
+fn allow_list_and_id_parsing() {
+    let a = robosoc_radio::parse_allow_list("127.0.0.1, 10.0.0.2:5000,::1").unwrap();
+    assert_eq!(a.len(), 3);
+    assert_eq!(a[0].port(), 0);
+    assert_eq!(a[1].to_string(), "10.0.0.2:5000");
+    assert!(robosoc_radio::parse_allow_list("laptop").is_err());
+    assert_eq!(
+        robosoc_radio::parse_ids("0-2,9,1").unwrap(),
+        vec![0, 1, 2, 9]
+    );
+    for bad in ["", "3-1", "256", "a", "1-"] {
+        assert!(robosoc_radio::parse_ids(bad).is_err(), "{bad}");
+    }
+}
+
+/// The probe's reproduction: a flood of random 64 KB datagrams once put 7.3 MB of noise on
+/// the serial port, kept the link "alive" and made the stop go to 125 robots with ids taken
+/// from the noise. Now: nothing of it is written, the link counts as lost, and the stop goes
+/// to the one robot that was really commanded.
+#[test]
+fn a_flood_of_random_datagrams_reaches_no_robot() {
+    let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = sock.local_addr().unwrap();
+    let quit = AtomicBool::new(false);
+    let f = RadioFormat::default();
+    let link = MemLink::default();
+    let config = BridgeConfig::new(f, Duration::from_millis(100));
+    let mut sent = 0u64;
+    let report = std::thread::scope(|s| {
+        let mut l = link.clone();
+        let (sock, quit, config) = (&sock, &quit, &config);
+        let h = s.spawn(move || run_bridge(sock, &mut l, config, quit, |_| {}).unwrap());
+        let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let cmd = encode(&f, 4, ws(0.3, 0.3));
+        for _ in 0..3 {
+            tx.send_to(&cmd, to).unwrap();
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let mut x = 0xDEAD_BEEF;
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_millis(600) {
+            let mut d = noise(&mut x, 60_000);
+            // Valid packets for other robots hidden in the noise, as the old decoder found.
+            for (k, id) in [17u8, 80, 200].into_iter().enumerate() {
+                let p = encode(&f, id, ws(1.0, 1.0));
+                d[1000 + 7 * k..1000 + 7 * k + 5].copy_from_slice(&p);
+            }
+            tx.send_to(&d, to).unwrap();
+            sent += 1;
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+        quit.store(true, Ordering::Relaxed);
+        h.join().unwrap()
+    });
+    assert_eq!(report.forwarded, 3);
+    assert_eq!(report.packets, 3);
+    assert!(
+        report.malformed > 0 && report.malformed <= sent,
+        "{report:?}"
+    );
+    assert_eq!(report.link_losses, 1);
+    let stop = encode(&f, 4, WheelSpeeds::STOP);
+    let cmd = encode(&f, 4, ws(0.3, 0.3));
+    let written = link.0.lock().unwrap();
+    assert!(written.len() >= 5, "{report:?}");
+    assert!(written[..3].iter().all(|w| w == &cmd));
+    assert!(
+        written[3..].iter().all(|w| w == &stop),
+        "only robot 4 is stopped"
+    );
+}
+
+/// Senders off the allow-list and ids outside the allowed ones are refused and counted, and
+/// do not keep the link alive; a forwarded batch is the bridge's own encoding of it.
+#[test]
+fn the_bridge_refuses_foreign_senders_and_unknown_ids() {
+    let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = sock.local_addr().unwrap();
+    let quit = AtomicBool::new(false);
+    let f = RadioFormat::default();
+    let friend = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let stranger = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let config = BridgeConfig {
+        allow: vec![friend.local_addr().unwrap()],
+        ids: Some(vec![0, 1]),
+        ..BridgeConfig::new(f, Duration::from_secs(5))
+    };
+    let link = MemLink::default();
+    let events = Mutex::new(Vec::<String>::new());
+    let report = std::thread::scope(|s| {
+        let mut l = link.clone();
+        let (sock, quit, config, events) = (&sock, &quit, &config, &events);
+        let h = s.spawn(move || {
+            run_bridge(sock, &mut l, config, quit, |e| {
+                events.lock().unwrap().push(e.to_string())
+            })
+            .unwrap()
+        });
+        stranger.send_to(&command(&f, 0), to).unwrap();
+        friend.send_to(&encode(&f, 5, ws(0.1, 0.1)), to).unwrap();
+        // -128 is one step past full scale: re-framed as -127.
+        let mut edge = encode(&f, 1, ws(0.0, 0.0));
+        edge[2] = 0x80;
+        edge[4] = edge[1] ^ edge[2] ^ edge[3];
+        friend.send_to(&edge, to).unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+        quit.store(true, Ordering::Relaxed);
+        h.join().unwrap()
+    });
+    assert_eq!(
+        (report.foreign, report.unknown_ids, report.forwarded),
+        (1, 1, 1)
+    );
+    let written = link.0.lock().unwrap();
+    assert_eq!(written.len(), 1);
+    assert_eq!(written[0], encode(&f, 1, ws(-1.5, 0.0)));
+    let ev = events.lock().unwrap();
+    assert!(ev[0].contains("is not on the allow-list"), "{ev:?}");
+    assert!(
+        ev[1].contains("robot 5 is not one of the allowed ids"),
+        "{ev:?}"
+    );
 }

@@ -19,7 +19,7 @@ pub enum RadioCommand {
     /// Forward radio packets arriving over UDP to a serial radio; stop every robot heard of
     /// when the UDP side falls silent past the timeout.
     #[command(
-        after_help = "Example:\n  robosoc radio bridge --listen 0.0.0.0:10100 --serial /dev/ttyUSB0 --baud 115200 --timeout-ms 300"
+        after_help = "Example:\n  robosoc radio bridge --serial /dev/ttyUSB0 --baud 115200 --timeout-ms 300\n  robosoc radio bridge --listen 0.0.0.0:10100 --allow 192.168.1.20 --ids 0-4 --serial /dev/ttyUSB0"
     )]
     Bridge(BridgeArgs),
     /// Send one wheel command to one robot repeatedly, then stop it (a bench/hardware check).
@@ -32,9 +32,17 @@ pub enum RadioCommand {
 /// `robosoc radio bridge`
 #[derive(Args)]
 pub struct BridgeArgs {
-    /// UDP address to receive radio packets on (IPv4 HOST:PORT).
-    #[arg(long, default_value = "0.0.0.0:10100", value_name = "HOST:PORT")]
+    /// UDP address to receive radio packets on (IPv4 HOST:PORT). This machine only unless
+    /// told otherwise: use 0.0.0.0:PORT, ideally with --allow, for a strategy server elsewhere.
+    #[arg(long, default_value = "127.0.0.1:10100", value_name = "HOST:PORT")]
     pub listen: String,
+    /// Accept datagrams only from these senders: HOST (any port) or HOST:PORT, comma
+    /// separated (default: anyone who can reach --listen).
+    #[arg(long, value_name = "HOST[:PORT],...")]
+    pub allow: Option<String>,
+    /// Robot ids that may be commanded, e.g. 0-4 or 0,1,2 (default: any).
+    #[arg(long, value_name = "IDS")]
+    pub ids: Option<String>,
     /// The serial radio, e.g. /dev/ttyUSB0.
     #[arg(long, value_name = "PATH")]
     pub serial: String,
@@ -108,9 +116,26 @@ fn bridge(a: BridgeArgs) -> Result<(), Failure> {
             return Err(usage(format!("--seconds must be >= 0, got {s}")));
         }
     }
+    let allow = match &a.allow {
+        Some(s) => radio::parse_allow_list(s).map_err(|e| usage(format!("--allow: {e}")))?,
+        None => Vec::new(),
+    };
+    if a.allow.is_some() && allow.is_empty() {
+        return Err(usage("--allow: no address given"));
+    }
+    let ids = match &a.ids {
+        Some(s) => Some(radio::parse_ids(s).map_err(|e| usage(format!("--ids: {e}")))?),
+        None => None,
+    };
     let sock = UdpSocket::bind(addr).map_err(|e| usage(format!("--listen {addr}: {e}")))?;
     let mut link = SerialLink::open(&a.serial, a.baud).map_err(usage)?;
-    let timeout = Duration::from_millis(a.timeout_ms);
+    let config = radio::BridgeConfig {
+        format,
+        timeout: Duration::from_millis(a.timeout_ms),
+        stop_rate_hz: a.stop_rate,
+        allow,
+        ids,
+    };
     eprintln!(
         "radio bridge: udp {} -> serial {} at {} baud, {}, stop after {} ms of silence",
         sock.local_addr().map_or(addr.into(), |x| x),
@@ -119,6 +144,25 @@ fn bridge(a: BridgeArgs) -> Result<(), Failure> {
         describe_format(&format),
         a.timeout_ms
     );
+    if !config.allow.is_empty() {
+        let list: Vec<String> = config
+            .allow
+            .iter()
+            .map(|a| match a.port() {
+                0 => a.ip().to_string(),
+                _ => a.to_string(),
+            })
+            .collect();
+        eprintln!("radio bridge: accepting senders {}", list.join(", "));
+    } else if !addr.ip().is_loopback() {
+        eprintln!(
+            "radio bridge: warning: listening on {} with no --allow: anyone who can reach it can drive the robots",
+            addr
+        );
+    }
+    if let Some(ids) = &config.ids {
+        eprintln!("radio bridge: commanding ids {ids:?} only");
+    }
     let quit = AtomicBool::new(false);
     let report = std::thread::scope(|s| {
         if let Some(secs) = a.seconds {
@@ -141,7 +185,7 @@ fn bridge(a: BridgeArgs) -> Result<(), Failure> {
                 }
             });
         }
-        let r = radio::run_bridge(&sock, &mut link, format, timeout, a.stop_rate, &quit, |e| {
+        let r = radio::run_bridge(&sock, &mut link, &config, &quit, |e| {
             eprintln!("radio bridge: {e}")
         });
         // Let the timer thread end if the bridge failed early.
@@ -150,8 +194,14 @@ fn bridge(a: BridgeArgs) -> Result<(), Failure> {
     })
     .map_err(|e| Failure::runtime(format!("radio bridge: serial {}: {e}", a.serial)))?;
     println!(
-        "radio bridge: forwarded {} datagrams, {} link losses, {} stop batches",
-        report.forwarded, report.link_losses, report.stops
+        "radio bridge: forwarded {} datagrams ({} packets); refused {} malformed, {} for unknown ids, {} from senders not allowed; {} link losses, {} stop batches",
+        report.forwarded,
+        report.packets,
+        report.malformed,
+        report.unknown_ids,
+        report.foreign,
+        report.link_losses,
+        report.stops
     );
     Ok(())
 }
@@ -261,7 +311,8 @@ mod tests {
         let RadioCommand::Bridge(b) = parse(&["bridge", "--serial", "/dev/ttyUSB0"]) else {
             panic!("not bridge");
         };
-        assert_eq!(b.listen, "0.0.0.0:10100");
+        assert_eq!(b.listen, "127.0.0.1:10100");
+        assert_eq!((b.allow, b.ids), (None, None));
         assert_eq!((b.baud, b.timeout_ms, b.stop_rate), (115_200, 300, 20.0));
         assert_eq!(b.seconds, None);
     }
@@ -349,6 +400,10 @@ mod tests {
                 "checksum=crc",
             ],
             &["bridge", "--serial", "/dev/null", "--stop-rate", "0"],
+            &["bridge", "--serial", "/dev/null", "--allow", "my-laptop"],
+            &["bridge", "--serial", "/dev/null", "--allow", ","],
+            &["bridge", "--serial", "/dev/null", "--ids", "5-2"],
+            &["bridge", "--serial", "/dev/null", "--ids", "300"],
         ] {
             let f = run(parse(args)).err().unwrap_or_else(|| panic!("{args:?}"));
             let (code, msg) = (f.code(), f.message().to_string());
