@@ -33,6 +33,9 @@ pub struct StatsQuery {
     /// Speed gate and activity threshold (m/s), overriding the preset's (0 counts every
     /// movement, as peer tools do).
     pub v_min: Option<f64>,
+    /// Jump limit (m/s), overriding the preset's (3 for robots, 12 for people): a sample
+    /// further from the last than this speed allows is a tracking glitch and dropped.
+    pub max_speed: Option<f64>,
     /// Thresholds for robots (the spec's defaults) or people (football tracking data); auto
     /// picks people on a pitch longer than 20 m.
     pub preset: String,
@@ -358,6 +361,11 @@ pub fn report(
             "--ball-distance must be a non-negative number".into(),
         ));
     }
+    if a.max_speed.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
+        return Err(Error::InvalidQuery(
+            "--max-speed must be a positive number of m/s".into(),
+        ));
+    }
     let Recording {
         meta,
         rate,
@@ -393,6 +401,9 @@ pub fn report(
         }
         if let Some(v) = a.v_min {
             p.v_min = v;
+        }
+        if let Some(v) = a.max_speed {
+            p.v_plaus = v;
         }
         let mut stats = robot_stats(samples, Some(ball), &p, w.clone());
         // Report the frame number, not the index into the recording.
@@ -540,12 +551,13 @@ pub fn stats_query(log: &Path, source: &str) -> StatsQuery {
         smoothing: "centred:5".into(),
         ball_distance: None,
         v_min: None,
+        max_speed: None,
         preset: "auto".into(),
     }
 }
 
 /// Statistics arguments from query parameters named like the CLI's options (`source`,
-/// `smoothing`, `ball_distance`, `v_min`, `preset`), for the web app.
+/// `smoothing`, `ball_distance`, `v_min`, `max_speed`, `preset`), for the web app.
 pub fn params_query(
     label: &Path,
     p: &std::collections::HashMap<String, String>,
@@ -559,6 +571,7 @@ pub fn params_query(
             "smoothing",
             "ball_distance",
             "v_min",
+            "max_speed",
             "preset",
         ],
     )?;
@@ -590,6 +603,7 @@ pub fn params_query(
             .unwrap_or_else(|| "centred:5".into()),
         ball_distance: number("ball_distance")?,
         v_min: number("v_min")?,
+        max_speed: number("max_speed")?,
         preset: pick("preset", "auto", &["auto", "robot", "human"])?,
     })
 }

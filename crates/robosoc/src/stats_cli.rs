@@ -34,6 +34,10 @@ pub struct StatsArgs {
     /// movement, as peer tools do).
     #[arg(long)]
     pub v_min: Option<f64>,
+    /// Jump limit (m/s), overriding the preset's (3 for robots, 12 for people): a position
+    /// further from the last than this speed allows is a tracking glitch and left out.
+    #[arg(long, value_name = "M/S")]
+    pub max_speed: Option<f64>,
     /// Thresholds for robots (the spec's defaults) or people (football tracking data); auto
     /// picks people on a pitch longer than 20 m.
     #[arg(long, default_value = "auto", value_parser = ["auto", "robot", "human"])]
@@ -57,6 +61,7 @@ impl StatsArgs {
             smoothing: self.smoothing.clone(),
             ball_distance: self.ball_distance,
             v_min: self.v_min,
+            max_speed: self.max_speed,
             preset: self.preset.clone(),
         }
     }

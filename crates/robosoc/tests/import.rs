@@ -149,3 +149,56 @@ fn csv_gaps_stay_gaps_and_untracked_rows_are_counted() {
     assert_eq!(c, 1);
     assert!(e.contains(":3: home:1 appears twice in frame 0"), "{e}");
 }
+
+/// D16's last part: the human preset's 12 m/s jump limit is an option, `--max-speed`.
+#[test]
+fn the_jump_limit_is_an_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("j.csv");
+    // A 5 m/s run along a 105 m pitch with one 0.8 m glitch sideways: 11.2 m/s against the
+    // sample two frames before (the limit compares samples of one field parity), under the
+    // preset's 12 m/s, so it counts as motion unless the limit is lowered.
+    let mut text = String::from("frame,object,x,y\n");
+    for f in 0..=250 {
+        let y = if f == 120 { 0.8 } else { 0.0 };
+        text.push_str(&format!(
+            "{f},home:1,{},{y}\n",
+            -20.0 + 5.0 * f as f64 / 25.0
+        ));
+        text.push_str(&format!("{f},ball,40,30\n"));
+    }
+    std::fs::write(&csv, text).unwrap();
+    let log = dir.path().join("j.mcap");
+    let (c, _, e) = robosoc(&[
+        "import",
+        "csv",
+        csv.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+        "--rate",
+        "25",
+        "--pitch",
+        "105x68",
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let top_speed = |extra: &[&str]| {
+        let mut args = vec!["stats", log.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let (c, out, e) = robosoc(&args);
+        assert_eq!(c, 0, "{e}");
+        let st: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(st["preset"], "human");
+        st["robots"][0]["max_speed"].as_f64().unwrap()
+    };
+    // Kept, the glitch shows in the centred ±5-frame derivative as 0.8 m / 0.4 s = 2 m/s
+    // sideways: top speed √(5² + 2²) = 5.39 m/s. Dropped (and filled in), it is 5 m/s.
+    let kept = top_speed(&[]);
+    let dropped = top_speed(&["--max-speed", "8"]);
+    assert!((kept - 29f64.sqrt()).abs() < 0.01, "{kept}");
+    assert!((dropped - 5.0).abs() < 0.01, "{dropped}");
+    for bad in ["--max-speed=0", "--max-speed=-1", "--max-speed=nan"] {
+        let (c, _, e) = robosoc(&["stats", log.to_str().unwrap(), bad]);
+        assert_eq!(c, 2, "{bad}: {e}");
+        assert!(e.contains("--max-speed must be a positive number"), "{e}");
+    }
+}
