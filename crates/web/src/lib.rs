@@ -34,7 +34,8 @@ mod server;
 pub use data::{Analyst, Error, Params, ReplayData, Shared};
 pub use frames::{frame_index, meta_json, runs, view_frames, MAX_FRAMES_PER_REQUEST};
 pub use server::{
-    live_feed, start, LiveFeed, RunningServer, APP_JS, INDEX_HTML, LIVE_JS, STYLE_CSS,
+    live_feed, start, start_with, Limits, LiveFeed, RunningServer, APP_JS, INDEX_HTML, LIVE_JS,
+    STYLE_CSS,
 };
 
 #[cfg(test)]

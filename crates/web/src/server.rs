@@ -113,6 +113,30 @@ impl RunningServer {
     }
 }
 
+/// How much the server lets clients hold: every limit closes the connection of a client that
+/// would otherwise keep a slot for nothing (a half-sent request, a stalled reader).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// HTTP connections open at once; one more is answered 503 and closed. A WebSocket leaves
+    /// this count once upgraded (the live hub has its own limit).
+    pub max_connections: usize,
+    /// Time to receive a request's headers, counted from when the server is ready for the
+    /// request: this is also how long an idle keep-alive connection stays open.
+    pub header_timeout: std::time::Duration,
+    /// Time a response may wait on a client that does not read it.
+    pub write_stall: std::time::Duration,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_connections: 512,
+            header_timeout: std::time::Duration::from_secs(10),
+            write_stall: std::time::Duration::from_secs(30),
+        }
+    }
+}
+
 /// Binds `addr` (reporting a taken or invalid address at once) and serves the app from a thread
 /// with its own tokio runtime; with a `hub`, also the live stream at `/ws`.
 pub fn start(
@@ -120,6 +144,17 @@ pub fn start(
     data: Shared,
     analyst: Arc<dyn Analyst>,
     hub: Option<Arc<live::Hub>>,
+) -> Result<RunningServer, Error> {
+    start_with(addr, data, analyst, hub, Limits::default())
+}
+
+/// [`start`] with chosen [`Limits`].
+pub fn start_with(
+    addr: &str,
+    data: Shared,
+    analyst: Arc<dyn Analyst>,
+    hub: Option<Arc<live::Hub>>,
+    limits: Limits,
 ) -> Result<RunningServer, Error> {
     let sock: SocketAddr = addr.parse().map_err(|_| {
         Error::Address(format!("'{addr}' is not an address such as 127.0.0.1:8080"))
@@ -144,9 +179,8 @@ pub fn start(
             rt.block_on(async move {
                 let listener = tokio::net::TcpListener::from_std(listener)
                     .map_err(|e| format!("cannot listen: {e}"))?;
-                axum::serve(listener, router(state))
-                    .await
-                    .map_err(|e| format!("server: {e}"))
+                serve(listener, router(state), limits).await;
+                Ok(())
             })
         })
         .map_err(|e| Error::Server(format!("cannot start the server thread: {e}")))?;
@@ -154,6 +188,179 @@ pub fn start(
         addr: bound,
         thread,
     })
+}
+
+/// The accept loop. axum's own `serve` sets no header timeout and no connection limit, so
+/// 300 half-sent requests stayed open for ever; this one serves each connection with hyper's
+/// HTTP/1 builder, a header timeout and a watchdog on stalled writes, under a semaphore.
+async fn serve(listener: tokio::net::TcpListener, app: Router, limits: Limits) {
+    use hyper_util::rt::{TokioIo, TokioTimer};
+    let slots = Arc::new(tokio::sync::Semaphore::new(limits.max_connections));
+    loop {
+        let stream = match listener.accept().await {
+            Ok((s, _)) => s,
+            Err(_) => {
+                // Out of file descriptors and the like: wait rather than spin.
+                tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+                continue;
+            }
+        };
+        let Ok(slot) = slots.clone().try_acquire_owned() else {
+            tokio::spawn(refuse_busy(stream));
+            continue;
+        };
+        let _ = stream.set_nodelay(true);
+        let progress = Arc::new(Stall::default());
+        let io = TokioIo::new(Watched {
+            inner: stream,
+            stall: progress.clone(),
+        });
+        let service = hyper_util::service::TowerToHyperService::new(app.clone());
+        tokio::spawn(async move {
+            let mut builder = hyper::server::conn::http1::Builder::new();
+            builder
+                .timer(TokioTimer::new())
+                .header_read_timeout(limits.header_timeout)
+                .keep_alive(true);
+            let conn = builder.serve_connection(io, service).with_upgrades();
+            tokio::select! {
+                _ = conn => {}
+                _ = progress.stalled_for(limits.write_stall) => {}
+            }
+            drop(slot);
+        });
+    }
+}
+
+/// Answers a connection over the limit with 503 and closes it, without waiting on the client.
+async fn refuse_busy(mut stream: tokio::net::TcpStream) {
+    use tokio::io::AsyncWriteExt;
+    let body = "the server has too many connections open; try again shortly";
+    let reply = format!(
+        "HTTP/1.1 503 Service Unavailable\r\ncontent-type: text/plain; charset=utf-8\r\ncontent-length: {}\r\nretry-after: 1\r\nconnection: close\r\n\r\n{body}",
+        body.len()
+    );
+    let _ = tokio::time::timeout(
+        std::time::Duration::from_secs(1),
+        stream.write_all(reply.as_bytes()),
+    )
+    .await;
+    let _ = tokio::time::timeout(std::time::Duration::from_secs(1), stream.shutdown()).await;
+}
+
+/// When a connection's writes began to wait on the client (ms since `origin`; 0: not waiting).
+struct Stall {
+    origin: std::time::Instant,
+    since_ms: std::sync::atomic::AtomicU64,
+}
+
+impl Default for Stall {
+    fn default() -> Self {
+        Stall {
+            origin: std::time::Instant::now(),
+            since_ms: std::sync::atomic::AtomicU64::new(0),
+        }
+    }
+}
+
+impl Stall {
+    fn now_ms(&self) -> u64 {
+        // +1 so that a stall at the very start is not read as "not waiting".
+        self.origin.elapsed().as_millis() as u64 + 1
+    }
+
+    fn blocked(&self) {
+        use std::sync::atomic::Ordering;
+        let _ =
+            self.since_ms
+                .compare_exchange(0, self.now_ms(), Ordering::Relaxed, Ordering::Relaxed);
+    }
+
+    fn moved(&self) {
+        self.since_ms.store(0, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Resolves once writes have waited on the client for `limit` without moving.
+    async fn stalled_for(&self, limit: std::time::Duration) {
+        let limit_ms = limit.as_millis() as u64;
+        let tick = (limit / 4).clamp(
+            std::time::Duration::from_millis(10),
+            std::time::Duration::from_secs(1),
+        );
+        loop {
+            tokio::time::sleep(tick).await;
+            let since = self.since_ms.load(std::sync::atomic::Ordering::Relaxed);
+            if since != 0 && self.now_ms().saturating_sub(since) >= limit_ms {
+                return;
+            }
+        }
+    }
+}
+
+/// A TCP stream that notes when its writes start and stop waiting on the peer.
+struct Watched {
+    inner: tokio::net::TcpStream,
+    stall: Arc<Stall>,
+}
+
+impl tokio::io::AsyncRead for Watched {
+    fn poll_read(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+        buf: &mut tokio::io::ReadBuf<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
+        std::pin::Pin::new(&mut self.inner).poll_read(cx, buf)
+    }
+}
+
+impl tokio::io::AsyncWrite for Watched {
+    fn poll_write(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+        buf: &[u8],
+    ) -> std::task::Poll<std::io::Result<usize>> {
+        let r = std::pin::Pin::new(&mut self.inner).poll_write(cx, buf);
+        self.note(r.is_pending());
+        r
+    }
+
+    fn poll_write_vectored(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+        bufs: &[std::io::IoSlice<'_>],
+    ) -> std::task::Poll<std::io::Result<usize>> {
+        let r = std::pin::Pin::new(&mut self.inner).poll_write_vectored(cx, bufs);
+        self.note(r.is_pending());
+        r
+    }
+
+    fn is_write_vectored(&self) -> bool {
+        self.inner.is_write_vectored()
+    }
+
+    fn poll_flush(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
+        std::pin::Pin::new(&mut self.inner).poll_flush(cx)
+    }
+
+    fn poll_shutdown(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
+        std::pin::Pin::new(&mut self.inner).poll_shutdown(cx)
+    }
+}
+
+impl Watched {
+    fn note(&self, pending: bool) {
+        if pending {
+            self.stall.blocked()
+        } else {
+            self.stall.moved()
+        }
+    }
 }
 
 fn router(state: AppState) -> Router {

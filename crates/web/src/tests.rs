@@ -184,6 +184,139 @@ fn a_taken_or_malformed_address_is_one_clear_error() {
     assert!(e.to_string().contains("cannot listen"), "{e}");
 }
 
+/// Issue 19's D8: a client that sends half a request, goes idle, or stops reading used to
+/// hold its connection for ever (300 half-sent requests stayed open), and nothing limited how
+/// many connections were open at once.
+mod limits {
+    use super::*;
+    use std::net::TcpStream;
+    use std::time::{Duration, Instant};
+
+    fn server(limits: Limits) -> RunningServer {
+        let shared: Shared = Arc::new(RwLock::new(data(&[0, 1, 2])));
+        start_with("127.0.0.1:0", shared, Arc::new(NoAnalysis), None, limits).unwrap()
+    }
+
+    /// Reads until the server closes the connection (true) or `wait` passes (false).
+    fn closed_within(s: &mut TcpStream, wait: Duration) -> bool {
+        let t0 = Instant::now();
+        let mut buf = [0u8; 65536];
+        while t0.elapsed() < wait {
+            s.set_read_timeout(Some(Duration::from_millis(100)))
+                .unwrap();
+            match s.read(&mut buf) {
+                Ok(0) => return true,
+                Ok(_) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {}
+                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+                Err(_) => return true,
+            }
+        }
+        false
+    }
+
+    #[test]
+    fn half_sent_requests_and_idle_connections_are_closed_after_the_header_timeout() {
+        let srv = server(Limits {
+            header_timeout: Duration::from_millis(300),
+            ..Limits::default()
+        });
+        let a = srv.addr();
+        let mut half: Vec<TcpStream> = (0..50)
+            .map(|_| {
+                let mut s = TcpStream::connect(a).unwrap();
+                s.write_all(b"GET /api/meta HTTP/1.1\r\nHost: x\r\n")
+                    .unwrap();
+                s
+            })
+            .collect();
+        let mut silent = TcpStream::connect(a).unwrap();
+        // A finished request on a keep-alive connection, then nothing.
+        let mut idle = TcpStream::connect(a).unwrap();
+        idle.write_all(b"GET /api/meta HTTP/1.1\r\nHost: x\r\n\r\n")
+            .unwrap();
+        let mut head = [0u8; 12];
+        idle.read_exact(&mut head).unwrap();
+        assert_eq!(&head, b"HTTP/1.1 200");
+        let t0 = Instant::now();
+        for s in half.iter_mut().chain([&mut silent, &mut idle]) {
+            assert!(closed_within(s, Duration::from_secs(10)), "still open");
+        }
+        assert!(
+            t0.elapsed() >= Duration::from_millis(200),
+            "{:?}",
+            t0.elapsed()
+        );
+        // And the server still answers.
+        assert_eq!(get(a, "/api/meta").0, 200);
+    }
+
+    #[test]
+    fn connections_past_the_limit_get_503_and_a_freed_slot_is_reused() {
+        let srv = server(Limits {
+            max_connections: 3,
+            ..Limits::default()
+        });
+        let a = srv.addr();
+        let held: Vec<TcpStream> = (0..3).map(|_| TcpStream::connect(a).unwrap()).collect();
+        // The accept loop takes them in order; give it a moment to take all three.
+        std::thread::sleep(Duration::from_millis(200));
+        let (code, body) = get(a, "/api/meta");
+        assert_eq!(code, 503, "{body}");
+        assert!(body.contains("too many connections"), "{body}");
+        drop(held);
+        let t0 = Instant::now();
+        loop {
+            let (code, _) = get(a, "/api/meta");
+            if code == 200 {
+                break;
+            }
+            assert!(t0.elapsed() < Duration::from_secs(10), "no slot came free");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    #[test]
+    fn a_client_that_stops_reading_is_closed_after_the_write_stall() {
+        let srv = server(Limits {
+            write_stall: Duration::from_millis(300),
+            ..Limits::default()
+        });
+        let a = srv.addr();
+        let mut s = TcpStream::connect(a).unwrap();
+        // 2 000 pipelined requests for a 25 kB script (50 MB of answers), none read: the
+        // server's writes fill the socket buffers and wait on us.
+        let one = b"GET /app.js HTTP/1.1\r\nHost: x\r\n\r\n";
+        let mut many = Vec::new();
+        for _ in 0..2000 {
+            many.extend_from_slice(one);
+        }
+        s.write_all(&many).unwrap();
+        std::thread::sleep(Duration::from_millis(1500));
+        let t0 = Instant::now();
+        let mut got = 0usize;
+        let mut buf = vec![0u8; 1 << 16];
+        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        let closed = loop {
+            match s.read(&mut buf) {
+                Ok(0) => break true,
+                Ok(n) => got += n,
+                Err(e) if e.kind() == std::io::ErrorKind::ConnectionReset => break true,
+                Err(_) => break false,
+            }
+            if t0.elapsed() > Duration::from_secs(20) {
+                break false;
+            }
+        };
+        assert!(
+            closed,
+            "the stalled connection is still open after {got} bytes"
+        );
+        assert!(got < 2000 * APP_JS.len(), "{got}: it was never stalled");
+        assert_eq!(get(a, "/api/meta").0, 200);
+    }
+}
+
 mod decoder {
     use crate::live::parse_client;
     use crate::live::proto::{client_message::Command, ClientMessage, PlaceBall, SetParam};
