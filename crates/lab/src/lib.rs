@@ -26,6 +26,7 @@ pub mod live_bench;
 pub mod motion_trial;
 pub mod scenario;
 pub mod sim_bench;
+pub mod soak;
 pub mod strength;
 pub mod tune;
 pub mod vision;

@@ -76,10 +76,10 @@ pub struct LiveReport {
     pub loop_max_late_ms: f64,
 }
 
-struct Served {
-    child: Child,
-    addr: SocketAddr,
-    token: String,
+pub(crate) struct Served {
+    pub(crate) child: Child,
+    pub(crate) addr: SocketAddr,
+    pub(crate) token: String,
 }
 
 impl Drop for Served {
@@ -89,7 +89,7 @@ impl Drop for Served {
     }
 }
 
-fn spawn_match(seconds: f64, extra: &[&str]) -> Result<Served, String> {
+pub(crate) fn spawn_match(seconds: f64, extra: &[&str]) -> Result<Served, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let token = "bench-token-0001".to_string();
     let mut child = Process::new(exe)
@@ -147,7 +147,7 @@ fn late_file() -> std::path::PathBuf {
 }
 
 /// utime + stime of a process (clock ticks).
-fn cpu_ticks(pid: u32) -> Option<u64> {
+pub(crate) fn cpu_ticks(pid: u32) -> Option<u64> {
     let s = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
     let rest = &s[s.rfind(')')? + 2..];
     let f: Vec<&str> = rest.split(' ').collect();
@@ -189,7 +189,7 @@ async fn spectator(url: String, start: Instant, until: Instant) -> Option<(u64, 
     Some((frames, bytes, lat))
 }
 
-fn percentile(sorted: &[u32], p: f64) -> f64 {
+pub(crate) fn percentile(sorted: &[u32], p: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }
@@ -197,7 +197,7 @@ fn percentile(sorted: &[u32], p: f64) -> f64 {
     sorted[i] as f64 / 1000.0
 }
 
-fn loop_figures(served: &mut Served) -> (u64, u64, f64) {
+pub(crate) fn loop_figures(served: &mut Served) -> (u64, u64, f64) {
     // The match prints its JSON summary (stdout) and its lateness line (stderr) at full time.
     let mut out = String::new();
     if let Some(mut so) = served.child.stdout.take() {

@@ -3,10 +3,11 @@
 //! state paths, wheel commands, stage timings, referee events and, when simulated, ground truth).
 //!
 //! Spec: `system.md` §2.3 (data logging). Messages are defined in `proto/robosoc/log.proto`,
-//! compiled at build time with protox + prost (no system protoc). Records are written unchunked
-//! and flushed every frame, so a crash or a full disk loses at most the frame being written, and
-//! [`LogReader`] streams the file record by record, recovering every complete frame of a
-//! truncated or partly corrupt file.
+//! compiled at build time with protox + prost (no system protoc). Each frame is its own MCAP
+//! chunk with a CRC, flushed as it is written, so a crash or a full disk loses at most the frame
+//! being written, and [`LogReader`] streams the file record by record, recovering every complete
+//! frame of a truncated or partly corrupt file by resynchronising on the next chunk whose CRC
+//! matches (format 1 logs, unchunked, are read too).
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
@@ -36,7 +37,7 @@ pub const DESCRIPTOR_SET: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/robosoc_log_descriptor.bin"));
 
 /// Version of the log layout written by this build.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// MCAP topic of the metadata message.
 pub const TOPIC_METADATA: &str = "/robosoc/metadata";

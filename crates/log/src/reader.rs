@@ -1,6 +1,6 @@
 use mcap::records::Record;
 use prost::Message;
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
@@ -10,6 +10,7 @@ use crate::{LogError, TOPIC_FRAME, TOPIC_METADATA};
 
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 const OP_MESSAGE: u8 = 0x05;
+const OP_CHUNK: u8 = 0x06;
 const OP_FOOTER: u8 = 0x02;
 /// Larger records than this are taken as corruption (a frame is a few kB).
 const MAX_RECORD: u64 = 64 << 20;
@@ -56,9 +57,12 @@ impl Recovery {
 
 /// Streams a match log record by record, recovering from truncation and corruption.
 ///
-/// A damaged record is skipped by scanning forward for the next record that parses as a complete
-/// MCAP message on a known channel, decodes as a frame, and continues the frame numbering, so
-/// every complete frame before and after the damage is returned.
+/// Logs are chunked (one CRC-checked chunk per frame, format 2) or, from older builds, a plain
+/// record stream (format 1); both are read. A damaged record is skipped by scanning forward for
+/// the next chunk whose CRC matches, or the next record that parses as a complete MCAP message
+/// on a known channel, decodes as a frame and continues the frame numbering, so every complete
+/// frame before and after the damage is returned. A record whose length runs past the end of
+/// the file is taken for damage first and for a cut only if nothing valid follows it.
 pub struct LogReader<R: Read> {
     src: R,
     buf: Vec<u8>,
@@ -72,6 +76,13 @@ pub struct LogReader<R: Read> {
     done: bool,
     pending: Option<Frame>,
     last_record_len: u64,
+    queued: VecDeque<Frame>,
+    /// A chunk has been read: this is a chunked log, where a bare message found while
+    /// resynchronising lies inside a chunk that failed its CRC and must not be taken.
+    chunked: bool,
+    /// Damage began with a record running past the end of the file: if nothing valid follows,
+    /// the file was cut there, not damaged.
+    ran_past_end: bool,
 }
 
 impl LogReader<BufReader<File>> {
@@ -88,6 +99,8 @@ impl LogReader<BufReader<File>> {
 
 enum Step {
     Frame(Box<Frame>),
+    /// A chunk was read; its frames are queued.
+    Chunk,
     Continue,
     Corrupt,
     End,
@@ -110,6 +123,9 @@ impl<R: Read> LogReader<R> {
             done: false,
             pending: None,
             last_record_len: 0,
+            queued: VecDeque::new(),
+            chunked: false,
+            ran_past_end: false,
         };
         if !r.ensure(MAGIC.len()) || &r.buf[..MAGIC.len()] != MAGIC {
             return Err(LogError::Format(
@@ -176,16 +192,20 @@ impl<R: Read> LogReader<R> {
         }
         let op = self.buf[self.pos];
         let len = self.record_len(self.pos);
-        if !KNOWN_OPS.contains(&op) || len > MAX_RECORD || (resyncing && op != OP_MESSAGE) {
+        if !KNOWN_OPS.contains(&op)
+            || len > MAX_RECORD
+            || (resyncing && op != OP_CHUNK && (op != OP_MESSAGE || self.chunked))
+        {
             return Step::Corrupt;
         }
         let total = 9 + len as usize;
         if !self.ensure(total) {
-            if resyncing {
-                return Step::Corrupt;
+            if !resyncing {
+                // A cut, or a damaged length: which one shows when resynchronising finds
+                // (or does not find) a valid record after it.
+                self.ran_past_end = true;
             }
-            self.recovery.truncated = true;
-            return Step::End;
+            return Step::Corrupt;
         }
         if resyncing {
             // The byte after a genuine record starts another record (or the file ends).
@@ -199,6 +219,28 @@ impl<R: Read> LogReader<R> {
             Err(_) => return Step::Corrupt,
         };
         let result = match parsed {
+            // A chunk's length is implied by its own fields: a length field that says more
+            // would swallow the chunks after it (a flipped bit lost 1 223 frames so).
+            Record::Chunk { header, data }
+                if len
+                    != 8 * 3 + 4 + 4 + header.compression.len() as u64 + 8 + data.len() as u64 =>
+            {
+                let _ = (header, data);
+                Step::Corrupt
+            }
+            // The same for the chunk's message index: a wrong length would skip chunks.
+            Record::MessageIndex(ix) if len != 2 + 4 + 16 * ix.records.len() as u64 => {
+                Step::Corrupt
+            }
+            Record::Chunk { header, data } => read_chunk(
+                header,
+                &data,
+                resyncing,
+                &mut self.topics,
+                &mut self.metadata,
+                &mut self.queued,
+                self.last_frame,
+            ),
             Record::Channel(c) => {
                 self.topics.insert(c.id, c.topic.clone());
                 Step::Continue
@@ -245,12 +287,27 @@ impl<R: Read> LogReader<R> {
 
     fn next_inner(&mut self) -> Option<Frame> {
         let mut corrupt_start: Option<u64> = None;
-        while !self.done {
+        loop {
+            if let Some(f) = self.queued.pop_front() {
+                self.last_frame = Some(f.frame_number);
+                return Some(f);
+            }
+            if self.done {
+                return None;
+            }
             match self.step(corrupt_start.is_some()) {
+                Step::Chunk => {
+                    self.chunked = true;
+                    if let Some(start) = corrupt_start.take() {
+                        self.note_corrupt(start, self.last_record_len);
+                    }
+                    self.ran_past_end = false;
+                }
                 Step::Frame(f) => {
                     if let Some(start) = corrupt_start.take() {
                         self.note_corrupt(start, self.last_record_len);
                     }
+                    self.ran_past_end = false;
                     self.last_frame = Some(f.frame_number);
                     return Some(*f);
                 }
@@ -258,6 +315,7 @@ impl<R: Read> LogReader<R> {
                     if let Some(start) = corrupt_start.take() {
                         self.note_corrupt(start, self.last_record_len);
                     }
+                    self.ran_past_end = false;
                 }
                 Step::Corrupt => {
                     if corrupt_start.is_none() {
@@ -269,7 +327,7 @@ impl<R: Read> LogReader<R> {
                         if !self.ensure(1) {
                             break;
                         }
-                        if self.buf[self.pos] == OP_MESSAGE {
+                        if matches!(self.buf[self.pos], OP_MESSAGE | OP_CHUNK) {
                             break;
                         }
                         self.pos += 1;
@@ -277,15 +335,17 @@ impl<R: Read> LogReader<R> {
                 }
                 Step::End => {
                     if let Some(start) = corrupt_start.take() {
-                        let end = self.offset + self.buf.len() as u64;
-                        self.recovery.corrupt_regions.push((start, end - start));
+                        // Nothing valid after a record that ran past the end: a plain cut.
+                        if !self.ran_past_end {
+                            let end = self.offset + self.buf.len() as u64;
+                            self.recovery.corrupt_regions.push((start, end - start));
+                        }
                         self.recovery.truncated = true;
                     }
                     self.done = true;
                 }
             }
         }
-        None
     }
 
     /// Records the corrupt region that ended where the record just read began.
@@ -295,6 +355,80 @@ impl<R: Read> LogReader<R> {
             self.recovery.corrupt_regions.push((start, end - start));
         }
     }
+}
+
+/// Reads a chunk's records: a chunk whose CRC does not match is damage (and while
+/// resynchronising, one without a CRC is not trusted either).
+fn read_chunk(
+    header: mcap::records::ChunkHeader,
+    data: &[u8],
+    resyncing: bool,
+    known: &mut HashMap<u16, String>,
+    metadata_out: &mut Option<Metadata>,
+    queued: &mut VecDeque<Frame>,
+    mut last: Option<u64>,
+) -> Step {
+    if header.compression.is_empty() {
+        let crc = header.uncompressed_crc;
+        if (crc == 0 && resyncing) || (crc != 0 && crc32fast::hash(data) != crc) {
+            return Step::Corrupt;
+        }
+    } else if resyncing {
+        return Step::Corrupt;
+    }
+    let Ok(records) = mcap::read::ChunkReader::new(header, data) else {
+        return Step::Corrupt;
+    };
+    let mut frames = Vec::new();
+    let mut topics = Vec::new();
+    let mut metadata = None;
+    for r in records {
+        let Ok(r) = r else {
+            return Step::Corrupt;
+        };
+        match r {
+            Record::Channel(c) => topics.push((c.id, c.topic.to_string())),
+            Record::Message { header, data } => {
+                let topic = topics
+                    .iter()
+                    .rev()
+                    .find(|(id, _)| *id == header.channel_id)
+                    .map(|(_, t)| t.as_str())
+                    .or_else(|| known.get(&header.channel_id).map(String::as_str));
+                match topic {
+                    Some(TOPIC_FRAME) => match Frame::decode(&data[..]) {
+                        Ok(f) if last.is_none_or(|l| f.frame_number > l) => {
+                            last = Some(f.frame_number);
+                            frames.push(f);
+                        }
+                        _ => return Step::Corrupt,
+                    },
+                    Some(TOPIC_METADATA) => match Metadata::decode(&data[..]) {
+                        Ok(m) => metadata = Some(m),
+                        Err(_) => return Step::Corrupt,
+                    },
+                    Some(_) => {}
+                    // The channel was declared in a chunk lost to damage (each channel is
+                    // declared once, in the first chunk that uses it). The CRC vouches for
+                    // the bytes, and a robosoc log's one repeated message is the frame.
+                    None => match Frame::decode(&data[..]) {
+                        Ok(f) if last.is_none_or(|l| f.frame_number > l) => {
+                            last = Some(f.frame_number);
+                            frames.push(f);
+                        }
+                        _ => return Step::Corrupt,
+                    },
+                }
+            }
+            _ => {}
+        }
+    }
+    known.extend(topics);
+    if metadata_out.is_none() {
+        *metadata_out = metadata;
+    }
+    queued.extend(frames);
+    Step::Chunk
 }
 
 impl<R: Read> Iterator for LogReader<R> {

@@ -10,7 +10,8 @@ use crate::positions::{PositionIndex, ATTACHMENT_PREFIX, MEDIA_TYPE};
 use crate::proto::{Frame, Metadata};
 use crate::{LogError, DESCRIPTOR_SET, TOPIC_FRAME, TOPIC_METADATA};
 
-/// Writes a match log. Every frame is flushed to the operating system as soon as it is written.
+/// Writes a match log: one CRC-checked chunk per frame, flushed to the operating system as soon
+/// as it is written.
 pub struct LogWriter {
     path: PathBuf,
     writer: Option<Writer<BufWriter<File>>>,
@@ -28,10 +29,16 @@ impl LogWriter {
         let mcap_err = |e: mcap::McapError| {
             LogError::Format(format!("cannot write log {}: {e}", path.display()))
         };
+        // One chunk per frame, closed by the flush after it: each frame is on disk as soon as
+        // it is written (kill -9 loses at most the frame being written) and carries its own
+        // CRC, so a reader can tell a damaged frame from a good one and resynchronise on the
+        // next good chunk. Uncompressed: one frame compresses poorly and costs time.
         let options = WriteOptions::new()
             .profile("robosoc")
             .library(concat!("robosoc-log ", env!("CARGO_PKG_VERSION")))
-            .use_chunks(false)
+            .use_chunks(true)
+            .chunk_size(None)
+            .calculate_chunk_crcs(true)
             .compression(None);
         let mut writer = options.create(BufWriter::new(file)).map_err(mcap_err)?;
         let meta_schema = writer

@@ -1,5 +1,5 @@
-//! `robosoc bench live` and `robosoc bench wan`: the options of `robosoc_lab::live_bench` and its
-//! reports printed.
+//! `robosoc bench live`, `bench wan` and `bench soak`: the options of `robosoc_lab::live_bench`
+//! and `robosoc_lab::soak` and their reports printed.
 
 use clap::{Args, Subcommand};
 use robosoc_lab::live_bench::{self, LiveBenchOptions, WanBenchOptions};
@@ -61,6 +61,70 @@ pub fn run_live(a: LiveBenchArgs) -> Result<(), Failure> {
     })
 }
 
+/// `robosoc bench soak`
+#[derive(Args)]
+pub struct SoakArgs {
+    /// Minutes to run.
+    #[arg(long, default_value_t = 60.0)]
+    pub minutes: f64,
+    /// Spectators on the live stream.
+    #[arg(long, default_value_t = 20)]
+    pub spectators: usize,
+    /// Seconds between the controller's parameter changes.
+    #[arg(long, default_value_t = 5.0)]
+    pub change_every: f64,
+    /// Seconds between memory samples.
+    #[arg(long, default_value_t = 30.0)]
+    pub sample_every: f64,
+    /// Keep the two logs in this folder (default: a temporary one, removed).
+    #[arg(long, value_name = "DIR")]
+    pub keep: Option<std::path::PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `robosoc bench soak`; fails when a frame was late or lost, a change went unlogged,
+/// or a log is not intact.
+pub fn run_soak(a: SoakArgs) -> Result<(), Failure> {
+    let r = robosoc_lab::soak::run(robosoc_lab::soak::SoakOptions {
+        minutes: a.minutes,
+        spectators: a.spectators,
+        change_every_s: a.change_every,
+        sample_every_s: a.sample_every,
+        dir: a.keep,
+    })?;
+    print_report(a.json, &r, |r| {
+        let first = r.rss.first().map_or(f64::NAN, |s| s.match_mib);
+        let last = r.rss.last().map_or(f64::NAN, |s| s.match_mib);
+        format!(
+            "soak {} min: match RSS {first:.1} -> {last:.1} MiB ({:+.1} % after {:.1} min of warm-up; fira client {:+.1} %, fira sim {:+.1} %); loop {} late frames (max {:.2} ms), {} over budget; {} spectators: min {} of {} frames, {} missed, {} disconnects; controller {} changes, {} acknowledged, {} logged; match log {} ({} frames, {} gaps); fira log {} ({} frames, {} gaps)\n",
+            r.minutes, r.match_rss_growth_pct, r.warmup_minutes, r.fira_client_rss_growth_pct,
+            r.fira_sim_rss_growth_pct, r.late_frames, r.max_late_ms, r.over_budget, r.spectators,
+            r.spectator_frames_min, r.frames_expected, r.spectator_frames_missed,
+            r.spectator_disconnects, r.changes_sent, r.changes_acked, r.changes_logged,
+            r.match_log.integrity, r.match_log.frames, r.match_log.frame_gaps,
+            r.fira_log.integrity, r.fira_log.frames, r.fira_log.frame_gaps
+        )
+    })?;
+    let intact = |l: &robosoc_lab::soak::LogCheck| l.integrity == "complete" && l.frame_gaps == 0;
+    let mut wrong = Vec::new();
+    if !intact(&r.match_log) || !intact(&r.fira_log) {
+        wrong.push("a log is not intact");
+    }
+    if r.changes_acked != r.changes_sent || r.changes_logged != r.changes_sent {
+        wrong.push("a parameter change was not acknowledged and logged");
+    }
+    if r.spectator_disconnects > 0 {
+        wrong.push("a spectator lost its connection");
+    }
+    if wrong.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::runtime(format!("soak: {}", wrong.join("; "))))
+    }
+}
+
 /// Runs `robosoc bench wan`.
 pub fn run_wan(a: WanBenchArgs) -> Result<(), Failure> {
     let json = a.json;
@@ -106,6 +170,11 @@ pub(crate) enum BenchCommand {
     /// A spectator and the controller through a delayed, lossy link that is also cut once.
     #[command(after_help = "Example:\n  robosoc bench wan --delay-ms 100 --loss 2 --seconds 20")]
     Wan(crate::bench_cli::WanBenchArgs),
+    /// The networked product for a long time: a served real-time match with its log,
+    /// spectators, a controller changing a parameter, and a FIRASim-protocol match beside it;
+    /// memory over time, late frames, lost frames, log integrity.
+    #[command(after_help = "Example:\n  robosoc bench soak --minutes 60 --spectators 20 --json")]
+    Soak(crate::bench_cli::SoakArgs),
 }
 
 pub(crate) fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
@@ -115,6 +184,9 @@ pub(crate) fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
         }
         Some(BenchCommand::Wan(w)) => {
             return crate::bench_cli::run_wan(w);
+        }
+        Some(BenchCommand::Soak(s)) => {
+            return crate::bench_cli::run_soak(s);
         }
         None => {}
     }

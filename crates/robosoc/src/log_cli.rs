@@ -17,6 +17,95 @@ pub(crate) enum LogCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Write a damaged or cut log's every readable frame into a new, complete log (with its
+    /// index and summary); the input is only read.
+    #[command(after_help = "Example:\n  robosoc log repair damaged.mcap fixed.mcap")]
+    Repair {
+        /// The damaged log.
+        input: PathBuf,
+        /// Where to write the repaired log (not the input; written to a temporary file first
+        /// and renamed when complete).
+        output: PathBuf,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+pub(crate) fn cmd_log_repair(input: &Path, output: &Path, json: bool) -> Result<(), Failure> {
+    let same = match (input.canonicalize(), output.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        return Err(crate::failure::usage(format!(
+            "log repair: the output {} is the input; write the repaired log elsewhere",
+            output.display()
+        )));
+    }
+    let log = read_log(input).map_err(|e| runtime(e.to_string()))?;
+    let metadata_lost = log.metadata.is_none();
+    if metadata_lost {
+        eprintln!(
+            "warning: {}: the metadata record is lost; the repaired log gets empty metadata (60 Hz, no teams)",
+            input.display()
+        );
+    }
+    let metadata = log
+        .metadata
+        .clone()
+        .unwrap_or_else(|| robosoc_log::proto::Metadata {
+            frame_rate: 60.0,
+            format_version: robosoc_log::FORMAT_VERSION,
+            ..Default::default()
+        });
+    let mut tmp = output.as_os_str().to_owned();
+    tmp.push(".partial");
+    let tmp = PathBuf::from(tmp);
+    let write = || -> Result<(), robosoc_log::LogError> {
+        let mut w = robosoc_log::LogWriter::create(&tmp, &metadata)?;
+        for f in &log.frames {
+            w.write_frame(f)?;
+        }
+        w.finish()
+    };
+    if let Err(e) = write() {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(runtime(e.to_string()));
+    }
+    std::fs::rename(&tmp, output).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        runtime(format!("cannot write {}: {e}", output.display()))
+    })?;
+    let gaps = log
+        .frames
+        .windows(2)
+        .filter(|w| w[1].frame_number != w[0].frame_number + 1)
+        .count();
+    let skipped: u64 = log.recovery.corrupt_regions.iter().map(|r| r.1).sum();
+    if json {
+        let v = serde_json::json!({
+            "input": input.display().to_string(),
+            "output": output.display().to_string(),
+            "input_integrity": log.recovery.describe(),
+            "frames": log.frames.len(),
+            "frame_gaps": gaps,
+            "corrupt_regions": log.recovery.corrupt_regions.len(),
+            "bytes_skipped": skipped,
+            "truncated": log.recovery.truncated || !log.recovery.complete,
+            "metadata_lost": metadata_lost,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "log repair: {} ({}): {} frames ({gaps} gaps) written to {} (complete)",
+            input.display(),
+            log.recovery.describe(),
+            log.frames.len(),
+            output.display()
+        );
+    }
+    Ok(())
 }
 
 #[derive(Args)]

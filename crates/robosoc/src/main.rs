@@ -24,7 +24,7 @@ mod watch_cli;
 use bench_cli::{cmd_bench, BenchArgs};
 use camera_cli::{cmd_snapshot, CameraCommand};
 use clap::{Parser, Subcommand};
-use log_cli::{cmd_export, cmd_log_info, ExportArgs, LogCommand};
+use log_cli::{cmd_export, cmd_log_info, cmd_log_repair, ExportArgs, LogCommand};
 use match_cli::{cmd_match, cmd_serve, MatchArgs, ServeArgs};
 use std::process::ExitCode;
 use stereo_cli::{cmd_stereo, StereoCommand};
@@ -176,6 +176,11 @@ fn run(cli: Cli) -> ExitCode {
         Command::Match(a) => cmd_match(a),
         Command::Camera(CameraCommand::Snapshot(a)) => cmd_snapshot(a),
         Command::Log(LogCommand::Info { log, json }) => cmd_log_info(&log, json),
+        Command::Log(LogCommand::Repair {
+            input,
+            output,
+            json,
+        }) => cmd_log_repair(&input, &output, json),
         Command::Export(a) => cmd_export(a),
         Command::Bench(a) => cmd_bench(a),
         Command::Vision(v) => cmd_vision(v),

@@ -867,3 +867,186 @@ fn vision_calibrate_fits_landmarks_and_reports_each_residual() {
         assert!(e.contains(needle) && e.lines().count() <= 2, "{extra}: {e}");
     }
 }
+
+/// Issue 19's D4: `log repair` writes every frame a damaged log still holds into a complete
+/// log, and never writes over its input.
+#[test]
+fn log_repair_writes_a_complete_log_of_every_readable_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("m.mcap");
+    let (c, _, e) = robosoc(&[
+        "match",
+        "--seed",
+        "3",
+        "--duration",
+        "10",
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let info = |p: &std::path::Path| -> serde_json::Value {
+        let (c, out, e) = robosoc(&["log", "info", p.to_str().unwrap(), "--json"]);
+        assert_eq!(c, 0, "{e}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let whole = info(&log);
+    assert_eq!(whole["frames"], 600);
+    // Damage the middle (a flipped length bit and a smashed frame) and cut the end off.
+    let mut bytes = std::fs::read(&log).unwrap();
+    let mut chunks = Vec::new();
+    let mut pos = 8;
+    while pos + 9 <= bytes.len() && bytes[pos] != 0x0F {
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        if bytes[pos] == 0x06 {
+            chunks.push(pos);
+        }
+        pos += 9 + len;
+    }
+    bytes[chunks[201] + 3] ^= 0x20; // frame 200's length, bit 21
+    bytes[chunks[401] + 100] ^= 0xFF; // inside frame 400
+    bytes.truncate(chunks[591] + 50); // inside frame 590
+    let bad = dir.path().join("bad.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    let damaged = info(&bad);
+    assert_eq!(damaged["frames"], 600 - 2 - 10, "{damaged}");
+    let fixed = dir.path().join("fixed.mcap");
+    let (c, out, e) = robosoc(&[
+        "log",
+        "repair",
+        bad.to_str().unwrap(),
+        fixed.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(r["frames"], 588, "{r}");
+    assert_eq!(r["corrupt_regions"], 2, "{r}");
+    assert_eq!(r["truncated"], true, "{r}");
+    let repaired = info(&fixed);
+    assert_eq!(repaired["integrity"], "complete", "{repaired}");
+    assert_eq!(repaired["frames"], 588);
+    assert_eq!(repaired["home"], whole["home"]);
+    assert_eq!(repaired["trajectory_hash"], damaged["trajectory_hash"]);
+    // Statistics of the repaired log come from its rebuilt index.
+    let (c, _, e) = robosoc(&["stats", fixed.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+    assert!(!e.contains("warning"), "{e}");
+    // Never onto the input; a file that is not a log is one clear error.
+    let (c, _, e) = robosoc(&[
+        "log",
+        "repair",
+        bad.to_str().unwrap(),
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 2, "{e}");
+    assert!(e.contains("is the input"), "{e}");
+    assert_eq!(std::fs::read(&bad).unwrap(), bytes);
+    let junk = dir.path().join("junk.mcap");
+    std::fs::write(&junk, b"hello").unwrap();
+    let (c, _, e) = robosoc(&[
+        "log",
+        "repair",
+        junk.to_str().unwrap(),
+        fixed.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 1, "{e}");
+    assert!(e.contains("not an MCAP file"), "{e}");
+    assert_eq!(
+        info(&fixed)["frames"],
+        588,
+        "a failed repair leaves the old output alone"
+    );
+}
+
+/// D4's "keep today's crash-safety": a match killed with SIGKILL mid-log keeps every frame
+/// it had written, contiguous from frame 0 and identical to an uninterrupted run's.
+#[cfg(unix)]
+#[test]
+fn a_match_killed_mid_log_keeps_every_frame_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("killed.mcap");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_robosoc"))
+        .args([
+            "match",
+            "--seed",
+            "11",
+            "--duration",
+            "600",
+            "--realtime",
+            "--log",
+        ])
+        .arg(&log)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Until the log holds a second or so of frames (real time: 60 a second).
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 150_000 {
+        assert!(t0.elapsed().as_secs() < 60, "the match never wrote its log");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let (c, out, e) = robosoc(&["log", "info", log.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+    let killed: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let n = killed["frames"].as_u64().unwrap();
+    assert!(n >= 30, "{killed}");
+    assert_eq!(killed["frame_gaps"], 0, "{killed}");
+    assert!(
+        killed["integrity"]
+            .as_str()
+            .unwrap()
+            .starts_with("recovered (truncated"),
+        "{killed}"
+    );
+    // Every frame whose chunk the process finished writing is read, and what follows the
+    // last whole record is at most the one frame it was writing when killed.
+    let bytes = std::fs::read(&log).unwrap();
+    let (mut pos, mut whole_chunks) = (8usize, 0u64);
+    while pos + 9 <= bytes.len() {
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        if pos + 9 + len > bytes.len() {
+            break;
+        }
+        whole_chunks += u64::from(bytes[pos] == 0x06);
+        pos += 9 + len;
+    }
+    assert_eq!(
+        whole_chunks,
+        n + 1,
+        "the metadata's chunk and one per frame read"
+    );
+    assert!(
+        bytes.len() - pos < 16_384,
+        "{} bytes after the last whole record",
+        bytes.len() - pos
+    );
+    let fixed = dir.path().join("fixed.mcap");
+    let (c, _, e) = robosoc(&[
+        "log",
+        "repair",
+        log.to_str().unwrap(),
+        fixed.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    // The same seed played to the same frame count gives the same frames.
+    let full = dir.path().join("full.mcap");
+    let secs = format!("{}", n as f64 / 60.0);
+    let (c, _, e) = robosoc(&[
+        "match",
+        "--seed",
+        "11",
+        "--duration",
+        &secs,
+        "--log",
+        full.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let (c, out, e) = robosoc(&["log", "info", full.to_str().unwrap(), "--json"]);
+    assert_eq!(c, 0, "{e}");
+    let full: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(full["frames"].as_u64(), Some(n), "{full}");
+    assert_eq!(full["trajectory_hash"], killed["trajectory_hash"]);
+}
