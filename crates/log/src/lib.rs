@@ -14,6 +14,7 @@
 
 mod csv;
 mod error;
+mod guard;
 pub mod import;
 pub mod positions;
 mod reader;

@@ -236,7 +236,7 @@ pub fn read_position_index(path: &Path) -> Result<Option<PositionIndex>, LogErro
             return Ok(None);
         };
         let rlen = end - at - 9;
-        if let Ok(Record::AttachmentIndex(ix)) = mcap::parse_record(op, body) {
+        if let Some(Record::AttachmentIndex(ix)) = crate::guard::parse_record(op, body) {
             if ix.name.starts_with(ATTACHMENT_PREFIX) && ix.media_type == MEDIA_TYPE {
                 blocks.push(ix);
             }
@@ -256,8 +256,8 @@ pub fn read_position_index(path: &Path) -> Result<Option<PositionIndex>, LogErro
         let mut rec = vec![0u8; ix.length as usize];
         f.seek(SeekFrom::Start(ix.offset)).map_err(io)?;
         f.read_exact(&mut rec).map_err(io)?;
-        match mcap::parse_record(rec[0], &rec[9..]) {
-            Ok(Record::Attachment { data, .. }) => index
+        match crate::guard::parse_record(rec[0], &rec[9..]) {
+            Some(Record::Attachment { data, .. }) => index
                 .decode_block(&data)
                 .map_err(|e| corrupt(&e.to_string()))?,
             _ => return Err(corrupt("positions index attachment is damaged")),

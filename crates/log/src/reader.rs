@@ -62,7 +62,7 @@ impl Recovery {
 /// the next chunk whose CRC matches, or the next record that parses as a complete MCAP message
 /// on a known channel, decodes as a frame and continues the frame numbering, so every complete
 /// frame before and after the damage is returned. A record whose length runs past the end of
-/// the file is taken for damage first and for a cut only if nothing valid follows it.
+/// the file is taken for damage first; damage with nothing valid after it is a cut.
 pub struct LogReader<R: Read> {
     src: R,
     buf: Vec<u8>,
@@ -80,9 +80,6 @@ pub struct LogReader<R: Read> {
     /// A chunk has been read: this is a chunked log, where a bare message found while
     /// resynchronising lies inside a chunk that failed its CRC and must not be taken.
     chunked: bool,
-    /// Damage began with a record running past the end of the file: if nothing valid follows,
-    /// the file was cut there, not damaged.
-    ran_past_end: bool,
 }
 
 impl LogReader<BufReader<File>> {
@@ -125,7 +122,6 @@ impl<R: Read> LogReader<R> {
             last_record_len: 0,
             queued: VecDeque::new(),
             chunked: false,
-            ran_past_end: false,
         };
         if !r.ensure(MAGIC.len()) || &r.buf[..MAGIC.len()] != MAGIC {
             return Err(LogError::Format(
@@ -200,11 +196,8 @@ impl<R: Read> LogReader<R> {
         }
         let total = 9 + len as usize;
         if !self.ensure(total) {
-            if !resyncing {
-                // A cut, or a damaged length: which one shows when resynchronising finds
-                // (or does not find) a valid record after it.
-                self.ran_past_end = true;
-            }
+            // A cut, or a damaged length: which one shows when resynchronising finds (or does
+            // not find) a valid record after it.
             return Step::Corrupt;
         }
         if resyncing {
@@ -214,9 +207,8 @@ impl<R: Read> LogReader<R> {
             }
         }
         let body = &self.buf[self.pos + 9..self.pos + total];
-        let parsed = match mcap::read::parse_record(op, body) {
-            Ok(r) => r,
-            Err(_) => return Step::Corrupt,
+        let Some(parsed) = crate::guard::parse_record(op, body) else {
+            return Step::Corrupt;
         };
         let result = match parsed {
             // A chunk's length is implied by its own fields: a length field that says more
@@ -301,13 +293,11 @@ impl<R: Read> LogReader<R> {
                     if let Some(start) = corrupt_start.take() {
                         self.note_corrupt(start, self.last_record_len);
                     }
-                    self.ran_past_end = false;
                 }
                 Step::Frame(f) => {
                     if let Some(start) = corrupt_start.take() {
                         self.note_corrupt(start, self.last_record_len);
                     }
-                    self.ran_past_end = false;
                     self.last_frame = Some(f.frame_number);
                     return Some(*f);
                 }
@@ -315,7 +305,6 @@ impl<R: Read> LogReader<R> {
                     if let Some(start) = corrupt_start.take() {
                         self.note_corrupt(start, self.last_record_len);
                     }
-                    self.ran_past_end = false;
                 }
                 Step::Corrupt => {
                     if corrupt_start.is_none() {
@@ -334,12 +323,10 @@ impl<R: Read> LogReader<R> {
                     }
                 }
                 Step::End => {
-                    if let Some(start) = corrupt_start.take() {
-                        // Nothing valid after a record that ran past the end: a plain cut.
-                        if !self.ran_past_end {
-                            let end = self.offset + self.buf.len() as u64;
-                            self.recovery.corrupt_regions.push((start, end - start));
-                        }
+                    // Damage that runs to the end of the file with nothing valid after it is
+                    // a cut (a record half written when the writer was killed, or a length
+                    // running past the end): the file is truncated there.
+                    if corrupt_start.take().is_some() {
                         self.recovery.truncated = true;
                     }
                     self.done = true;
@@ -368,22 +355,34 @@ fn read_chunk(
     queued: &mut VecDeque<Frame>,
     mut last: Option<u64>,
 ) -> Step {
-    if header.compression.is_empty() {
-        let crc = header.uncompressed_crc;
-        if (crc == 0 && resyncing) || (crc != 0 && crc32fast::hash(data) != crc) {
-            return Step::Corrupt;
-        }
-    } else if resyncing {
+    // robosoc writes uncompressed chunks; a compressed one (a log recompressed by another
+    // tool) is not read.
+    if !header.compression.is_empty() {
         return Step::Corrupt;
     }
-    let Ok(records) = mcap::read::ChunkReader::new(header, data) else {
+    let crc = header.uncompressed_crc;
+    if (crc == 0 && resyncing) || (crc != 0 && crc32fast::hash(data) != crc) {
         return Step::Corrupt;
-    };
+    }
     let mut frames = Vec::new();
     let mut topics = Vec::new();
     let mut metadata = None;
-    for r in records {
-        let Ok(r) = r else {
+    // The chunk's records, framed here (uncompressed) so each body is checked before parsing.
+    let mut at = 0usize;
+    while at < data.len() {
+        let Some(head) = data.get(at..at + 9) else {
+            return Step::Corrupt;
+        };
+        let op = head[0];
+        let len = u64::from_le_bytes(head[1..9].try_into().unwrap_or_default());
+        let Some(body) = usize::try_from(len)
+            .ok()
+            .and_then(|n| data.get(at + 9..(at + 9).checked_add(n)?))
+        else {
+            return Step::Corrupt;
+        };
+        at += 9 + body.len();
+        let Some(r) = crate::guard::parse_record(op, body) else {
             return Step::Corrupt;
         };
         match r {
