@@ -13,7 +13,7 @@ use robosoc_web::live::proto::{
     client_message::Command, server_message::Body, ClientMessage, ServerMessage, SetParam,
 };
 use serde::Serialize;
-use std::io::{BufRead, BufReader};
+use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command as Process, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -310,6 +310,8 @@ pub fn run(a: SoakOptions) -> Result<SoakReport> {
         &command,
         "--seconds",
         &format!("{}", seconds + 2.0),
+        "--quit-after-silence",
+        "2",
         "--log",
         fira_log.to_str().unwrap_or("soak-fira.mcap"),
         "--json",
@@ -419,16 +421,18 @@ pub fn run(a: SoakOptions) -> Result<SoakReport> {
             .filter(|ch| ctl.2.contains(&ch.request_id))
             .count() as u64
     });
-    // The client quits a moment after the simulator stops; its summary is one JSON line.
+    // The client quits a moment after the simulator stops (2 s of silence) and prints its
+    // summary as JSON.
     drop(sim);
-    let mut summary = String::new();
+    let (tx, rx) = std::sync::mpsc::channel();
     if let Some(out) = client.0.stdout.take() {
-        let mut lines = BufReader::new(out).lines();
-        if let Some(Ok(l)) = lines.next() {
-            summary = l;
-        }
+        std::thread::spawn(move || {
+            let mut text = String::new();
+            let _ = BufReader::new(out).read_to_string(&mut text);
+            let _ = tx.send(text);
+        });
     }
-    let _ = client.0.wait();
+    let summary = rx.recv_timeout(Duration::from_secs(30)).unwrap_or_default();
     drop(client);
     let fira_client = serde_json::from_str(&summary).unwrap_or(serde_json::Value::Null);
     let rss = samples.lock().map(|v| v.clone()).unwrap_or_default();

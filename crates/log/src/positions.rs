@@ -104,6 +104,17 @@ impl PositionIndex {
         self.frame_numbers.is_empty()
     }
 
+    /// Takes what is held as one attachment body and starts the next block empty (the objects
+    /// and the placement state carry on), so a writer holds at most one block in memory.
+    pub fn take_block(&mut self) -> Vec<u8> {
+        let body = self.encode_blocks().into_iter().next().unwrap_or_default();
+        self.frame_numbers.clear();
+        for p in &mut self.poses {
+            p.clear();
+        }
+        body
+    }
+
     /// The attachments' bodies, [`BLOCK_FRAMES`] frames each.
     pub fn encode_blocks(&self) -> Vec<Vec<u8>> {
         let mut out = Vec::new();

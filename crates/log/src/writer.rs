@@ -19,6 +19,8 @@ pub struct LogWriter {
     sequence: u32,
     buf: Vec<u8>,
     index: PositionIndex,
+    /// Positions blocks already written (each as soon as it filled).
+    blocks: usize,
 }
 
 impl LogWriter {
@@ -73,6 +75,7 @@ impl LogWriter {
             sequence: 0,
             buf: Vec::with_capacity(4096),
             index: PositionIndex::default(),
+            blocks: 0,
         })
     }
 
@@ -104,6 +107,21 @@ impl LogWriter {
             .map_err(err)?;
         writer.flush().map_err(err)?;
         self.index.push(frame);
+        // A full block goes out now, not at the end: memory stays flat however long the match.
+        if self.index.len() >= crate::positions::BLOCK_FRAMES {
+            let body = self.index.take_block();
+            writer
+                .attach(&mcap::Attachment {
+                    log_time: 0,
+                    create_time: 0,
+                    name: format!("{ATTACHMENT_PREFIX}{:04}", self.blocks),
+                    media_type: MEDIA_TYPE.into(),
+                    data: body.into(),
+                })
+                .map_err(err)?;
+            writer.flush().map_err(err)?;
+            self.blocks += 1;
+        }
         Ok(())
     }
 
@@ -123,7 +141,7 @@ impl LogWriter {
                 w.attach(&mcap::Attachment {
                     log_time: 0,
                     create_time: 0,
-                    name: format!("{ATTACHMENT_PREFIX}{k:04}"),
+                    name: format!("{ATTACHMENT_PREFIX}{:04}", self.blocks + k),
                     media_type: MEDIA_TYPE.into(),
                     data: body.into(),
                 })

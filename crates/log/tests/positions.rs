@@ -89,6 +89,14 @@ fn the_index_holds_every_visible_tracked_pose_across_blocks_and_gaps() {
     let log = read_log(&path).unwrap();
     assert!(log.recovery.clean(), "{:?}", log.recovery);
     assert_eq!(log.frames, frames);
+    // Each full block was written as it filled (the writer holds at most one in memory):
+    // the first lies before the frames of the third block.
+    let bytes = std::fs::read(&path).unwrap();
+    let first = bytes
+        .windows(22)
+        .position(|w| w == b"robosoc/positions/0000")
+        .unwrap();
+    assert!(first < bytes.len() / 2, "{first} of {}", bytes.len());
 }
 
 #[test]
