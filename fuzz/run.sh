@@ -4,6 +4,8 @@
 # fuzz/corpus/TARGET. Prints one line per target: executions, coverage, crashes.
 # Needs a nightly toolchain and cargo-fuzz: rustup toolchain install nightly; cargo install cargo-fuzz
 # Usage: bash fuzz/run.sh [SECONDS] [TARGET...]
+# FUZZ_BUILD="--dev -s none" builds faster (CI's short run); the default, "-O", is
+# optimised with AddressSanitizer, for the long runs in BENCHMARKS.md.
 set -euo pipefail
 cd "$(dirname "$0")"
 secs="${1:-60}"
@@ -12,12 +14,13 @@ targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   mapfile -t targets < <(cargo +nightly fuzz list)
 fi
-cargo +nightly fuzz build -O
+build=(${FUZZ_BUILD:--O})
+cargo +nightly fuzz build "${build[@]}"
 status=0
 for t in "${targets[@]}"; do
   mkdir -p "corpus/$t" "seeds/$t"
   log="$(mktemp)"
-  if cargo +nightly fuzz run -O "$t" "corpus/$t" "seeds/$t" -- \
+  if cargo +nightly fuzz run "${build[@]}" "$t" "corpus/$t" "seeds/$t" -- \
       -max_total_time="$secs" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 >"$log" 2>&1; then
     result=ok
   else
