@@ -112,6 +112,9 @@ pub fn run_soak(a: SoakArgs) -> Result<(), Failure> {
     if !intact(&r.match_log) || !intact(&r.fira_log) {
         wrong.push("a log is not intact");
     }
+    if r.match_log.frames < r.frames_expected {
+        wrong.push("the served match ended early");
+    }
     if r.changes_acked != r.changes_sent || r.changes_logged != r.changes_sent {
         wrong.push("a parameter change was not acknowledged and logged");
     }
