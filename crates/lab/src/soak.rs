@@ -327,11 +327,24 @@ pub fn run(a: SoakOptions) -> Result<SoakReport> {
         "--duration",
         &format!("{seconds}"),
     ]))?;
+    // The league's default full time is 2 × 5 min: halves as long as the soak, so the match
+    // plays all of it (a first try stopped at 10 minutes and served a finished match).
+    let config = dir.join("soak-match.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "[referee]\nhalf_duration = {}\nhalves = 2\n",
+            seconds / 2.0 + 1.0
+        ),
+    )
+    .map_err(|e| Error::Failed(format!("cannot write {}: {e}", config.display())))?;
     let mut served = spawn_match(
         seconds,
         &[
             "--home",
             "stbc",
+            "--config",
+            config.to_str().unwrap_or("soak-match.toml"),
             "--log",
             match_log.to_str().unwrap_or("soak-match.mcap"),
         ],
