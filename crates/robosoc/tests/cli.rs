@@ -1006,12 +1006,18 @@ fn a_match_killed_mid_log_keeps_every_frame_written() {
     let bytes = std::fs::read(&log).unwrap();
     let (mut pos, mut whole_chunks) = (8usize, 0u64);
     while pos + 9 <= bytes.len() {
-        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
-        if pos + 9 + len > bytes.len() {
+        // A chunk being written when killed may still carry the writer's placeholder length
+        // (u64::MAX): checked, so it ends the walk instead of overflowing.
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap());
+        let Some(end) = usize::try_from(len)
+            .ok()
+            .and_then(|l| (pos + 9).checked_add(l))
+            .filter(|&e| e <= bytes.len())
+        else {
             break;
-        }
+        };
         whole_chunks += u64::from(bytes[pos] == 0x06);
-        pos += 9 + len;
+        pos = end;
     }
     assert_eq!(
         whole_chunks,
