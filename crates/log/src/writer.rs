@@ -107,18 +107,10 @@ impl LogWriter {
             .map_err(err)?;
         writer.flush().map_err(err)?;
         self.index.push(frame);
-        // A full block goes out now, not at the end: memory stays flat however long the match.
+        // A full block goes out now, not at the end: the index holds at most one block.
         if self.index.len() >= crate::positions::BLOCK_FRAMES {
             let body = self.index.take_block();
-            writer
-                .attach(&mcap::Attachment {
-                    log_time: 0,
-                    create_time: 0,
-                    name: format!("{ATTACHMENT_PREFIX}{:04}", self.blocks),
-                    media_type: MEDIA_TYPE.into(),
-                    data: body.into(),
-                })
-                .map_err(err)?;
+            attach_block(writer, self.blocks, body).map_err(err)?;
             writer.flush().map_err(err)?;
             self.blocks += 1;
         }
@@ -138,14 +130,7 @@ impl LogWriter {
             };
             // The frames are already on disk; the index after them only speeds up reading.
             for (k, body) in self.index.encode_blocks().into_iter().enumerate() {
-                w.attach(&mcap::Attachment {
-                    log_time: 0,
-                    create_time: 0,
-                    name: format!("{ATTACHMENT_PREFIX}{:04}", self.blocks + k),
-                    media_type: MEDIA_TYPE.into(),
-                    data: body.into(),
-                })
-                .map_err(err)?;
+                attach_block(&mut w, self.blocks + k, body).map_err(err)?;
             }
             w.finish().map_err(|e| {
                 LogError::Format(format!("cannot finish log {}: {e}", path.display()))
@@ -153,6 +138,21 @@ impl LogWriter {
         }
         Ok(())
     }
+}
+
+/// Writes positions block `k` as its attachment.
+fn attach_block(
+    w: &mut Writer<BufWriter<File>>,
+    k: usize,
+    body: Vec<u8>,
+) -> Result<(), mcap::McapError> {
+    w.attach(&mcap::Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: format!("{ATTACHMENT_PREFIX}{k:04}"),
+        media_type: MEDIA_TYPE.into(),
+        data: body.into(),
+    })
 }
 
 impl Drop for LogWriter {
