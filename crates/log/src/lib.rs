@@ -14,8 +14,10 @@
 
 mod csv;
 mod error;
+pub mod foxglove;
 mod guard;
 pub mod import;
+mod mcap_out;
 pub mod positions;
 mod reader;
 pub mod record;
@@ -38,7 +40,7 @@ pub const DESCRIPTOR_SET: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/robosoc_log_descriptor.bin"));
 
 /// Version of the log layout written by this build.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// MCAP topic of the metadata message.
 pub const TOPIC_METADATA: &str = "/robosoc/metadata";

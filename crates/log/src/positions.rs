@@ -23,8 +23,10 @@ use std::path::Path;
 use crate::proto::{Frame, Team};
 use crate::LogError;
 
-/// Frames per attachment (10 minutes at 60 Hz, about 6 MB for 7 objects).
-pub const BLOCK_FRAMES: usize = 36_000;
+/// Frames per attachment (1 minute at 60 Hz, about 0.6 MB for 7 objects). A writer holds one
+/// block in memory (about 360 bytes a frame for 11 objects), so a short block keeps a long
+/// match's writer flat.
+pub const BLOCK_FRAMES: usize = 3_600;
 /// Attachment name prefix.
 pub const ATTACHMENT_PREFIX: &str = "robosoc/positions/";
 /// Attachment media type.

@@ -408,8 +408,10 @@ fn read_chunk(
                     },
                     Some(_) => {}
                     // The channel was declared in a chunk lost to damage (each channel is
-                    // declared once, in the first chunk that uses it). The CRC vouches for
-                    // the bytes, and a robosoc log's one repeated message is the frame.
+                    // declared once, in the first chunk). The CRC vouches for the bytes, and
+                    // the frames' channel id is the same in every chunked format; any other
+                    // undeclared channel (Foxglove's messages) is not ours to decode.
+                    None if header.channel_id != crate::writer::ids::FRAME => {}
                     None => match Frame::decode(&data[..]) {
                         Ok(f) if last.is_none_or(|l| f.frame_number > l) => {
                             last = Some(f.frame_number);

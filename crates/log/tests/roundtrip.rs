@@ -62,7 +62,10 @@ fn round_trip_is_exact() {
     assert_eq!(log.frames, frames);
     // The file is also valid MCAP for other readers: the mcap crate reads every message.
     let bytes = std::fs::read(&path).unwrap();
-    let n = mcap::MessageStream::new(&bytes).unwrap().count();
+    let n = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .filter(|m| m.as_ref().unwrap().channel.topic.starts_with("/robosoc/"))
+        .count();
     assert_eq!(n, 501);
 }
 
@@ -273,7 +276,11 @@ fn a_log_is_one_chunk_per_frame_with_crcs() {
         assert_ne!(crc, 0);
     }
     // Other MCAP readers read it: the crate's own stream reader finds every message.
-    assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count(), 51);
+    // Beside each frame: its Foxglove transforms, and the scene in the first.
+    assert_eq!(
+        mcap::MessageStream::new(&bytes).unwrap().count(),
+        51 + 50 + 1
+    );
 }
 
 #[test]

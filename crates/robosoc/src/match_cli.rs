@@ -74,6 +74,10 @@ pub(crate) struct MatchArgs {
     /// keeps serving the finished match until interrupted.
     #[arg(long, value_name = "ADDR")]
     serve: Option<String>,
+    /// Serve the live match over Foxglove's WebSocket protocol at this address (implies
+    /// --realtime): open `ws://ADDR` in Foxglove for the field scene and live plots.
+    #[arg(long, value_name = "ADDR")]
+    foxglove: Option<String>,
     /// With --serve: the remote controller's token (default: $ROBOSOC_TOKEN, or a random one,
     /// printed at start).
     #[arg(long, requires = "serve")]
@@ -171,8 +175,20 @@ pub(crate) fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
             team.params = Some(robosoc_runtime::config::read_params(path)?);
         }
     }
-    cfg.realtime |= a.realtime || a.serve.is_some();
+    cfg.realtime |= a.realtime || a.serve.is_some() || a.foxglove.is_some();
     let mut m = Match::new(cfg)?;
+    let mut foxglove = match &a.foxglove {
+        Some(addr) => {
+            let f = robosoc_runtime::foxglove_live::FoxgloveLive::start(addr, &m.metadata())?;
+            eprintln!(
+                "Foxglove: ws://{}:{}",
+                addr.rsplit_once(':').map_or("", |h| h.0),
+                f.port()
+            );
+            Some(f)
+        }
+        None => None,
+    };
     let mut ssl_out = match &a.ssl_out {
         Some(addr) => Some(
             robosoc_league::ssl_vision::SslPublisher::new(addr, &a.ssl_iface, &m.metadata())
@@ -233,6 +249,9 @@ pub(crate) fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
         }
         if let Some(p) = ssl_out.as_mut() {
             p.publish(f);
+        }
+        if let Some(fx) = foxglove.as_mut() {
+            fx.publish(f);
         }
         match writer.as_mut() {
             Some(w) => w.write_frame(f),
@@ -306,6 +325,7 @@ pub(crate) fn cmd_serve(a: ServeArgs) -> Result<(), Failure> {
         realtime: true,
         log: a.live_log,
         serve: Some(a.addr),
+        foxglove: None,
         token: a.token,
         max_clients: 256,
         json: false,

@@ -12,6 +12,7 @@
 //! - [`node`]: a vision node of the two-camera set-up (§3.8); [`detect`]: the vision stage on
 //!   recordings; [`camera`]: the synthetic camera and colour vision of a configuration; `live`
 //!   (cargo feature `web`, on by default): the web app's analyst and the live-control loop;
+//!   `foxglove_live` (same feature): the live match on Foxglove's WebSocket protocol;
 //!   [`timing`] and [`clock`].
 
 #![warn(missing_docs)]
@@ -22,6 +23,8 @@ pub mod clock;
 pub mod config;
 pub mod detect;
 mod error;
+#[cfg(feature = "web")]
+pub mod foxglove_live;
 pub mod league;
 #[cfg(feature = "web")]
 pub mod live;
