@@ -245,6 +245,22 @@ impl Recording {
         source: &str,
         preset: &str,
     ) -> StatsResult<Recording> {
+        let (Some(a), Some(b)) = (frames.first(), frames.last()) else {
+            return Err("the log has no frames".into());
+        };
+        let span = (a.frame_number, b.frame_number);
+        Self::build_from(meta, span, frames, source, preset)
+    }
+
+    /// [`Recording::build`] from frames given one at a time (a live match's frames, most of
+    /// them decoded from disk as they are read), numbered `span.0..=span.1`.
+    pub fn build_from<F: std::borrow::Borrow<proto::Frame>>(
+        meta: &proto::Metadata,
+        span: (u64, u64),
+        frames: impl IntoIterator<Item = F>,
+        source: &str,
+        preset: &str,
+    ) -> StatsResult<Recording> {
         let meta = meta.clone();
         let rate = if meta.frame_rate > 0.0 {
             meta.frame_rate
@@ -257,11 +273,10 @@ impl Recording {
             "robot" => false,
             _ => pitch_length > 20.0,
         };
-        if frames.is_empty() {
+        let (first, last) = (span.0, span.1.saturating_add(1));
+        if last <= first {
             return Err("the log has no frames".into());
         }
-        let first = frames[0].frame_number;
-        let last = frames[frames.len() - 1].frame_number + 1;
         let n = (last - first) as usize;
         // Every robot seen, with its samples indexed by frame.
         let mut robots: Vec<RobotSeries> = Vec::new();
@@ -270,7 +285,10 @@ impl Recording {
         // long is neither interpolated nor bridged by the plausibility check.
         let mut blank_until = 0usize;
         for f in frames {
-            let i = (f.frame_number - first) as usize;
+            let f = f.borrow();
+            let Some(i) = f.frame_number.checked_sub(first).map(|i| i as usize) else {
+                continue;
+            };
             if i >= n {
                 continue;
             }

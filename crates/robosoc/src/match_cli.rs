@@ -213,6 +213,7 @@ pub(crate) fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
                     .as_ref()
                     .map_or("live".into(), |p| p.display().to_string()),
                 live: true,
+                frames: robosoc_web::FrameStore::spilling(robosoc_web::store::HOT_FRAMES),
                 ..Default::default()
             }));
             let (hub, port) = robosoc_web::live::hub(

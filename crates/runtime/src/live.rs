@@ -42,8 +42,13 @@ impl WebAnalyst {
                 return Ok(r.clone());
             }
         }
+        let span = match (d.frames.first_number(), d.frames.last_number()) {
+            (Some(a), Some(b)) => (a, b),
+            _ => return Err("the log has no frames".into()),
+        };
         let r = Arc::new(
-            Recording::build(&d.meta, &d.frames, source, preset).map_err(|e| e.to_string())?,
+            Recording::build_from(&d.meta, span, d.frames.iter(), source, preset)
+                .map_err(|e| e.to_string())?,
         );
         *c = Some((key, d.frames.len(), r.clone()));
         Ok(r)
@@ -61,7 +66,17 @@ impl Analyst for WebAnalyst {
 
     fn chart(&self, d: &ReplayData, p: &Params) -> Result<String, robosoc_web::Error> {
         let spec = ChartSpec::from_params(p).map_err(|e| e.to_string())?;
-        Ok(chart_svg(&spec, Path::new(&d.label), &d.meta, &d.frames).map_err(|e| e.to_string())?)
+        // The charts take a slice: a recorded log's frames are one; a live match's older
+        // frames are decoded from disk for the chart and dropped after it.
+        let owned;
+        let frames = match d.frames.as_slice() {
+            Some(f) => f,
+            None => {
+                owned = d.frames.to_vec();
+                &owned[..]
+            }
+        };
+        Ok(chart_svg(&spec, Path::new(&d.label), &d.meta, frames).map_err(|e| e.to_string())?)
     }
 }
 

@@ -52,7 +52,7 @@ pub struct ReplayData {
     /// The log's metadata (field geometry, robots, frame rate, camera).
     pub meta: proto::Metadata,
     /// Every frame so far, in increasing frame number.
-    pub frames: Vec<proto::Frame>,
+    pub frames: crate::FrameStore,
     /// What is shown: the log's path, or `live`.
     pub label: String,
     /// True while frames are still arriving from a match being played.
@@ -66,7 +66,7 @@ impl ReplayData {
     pub fn recorded(label: &str, meta: proto::Metadata, frames: Vec<proto::Frame>) -> Self {
         Self {
             meta,
-            frames,
+            frames: crate::FrameStore::from_frames(frames),
             label: label.into(),
             live: false,
             finished: true,

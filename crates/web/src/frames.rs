@@ -13,24 +13,6 @@ pub const MAX_FRAMES_PER_REQUEST: u64 = 3600;
 /// How far back an invalid object's last valid pose is looked for (frames).
 const CARRY_LOOKBACK: usize = 600;
 
-/// Index of the first frame whose number is at least `n`.
-pub fn frame_index(frames: &[proto::Frame], n: u64) -> usize {
-    frames.partition_point(|f| f.frame_number < n)
-}
-
-/// Runs of consecutive frame numbers, as `[first, last]` pairs (inclusive): a gap means the
-/// recording has no field there (spec §2.3).
-pub fn runs(frames: &[proto::Frame]) -> Vec<[u64; 2]> {
-    let mut out: Vec<[u64; 2]> = Vec::new();
-    for f in frames {
-        match out.last_mut() {
-            Some(r) if f.frame_number == r[1] + 1 => r[1] = f.frame_number,
-            _ => out.push([f.frame_number, f.frame_number]),
-        }
-    }
-    out
-}
-
 /// One object's pose in one frame.
 #[derive(Clone, Copy, Default)]
 struct Pose {
@@ -171,7 +153,7 @@ pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::data::Err
     if !matches!(source, "tracked" | "detections" | "truth") {
         return Err(format!("source: '{source}' is not one of tracked, detections, truth").into());
     }
-    let first = d.frames.first().map_or(0, |f| f.frame_number);
+    let first = d.frames.first_number().unwrap_or(0);
     let from = parse_u64(q, "from")?.unwrap_or(first);
     let to = parse_u64(q, "to")?.unwrap_or(from.saturating_add(300));
     if to <= from {
@@ -184,7 +166,7 @@ pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::data::Err
         .into());
     }
     let cam = camera(&d.meta);
-    let (i0, i1) = (frame_index(&d.frames, from), frame_index(&d.frames, to));
+    let (i0, i1) = (d.frames.index_of(from), d.frames.index_of(to));
     // Objects: the metadata's robots, then any other seen, then the ball.
     let mut keys: Vec<Key> = d.meta.robots.iter().map(|r| (r.team, r.id)).collect();
     keys.push(BALL);
@@ -201,15 +183,15 @@ pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::data::Err
     };
     last.resize(keys.len(), None);
     // Seed each object's last valid pose from the frames just before the window.
-    for f in d.frames[i0.saturating_sub(CARRY_LOOKBACK)..i0].iter() {
-        for (k, p) in poses(f, source, cam.as_ref()) {
+    for f in d.frames.range(i0.saturating_sub(CARRY_LOOKBACK)..i0) {
+        for (k, p) in poses(&f, source, cam.as_ref()) {
             let i = find(&mut keys, &mut last, k);
             last[i] = Some(p);
         }
     }
     let mut out = Vec::with_capacity(i1 - i0);
-    for f in &d.frames[i0..i1] {
-        let now = poses(f, source, cam.as_ref());
+    for f in d.frames.range(i0..i1) {
+        let now = poses(&f, source, cam.as_ref());
         for (k, _) in &now {
             find(&mut keys, &mut last, *k);
         }
@@ -255,25 +237,25 @@ pub fn view_frames(d: &ReplayData, q: &Params) -> Result<Value, crate::data::Err
 pub fn meta_json(d: &ReplayData) -> Value {
     let m = &d.meta;
     let field = m.field.clone().unwrap_or_default();
-    let (first, last) = match (d.frames.first(), d.frames.last()) {
-        (Some(a), Some(b)) => (a.frame_number, b.frame_number),
+    let (first, last) = match (d.frames.first_number(), d.frames.last_number()) {
+        (Some(a), Some(b)) => (a, b),
         _ => (0, 0),
     };
-    let has = |f: fn(&proto::Frame) -> bool| d.frames.iter().take(600).any(f);
+    let has = d.frames.sources();
     let mut sources = Vec::new();
-    if has(|f| !f.tracked_robots.is_empty() || f.tracked_ball.is_some()) {
+    if has.tracked {
         sources.push("tracked");
     }
-    if has(|f| f.detection.is_some()) {
+    if has.detections {
         sources.push("detections");
     }
-    if has(|f| !f.truth_robots.is_empty() || f.truth_ball.is_some()) {
+    if has.truth {
         sources.push("truth");
     }
     let events: Vec<Value> = d
         .frames
+        .events()
         .iter()
-        .flat_map(|f| f.events.iter().map(move |e| (f.frame_number, e)))
         .map(|(n, e)| {
             json!({
                 "frame": n, "kind": e.kind, "team": team_name(e.team),
@@ -290,7 +272,7 @@ pub fn meta_json(d: &ReplayData) -> Value {
         "first": first,
         "last": last,
         "count": d.frames.len(),
-        "runs": runs(&d.frames),
+        "runs": d.frames.runs(),
         "sources": sources,
         "home_team": m.home_team,
         "away_team": m.away_team,

@@ -3,7 +3,8 @@
 //! screen and the charts — for a recorded match log or a match being played (real-time mode).
 //!
 //! The page is plain JavaScript, HTML and CSS embedded in the binary (`assets/`). The server
-//! holds the match's `proto::Frame` records ([`ReplayData`]) and answers:
+//! holds the match's `proto::Frame` records ([`ReplayData`], a live match's older frames on disk:
+//! [`FrameStore`]) and answers:
 //!
 //! | path | answer |
 //! |---|---|
@@ -30,13 +31,15 @@ mod frames;
 pub mod live;
 pub mod netem;
 mod server;
+pub mod store;
 
 pub use data::{Analyst, Error, Params, ReplayData, Shared};
-pub use frames::{frame_index, meta_json, runs, view_frames, MAX_FRAMES_PER_REQUEST};
+pub use frames::{meta_json, view_frames, MAX_FRAMES_PER_REQUEST};
 pub use server::{
     live_feed, start, start_with, Limits, LiveFeed, RunningServer, APP_JS, INDEX_HTML, LIVE_JS,
     STYLE_CSS,
 };
+pub use store::FrameStore;
 
 #[cfg(test)]
 mod tests;

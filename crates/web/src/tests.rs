@@ -61,8 +61,8 @@ fn q(pairs: &[(&str, &str)]) -> Params {
 #[test]
 fn runs_split_at_gaps() {
     let d = data(&[0, 1, 2, 5, 6, 9]);
-    assert_eq!(runs(&d.frames), vec![[0, 2], [5, 6], [9, 9]]);
-    assert_eq!(frame_index(&d.frames, 3), 3);
+    assert_eq!(d.frames.runs(), vec![[0, 2], [5, 6], [9, 9]]);
+    assert_eq!(d.frames.index_of(3), 3);
 }
 
 #[test]
@@ -153,7 +153,7 @@ fn the_server_answers_pages_and_api_and_a_live_feed_grows_the_match() {
     // Frames fed live appear without the feeder ever waiting.
     let feed = live_feed(&shared, None);
     for n in 3..10 {
-        feed.send(&data(&[n]).frames[0]);
+        feed.send(&data(&[n]).frames.get(0).unwrap());
     }
     feed.finish();
     // The feeder runs at a low priority (spec §2.8): on a busy machine it may take a while.
@@ -168,6 +168,61 @@ fn the_server_answers_pages_and_api_and_a_live_feed_grows_the_match() {
     assert_eq!(m["live"], false);
     let s: Value = serde_json::from_str(&get(a, "/api/stats").1).unwrap();
     assert_eq!(s["frames"], 10);
+}
+
+/// A live match's frames beyond the in-memory window are served from the spill file as if
+/// they were in memory (issue 19: the served match kept every frame, 10.4 MiB a minute).
+#[test]
+fn a_live_match_serves_its_old_frames_from_disk() {
+    let shared: Shared = Arc::new(RwLock::new(ReplayData {
+        meta: data(&[0]).meta,
+        live: true,
+        frames: crate::FrameStore::spilling(20),
+        ..Default::default()
+    }));
+    let srv = start("127.0.0.1:0", shared.clone(), Arc::new(NoAnalysis), None).unwrap();
+    let feed = live_feed(&shared, None);
+    let numbers: Vec<u64> = (0..300).collect();
+    let all = data(&numbers);
+    for f in all.frames.iter() {
+        feed.send(&f);
+    }
+    feed.finish();
+    let t0 = std::time::Instant::now();
+    while !shared.read().unwrap().finished {
+        assert!(t0.elapsed().as_secs() < 60, "the feeder appends the frames");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert_eq!(shared.read().unwrap().frames.in_memory_len(), 20);
+    let a = srv.addr();
+    let m: Value = serde_json::from_str(&get(a, "/api/meta").1).unwrap();
+    assert_eq!(
+        (m["first"].clone(), m["last"].clone()),
+        (json!(0), json!(299))
+    );
+    assert_eq!(m["count"], 300);
+    assert_eq!(m["sources"], json!(["tracked"]));
+    // Frames 10..20 are long gone from memory; each robot pose is the frame's own.
+    let v: Value = serde_json::from_str(&get(a, "/api/frames?from=10&to=20").1).unwrap();
+    let got: Vec<(u64, f64)> = v["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            (
+                f["n"].as_u64().unwrap(),
+                f["objects"][0]["x"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let want: Vec<(u64, f64)> = (10..20)
+        .map(|n| (n, if n == 15 { 0.14 } else { n as f64 * 0.01 }))
+        .collect();
+    assert_eq!(
+        got, want,
+        "frame 15's robot is unseen: its last pose is carried"
+    );
+    assert_eq!(get(a, "/api/stats").1, r#"{"frames":300}"#);
 }
 
 #[test]
