@@ -110,16 +110,28 @@ pub fn run_soak(a: SoakArgs) -> Result<(), Failure> {
     let intact = |l: &robosoc_lab::soak::LogCheck| l.integrity == "complete" && l.frame_gaps == 0;
     let mut wrong = Vec::new();
     if !intact(&r.match_log) || !intact(&r.fira_log) {
-        wrong.push("a log is not intact");
+        wrong.push("a log is not intact".to_string());
     }
     if r.match_log.frames < r.frames_expected {
-        wrong.push("the served match ended early");
+        wrong.push("the served match ended early".into());
     }
     if r.changes_acked != r.changes_sent || r.changes_logged != r.changes_sent {
-        wrong.push("a parameter change was not acknowledged and logged");
+        wrong.push("a parameter change was not acknowledged and logged".into());
     }
     if r.spectator_disconnects > 0 {
-        wrong.push("a spectator lost its connection");
+        wrong.push("a spectator lost its connection".into());
+    }
+    // Issue 19: flat memory is at most 5 % growth after the warm-up; a run shorter than 20
+    // minutes is mostly warm-up (the live window and a positions block fill in a minute each).
+    for (who, g) in [
+        ("served match", r.match_rss_growth_pct),
+        ("FIRASim client", r.fira_client_rss_growth_pct),
+    ] {
+        if r.minutes >= 20.0 && g > 5.0 {
+            wrong.push(format!(
+                "the {who}'s memory grew {g:.1} % after warm-up (limit 5 %)"
+            ));
+        }
     }
     if wrong.is_empty() {
         Ok(())
