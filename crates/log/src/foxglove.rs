@@ -219,12 +219,16 @@ impl FoxgloveView {
     /// The whole scene: the field and every object drawn so far.
     fn scene(&self, stamp: Timestamp) -> SceneUpdate {
         let mut entities = vec![self.field(stamp)];
+        // A football pitch (imported tracking data) has players, not 7.5 cm robots: drawn at a
+        // size that shows on a 105 m field.
+        let pitch = self.meta.field.as_ref().is_some_and(|f| f.length > 20.0);
+        let default = if pitch { 0.8 } else { 0.075 };
         let size_of = |team: i32, id: u32| {
             self.meta
                 .robots
                 .iter()
                 .find(|r| r.team == team && r.id == id)
-                .map_or(0.075, |r| if r.size > 0.0 { r.size } else { 0.075 })
+                .map_or(default, |r| if r.size > 0.0 { r.size } else { default })
         };
         for &(team, id) in &self.drawn {
             let s = size_of(team, id);
@@ -278,6 +282,8 @@ impl FoxgloveView {
         if self.ball_drawn {
             let r = if self.meta.ball_radius > 0.0 {
                 self.meta.ball_radius
+            } else if pitch {
+                0.3
             } else {
                 0.02135
             };

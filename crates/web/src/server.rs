@@ -232,7 +232,8 @@ async fn serve(listener: tokio::net::TcpListener, app: Router, limits: Limits) {
     }
 }
 
-/// Answers a connection over the limit with 503 and closes it, without waiting on the client.
+/// Answers a connection over the limit with 503 and closes it, waiting at most a second on the
+/// client.
 async fn refuse_busy(mut stream: tokio::net::TcpStream) {
     use tokio::io::AsyncWriteExt;
     let body = "the server has too many connections open; try again shortly";
@@ -246,6 +247,21 @@ async fn refuse_busy(mut stream: tokio::net::TcpStream) {
     )
     .await;
     let _ = tokio::time::timeout(std::time::Duration::from_secs(1), stream.shutdown()).await;
+    // A lingering close: closing with the client's request unread would send a reset, which
+    // can reach the client before the 503 and hide it (a test saw a broken pipe under load).
+    // Read and drop what the client sends, for a second at most.
+    let _ = tokio::time::timeout(std::time::Duration::from_secs(1), async {
+        use tokio::io::AsyncReadExt;
+        let mut sink = [0u8; 4096];
+        let mut left = 64 * 1024usize;
+        while left > 0 {
+            match stream.read(&mut sink).await {
+                Ok(0) | Err(_) => break,
+                Ok(n) => left = left.saturating_sub(n),
+            }
+        }
+    })
+    .await;
 }
 
 /// When a connection's writes began to wait on the client (ms since `origin`; 0: not waiting).

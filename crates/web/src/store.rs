@@ -16,16 +16,17 @@ use std::sync::Mutex;
 pub const HOT_FRAMES: usize = 3600;
 /// Frames a request may look back before its window for each object's last pose.
 const FIRST_FRAMES_SCANNED: usize = 600;
-/// Frames per offset entry of the spill file (each frame's length is kept, 4 bytes).
-const OFFSET_EVERY: usize = 256;
+/// Frames per block of the spill file: a block is read and decoded in one go, and only its
+/// offset is kept (a quarter of a byte a frame; a length per frame grew the one-hour soak's
+/// served match 0.9 MiB).
+const BLOCK: usize = 32;
 
-/// Frames older than the decoded window, encoded one after another.
+/// Frames older than the decoded window, each length-delimited, one after another.
 struct Spill {
     file: Mutex<File>,
     written: u64,
-    /// The file offset of every [`OFFSET_EVERY`]-th frame.
+    /// The file offset of every [`BLOCK`]-th frame.
     offsets: Vec<u64>,
-    lens: Vec<u32>,
 }
 
 /// Which position sources the first frames carry.
@@ -92,7 +93,6 @@ impl FrameStore {
             file: Mutex::new(f),
             written: 0,
             offsets: Vec::new(),
-            lens: Vec::new(),
         });
         FrameStore {
             hot_limit: if spill.is_some() {
@@ -178,53 +178,83 @@ impl FrameStore {
         let Some(s) = self.spill.as_mut() else {
             return false;
         };
-        let bytes = f.encode_to_vec();
+        let bytes = f.encode_length_delimited_to_vec();
         let Ok(mut file) = s.file.lock() else {
             return false;
         };
         if file.seek(SeekFrom::Start(s.written)).is_err() || file.write_all(&bytes).is_err() {
             return false;
         }
-        if s.lens.len().is_multiple_of(OFFSET_EVERY) {
+        if self.cold.is_multiple_of(BLOCK) {
             s.offsets.push(s.written);
         }
-        s.lens.push(bytes.len() as u32);
         s.written += bytes.len() as u64;
         self.cold += 1;
         true
     }
 
-    fn read_cold(&self, i: usize) -> Option<proto::Frame> {
-        let s = self.spill.as_ref()?;
-        let block = i / OFFSET_EVERY;
-        let start = s.offsets.get(block)?
-            + s.lens[block * OFFSET_EVERY..i]
-                .iter()
-                .map(|&l| l as u64)
-                .sum::<u64>();
-        let mut buf = vec![0u8; *s.lens.get(i)? as usize];
-        let mut file = s.file.lock().ok()?;
-        file.seek(SeekFrom::Start(start)).ok()?;
-        file.read_exact(&mut buf).ok()?;
-        proto::Frame::decode(&buf[..]).ok()
+    /// The frames of spill block `b`, decoded (fewer if the file cannot give them back).
+    fn read_block(&self, b: usize) -> Vec<proto::Frame> {
+        let Some(s) = self.spill.as_ref() else {
+            return Vec::new();
+        };
+        let (Some(&start), end) = (s.offsets.get(b), s.offsets.get(b + 1)) else {
+            return Vec::new();
+        };
+        let end = end.copied().unwrap_or(s.written);
+        let mut buf = vec![0u8; (end - start) as usize];
+        let read = s.file.lock().ok().and_then(|mut f| {
+            f.seek(SeekFrom::Start(start)).ok()?;
+            f.read_exact(&mut buf).ok()
+        });
+        let mut frames = Vec::with_capacity(BLOCK);
+        let mut at = &buf[..];
+        while read.is_some() && !at.is_empty() {
+            match proto::Frame::decode_length_delimited(&mut at) {
+                Ok(f) => frames.push(f),
+                Err(_) => break,
+            }
+        }
+        frames
     }
 
     /// Frame `i` (in store order), decoded from the spill file if it is old.
     pub fn get(&self, i: usize) -> Option<Cow<'_, proto::Frame>> {
         if i < self.cold {
-            self.read_cold(i).map(Cow::Owned)
+            self.read_block(i / BLOCK)
+                .into_iter()
+                .nth(i % BLOCK)
+                .map(Cow::Owned)
         } else {
             self.hot.get(i - self.cold).map(Cow::Borrowed)
         }
     }
 
-    /// Frames `range` in order (a frame the spill file cannot give back is skipped).
+    /// Frames `range` in order, the old ones a block at a time (a frame the spill file
+    /// cannot give back is skipped).
     pub fn range(
         &self,
         range: std::ops::Range<usize>,
     ) -> impl Iterator<Item = Cow<'_, proto::Frame>> + '_ {
         let end = range.end.min(self.len());
-        (range.start.min(end)..end).filter_map(move |i| self.get(i))
+        let start = range.start.min(end);
+        let cold_end = end.min(self.cold);
+        let blocks = if start < cold_end {
+            start / BLOCK..(cold_end - 1) / BLOCK + 1
+        } else {
+            0..0
+        };
+        let cold = blocks.flat_map(move |b| {
+            let base = b * BLOCK;
+            self.read_block(b)
+                .into_iter()
+                .enumerate()
+                .filter(move |(k, _)| (start..cold_end).contains(&(base + k)))
+                .map(|(_, f)| Cow::Owned(f))
+        });
+        let hot = (start.max(self.cold)..end)
+            .filter_map(move |i| self.hot.get(i - self.cold).map(Cow::Borrowed));
+        cold.chain(hot)
     }
 
     /// Every frame, in order.
