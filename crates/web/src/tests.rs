@@ -331,6 +331,29 @@ mod limits {
         }
     }
 
+    /// A refused client that sends its request in pieces still reads the 503: closed with the
+    /// request unread, the socket answered the next piece with a reset (a broken pipe).
+    #[test]
+    fn a_refused_client_reads_its_503_after_sending_its_request() {
+        let srv = server(Limits {
+            max_connections: 1,
+            ..Limits::default()
+        });
+        let a = srv.addr();
+        let _held = TcpStream::connect(a).unwrap();
+        std::thread::sleep(Duration::from_millis(200));
+        let mut s = TcpStream::connect(a).unwrap();
+        // In two writes, as `write!` makes them: the second used to meet the reset.
+        s.write_all(b"GET /api/meta").unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        s.write_all(b" HTTP/1.1\r\nHost: x\r\n\r\n")
+            .expect("the server still reads");
+        let mut out = String::new();
+        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        s.read_to_string(&mut out).expect("the answer, not a reset");
+        assert!(out.starts_with("HTTP/1.1 503"), "{out}");
+    }
+
     #[test]
     fn a_client_that_stops_reading_is_closed_after_the_write_stall() {
         let srv = server(Limits {
