@@ -217,13 +217,12 @@ impl McapOut {
         }
         if messages.is_empty() {
             lo = 0;
+        } else {
+            self.bounds = Some(
+                self.bounds
+                    .map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))),
+            );
         }
-        self.bounds = Some(match self.bounds {
-            Some((a, b)) if !messages.is_empty() => (a.min(lo), b.max(hi)),
-            Some(b) => b,
-            None if messages.is_empty() => (0, 0),
-            None => (lo, hi),
-        });
         let crc = crc32fast::hash(&self.records);
         let mut chunk = Vec::with_capacity(self.records.len() + 64);
         let mut head = Vec::with_capacity(40);

@@ -180,11 +180,7 @@ pub(crate) fn cmd_match(a: MatchArgs) -> Result<(), Failure> {
     let mut foxglove = match &a.foxglove {
         Some(addr) => {
             let f = robosoc_runtime::foxglove_live::FoxgloveLive::start(addr, &m.metadata())?;
-            eprintln!(
-                "Foxglove: ws://{}:{}",
-                addr.rsplit_once(':').map_or("", |h| h.0),
-                f.port()
-            );
+            eprintln!("Foxglove: {}", f.url());
             Some(f)
         }
         None => None,

@@ -16,6 +16,7 @@ pub struct FoxgloveLive {
     // Held so the channels stay attached to a live context.
     _ctx: Arc<Context>,
     server: Option<WebSocketServerHandle>,
+    host: String,
     port: u16,
     view: FoxgloveView,
     transforms: Channel<FrameTransforms>,
@@ -77,6 +78,7 @@ impl FoxgloveLive {
         Ok(FoxgloveLive {
             _ctx: ctx,
             server: Some(server),
+            host,
             port,
             view: FoxgloveView::new(meta),
             transforms,
@@ -90,6 +92,15 @@ impl FoxgloveLive {
     /// The port it listens on (the real one when 0 was asked for).
     pub fn port(&self) -> u16 {
         self.port
+    }
+
+    /// The address a Foxglove client opens, with the real port.
+    pub fn url(&self) -> String {
+        if self.host.contains(':') {
+            format!("ws://[{}]:{}", self.host, self.port)
+        } else {
+            format!("ws://{}:{}", self.host, self.port)
+        }
     }
 
     /// Publishes one frame, stamped with its simulated time (never blocks: a client that
