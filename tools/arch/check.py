@@ -36,8 +36,8 @@ LAYERS = {
     2: ["sim", "vision", "track", "motion", "play", "log", "analysis", "capture"],
     3: ["league", "radio", "web"],
     4: ["runtime"],
-    5: ["lab"],
-    6: ["robosoc"],
+    5: ["lab", "gym"],
+    6: ["robosoc", "python"],
 }
 # Layers whose crates may use each other as listed in SAME_LAYER_ALLOW.
 ALLOW_LAYERS = {2, 3}
@@ -300,7 +300,9 @@ def signature_return(text, j):
 
 # ---- the checks -------------------------------------------------------------
 def check(root):
-    crates = {d.name: Crate(d) for d in sorted((root / "crates").iterdir()) if (d / "Cargo.toml").exists()}
+    # The Python extension (python/, a workspace member outside crates/) is checked like a crate.
+    dirs = sorted((root / "crates").iterdir()) + [root / "python"]
+    crates = {d.name: Crate(d) for d in dirs if (d / "Cargo.toml").exists()}
     by_pkg = {c.package: c for c in crates.values()}
     by_ident = {c.ident: c for c in crates.values()}
     findings = []

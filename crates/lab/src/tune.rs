@@ -218,6 +218,50 @@ fn score(
     })
 }
 
+/// `base` with the named tunables set to the given values (dotted TOML names of
+/// [`TUNABLES`], each inside its range): how an outside search (Ray Tune) writes a candidate.
+pub fn params_with(base: &StbcParams, values: &[(String, f64)]) -> crate::Result<StbcParams> {
+    let mut p = base.clone();
+    for (name, v) in values {
+        let Some(t) = TUNABLES.iter().find(|t| t.name == name) else {
+            let names: Vec<&str> = TUNABLES.iter().map(|t| t.name).collect();
+            return Err(format!(
+                "unknown tunable '{name}' (expected one of: {})",
+                names.join(", ")
+            )
+            .into());
+        };
+        if !(v.is_finite() && (t.lo..=t.hi).contains(v)) {
+            return Err(format!("{name} must be in {}..={}, got {v}", t.lo, t.hi).into());
+        }
+        (t.set)(&mut p, *v);
+    }
+    p.validate()
+        .map_err(|e| crate::Error::Invalid(format!("parameters: {e}")))?;
+    Ok(p)
+}
+
+/// The objective `experiment tune` scores each candidate by: the mean goal difference of
+/// `params`'s home team over whole seeded matches from `first` (`seeds` per opponent) against
+/// each opponent, with `setup.base`'s robot, rules and noise.
+pub fn evaluate(
+    setup: &TuneSetup,
+    params: &StbcParams,
+    first: u64,
+    seeds: u64,
+) -> crate::Result<Score> {
+    if setup.opponents.is_empty() || seeds == 0 {
+        return Err("name at least one opponent and at least one seed".into());
+    }
+    let mut base = setup.base.clone();
+    base.duration = Some(base.referee.half_duration * base.referee.halves as f64 * 2.0 + 60.0);
+    let setup = TuneSetup {
+        base,
+        ..setup.clone()
+    };
+    score(&setup, params, first, seeds, &mut 0)
+}
+
 /// Runs the search from the `stbc` defaults and compares the result on held-out seeds.
 /// `progress` hears about every generation.
 pub fn tune(setup: &TuneSetup, mut progress: impl FnMut(&Generation)) -> crate::Result<TuneReport> {

@@ -2,16 +2,9 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-use crate::proto::{BallState, Frame, RobotState, Team};
+use crate::proto::{BallState, Frame, RobotState};
+use crate::tables::{health_name, team_name};
 use crate::LogError;
-
-fn team_name(t: i32) -> &'static str {
-    match Team::try_from(t) {
-        Ok(Team::Home) => "home",
-        Ok(Team::Away) => "away",
-        _ => "",
-    }
-}
 
 /// Quotes a CSV field when it needs it (RFC 4180).
 fn field(s: &str) -> String {
@@ -73,17 +66,6 @@ fn robot_row(f: &Frame, r: &RobotState) -> String {
         r.missing_frames,
         health_name(r.health)
     )
-}
-
-/// The tracker's health label (empty for ground truth and detections).
-fn health_name(h: i32) -> &'static str {
-    match crate::proto::TrackHealth::try_from(h) {
-        Ok(crate::proto::TrackHealth::Tentative) => "tentative",
-        Ok(crate::proto::TrackHealth::Tracking) => "tracking",
-        Ok(crate::proto::TrackHealth::Coasting) => "coasting",
-        Ok(crate::proto::TrackHealth::Lost) => "lost",
-        _ => "",
-    }
 }
 
 fn ball_row(f: &Frame, b: &BallState) -> String {

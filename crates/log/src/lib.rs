@@ -21,6 +21,7 @@ mod mcap_out;
 pub mod positions;
 mod reader;
 pub mod record;
+pub mod tables;
 mod writer;
 
 pub use csv::{export_csv, DetectionRow, DETECTIONS_HEADER};

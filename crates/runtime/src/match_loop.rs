@@ -2,7 +2,7 @@
 //! → simulator → referee, every stage behind its trait (spec `system.md` §1.3).
 
 use image::RgbImage;
-use robosoc_geom::{RobotId, Side, WorldState, FRAME_DT};
+use robosoc_geom::{RobotId, Side, WheelSpeeds, WorldState, FRAME_DT};
 use robosoc_log::{proto, TrajectoryHasher};
 use robosoc_play::{make_strategy, GameEvent, Strategy};
 use robosoc_sim::{Camera, Referee, RefereeEvent, RefereeEventKind, Score, Simulator};
@@ -16,6 +16,9 @@ use crate::pipeline::{Mode, TeamPipeline, Tracking};
 use crate::timing::{FrameTimings, TimingStats, TimingSummary};
 use crate::Result;
 use robosoc_log::record;
+
+/// The state path logged for a robot driven by [`Match::set_override`].
+pub const EXTERNAL: &str = "External";
 
 /// A match in progress.
 pub struct Match {
@@ -34,6 +37,8 @@ pub struct Match {
     /// The referee placed robots in the last frame (the next frame marks it too).
     placed_last_frame: bool,
     timings: TimingStats,
+    /// Robots driven from outside (a learning agent, a test) instead of by their team.
+    overrides: Vec<(RobotId, WheelSpeeds)>,
     hasher: TrajectoryHasher,
     frames_total: u64,
     started: Option<Instant>,
@@ -150,6 +155,7 @@ impl Match {
             pending_events: Vec::new(),
             placed_last_frame: false,
             timings: TimingStats::new(),
+            overrides: Vec::new(),
             hasher: TrajectoryHasher::new(),
             started: None,
             wall: Duration::ZERO,
@@ -330,6 +336,22 @@ impl Match {
         Ok(self.vision.set_colour_thresholds(&next)?)
     }
 
+    /// Drives robot `id` with `wheels` (rim speeds, m/s) from the next frame on instead of its
+    /// team's decision, until changed or given back with `None`: how a learning agent or a test
+    /// controls a robot inside a whole match. Its log commands carry the state path
+    /// [`EXTERNAL`]. A `robots` placement by the referee still drives it.
+    pub fn set_override(&mut self, id: RobotId, wheels: Option<WheelSpeeds>) {
+        self.overrides.retain(|(r, _)| *r != id);
+        if let Some(w) = wheels {
+            self.overrides.push((id, w));
+        }
+    }
+
+    /// The direction `side` attacks now (teams change ends at half time).
+    pub fn attack_direction(&self, side: Side) -> robosoc_geom::Direction {
+        self.referee.attack_direction(side)
+    }
+
     /// Forgets every track and vision window, as after a set piece: call it after moving
     /// objects by hand (experiments), so the jump does not look like impossible motion.
     pub fn reset_tracking(&mut self) {
@@ -417,7 +439,15 @@ impl Match {
             let (s, m) = team.last_timing();
             strategy_s += s;
             motion_s += m;
-            for c in decided {
+            for mut c in decided {
+                // An outside controller drives its robot in play; a `robots` placement still
+                // drives every robot to its set-piece pose.
+                if placing.is_none() {
+                    if let Some(&(_, w)) = self.overrides.iter().find(|(id, _)| *id == c.id) {
+                        c.wheels = w;
+                        c.state_path = EXTERNAL.to_string();
+                    }
+                }
                 self.sim.set_command(c.id, c.wheels);
                 commands.push(proto::RobotCommand {
                     team: record::team(c.id.side),

@@ -399,3 +399,34 @@ fn the_first_action_after_a_robots_placement_knows_its_set_piece() {
         assert!(strikes > 0, "{placement:?}: no kick-off first action");
     }
 }
+
+#[test]
+fn an_overridden_robot_follows_its_outside_commands_and_is_logged_as_external() {
+    use robosoc_geom::{RobotId, Side, WheelSpeeds};
+    let mut m = Match::new(config(3, 5.0)).unwrap();
+    let id = RobotId::new(Side::Home, 1);
+    let spin = WheelSpeeds::new(-0.4, 0.4);
+    m.set_override(id, Some(spin));
+    let mut turned = 0.0;
+    for _ in 0..60 {
+        let f = m.step();
+        let c = f
+            .commands
+            .iter()
+            .find(|c| c.team == robosoc_log::record::team(Side::Home) && c.id == 1)
+            .unwrap();
+        assert_eq!(c.state_path, robosoc_runtime::match_loop::EXTERNAL);
+        assert_eq!((c.wheel_left, c.wheel_right), (-0.4, 0.4));
+        turned += m.simulator().robot_state(id).unwrap().omega.abs() / 60.0;
+    }
+    // Opposite wheels turn it on the spot: it has turned, not wandered off.
+    assert!(turned > 1.0, "turned {turned} rad");
+    m.set_override(id, None);
+    let f = m.step();
+    let c = f
+        .commands
+        .iter()
+        .find(|c| c.id == 1 && c.team == robosoc_log::record::team(Side::Home))
+        .unwrap();
+    assert_ne!(c.state_path, robosoc_runtime::match_loop::EXTERNAL);
+}

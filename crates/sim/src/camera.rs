@@ -300,8 +300,9 @@ pub struct CameraFrame {
     pub truth: FrameTruth,
 }
 
-/// The renderer. Static parts (floor, lines, walls, lighting) are drawn once at construction;
-/// each frame copies them, draws robots and ball, and adds flicker and sensor noise.
+/// The renderer. Static parts (floor, lines, walls, lighting) are drawn once, before the first
+/// frame (a match whose vision needs no image never pays for them); each frame copies them,
+/// draws robots and ball, and adds flicker and sensor noise.
 pub struct Camera {
     cfg: CameraConfig,
     field: FieldGeometry,
@@ -317,6 +318,8 @@ pub struct Camera {
     scratch: Vec<u8>,
     scratch2: Vec<u8>,
     accum: Vec<u16>,
+    /// The static tables (gain, background, noise, remap) are built.
+    built: bool,
 }
 
 const NOISE_TABLE: usize = 1 << 16;
@@ -351,26 +354,41 @@ impl Camera {
             k1: cfg.barrel_k1,
             x0: cfg.view_centre_x,
         };
-        let mut cam = Camera {
+        let cam = Camera {
             model,
             field: field.clone(),
             robot_size,
             ball_radius,
-            background: vec![0; w * h * 3],
-            gain: vec![1.0; w * h],
+            background: Vec::new(),
+            gain: Vec::new(),
             noise: Vec::new(),
             remap: None,
             seed,
-            scratch: vec![0; w * h * 3],
+            scratch: Vec::new(),
             scratch2: Vec::new(),
             accum: Vec::new(),
+            built: false,
             cfg,
         };
-        cam.build_gain();
-        cam.build_background();
-        cam.build_noise();
-        cam.build_remap();
+        // Drawing the static scene at 640 × 480 takes about a quarter of a second: only a
+        // camera that renders pays for it (an RL environment builds a match per episode).
         Ok(cam)
+    }
+
+    /// Draws the static scene and builds the noise and lens tables, once.
+    fn ensure_built(&mut self) {
+        if self.built {
+            return;
+        }
+        let (w, h) = (self.cfg.width as usize, self.cfg.height as usize);
+        self.background = vec![0; w * h * 3];
+        self.gain = vec![1.0; w * h];
+        self.scratch = vec![0; w * h * 3];
+        self.build_gain();
+        self.build_background();
+        self.build_noise();
+        self.build_remap();
+        self.built = true;
     }
 
     /// The configuration.
@@ -569,6 +587,7 @@ impl Camera {
         previous: Option<&WorldState>,
         out: &mut RgbImage,
     ) -> FrameTruth {
+        self.ensure_built();
         let (w, h) = (self.cfg.width as usize, self.cfg.height as usize);
         if out.width() != self.cfg.width || out.height() != self.cfg.height {
             *out = RgbImage::new(self.cfg.width, self.cfg.height);
@@ -870,4 +889,29 @@ fn convex_hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     }
     hull.pop();
     hull
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use robosoc_geom::FieldPreset;
+
+    #[test]
+    fn the_static_scene_is_drawn_at_the_first_frame_and_not_before() {
+        // A match whose vision needs no image builds a camera it never renders: it must not
+        // pay for the background (a quarter of a second at 640 × 480, once per RL episode).
+        let field = FieldPreset::Vsss3v3.geometry();
+        let mut cam = Camera::new(CameraConfig::default(), &field, 0.075, 0.02, 9).unwrap();
+        assert!(!cam.built && cam.background.is_empty() && cam.gain.is_empty());
+        assert!(cam.noise.is_empty() && cam.scratch.is_empty());
+        let state = WorldState::default();
+        let first = cam.render(&state, None).image;
+        assert!(cam.built && cam.background.len() == first.as_raw().len());
+        // Building late draws the same scene: a camera that renders at once, and one that
+        // waited, give the same pixels.
+        let mut other = Camera::new(CameraConfig::default(), &field, 0.075, 0.02, 9).unwrap();
+        other.model();
+        assert_eq!(other.render(&state, None).image, first);
+        assert_eq!(cam.render(&state, None).image.len(), first.len());
+    }
 }
