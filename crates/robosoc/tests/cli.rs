@@ -1056,3 +1056,69 @@ fn a_match_killed_mid_log_keeps_every_frame_written() {
     assert_eq!(full["frames"].as_u64(), Some(n), "{full}");
     assert_eq!(full["trajectory_hash"], killed["trajectory_hash"]);
 }
+
+/// Issue 19's D14: a referee's placement teleports robots, and the span across it is not
+/// motion. In a minute of the demo match (four free balls, a goal kick, a goal and its
+/// kick-off) no robot's top speed in `stats`, from any position source, exceeds the profile's
+/// 1.6 m/s rim-speed limit; with the log's placement marks erased the same frames give
+/// speeds above the limit (2.04 m/s), so the marks are what keeps them out.
+#[test]
+fn placements_produce_no_speeds_in_statistics() {
+    use robosoc_analysis::recording::{report, Recording, StatsQuery};
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("d14.mcap");
+    let log_s = log.to_str().unwrap();
+    let (c, _, e) = robosoc(&["match", "--seed", "7", "--duration", "60", "--log", log_s]);
+    assert_eq!(c, 0, "{e}");
+    let drive_limit = 1.6;
+    let query = |source: &str| StatsQuery {
+        log: log.clone(),
+        from: None,
+        to: None,
+        source: source.into(),
+        smoothing: "centred:5".into(),
+        ball_distance: None,
+        v_min: None,
+        max_speed: None,
+        preset: "robot".into(),
+    };
+    let contents = robosoc_log::read_log(&log).unwrap();
+    let meta = contents.metadata.clone().unwrap();
+    let marked = contents.frames.iter().filter(|f| f.repositioned).count();
+    assert!(marked >= 6, "only {marked} placements marked");
+    let top = |frames: &[robosoc_log::proto::Frame], source: &str| {
+        let rec = Recording::build(&meta, frames, source, "robot").unwrap();
+        let r = report(&rec, &query(source), None, None).unwrap();
+        r.robots
+            .iter()
+            .map(|l| (l.stats.max_speed, format!("{} {}", l.team, l.id)))
+            .fold((0.0, String::new()), |a, b| if b.0 > a.0 { b } else { a })
+    };
+    for source in ["tracked", "truth", "detections"] {
+        let (v, who) = top(&contents.frames, source);
+        assert!(
+            v > 0.5 && v <= drive_limit,
+            "{source}: {who} reaches {v:.2} m/s, above the {drive_limit} m/s drive limit"
+        );
+        // The command line agrees with the library.
+        let (c, out, e) = robosoc(&["stats", log_s, "--source", source, "--json"]);
+        assert_eq!(c, 0, "{e}");
+        let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let cli_top = j["robots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["max_speed"].as_f64().unwrap())
+            .fold(0.0, f64::max);
+        assert!((cli_top - v).abs() < 1e-9, "{source}: {cli_top} vs {v}");
+    }
+    let mut unmarked = contents.frames.clone();
+    for f in &mut unmarked {
+        f.repositioned = false;
+    }
+    let (v, who) = top(&unmarked, "truth");
+    assert!(
+        v > drive_limit,
+        "without the marks {who} reaches only {v:.2} m/s: the test no longer sees placements"
+    );
+}
