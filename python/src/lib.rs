@@ -567,7 +567,7 @@ fn play_match_json(py: Python<'_>, spec_json: &str) -> PyResult<String> {
             let mut cfg = cfg;
             cfg.duration = Some(
                 cfg.duration
-                    .unwrap_or(cfg.referee.half_duration * cfg.referee.halves as f64 * 2.0 + 60.0),
+                    .unwrap_or_else(|| robosoc_lab::strength::whole_match_cap(&cfg)),
             );
             robosoc_lab::strength::play_one(cfg)
         })

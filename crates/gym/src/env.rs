@@ -91,13 +91,6 @@ fn clip(v: f64) -> f32 {
     v.clamp(-NORM_BOUND, NORM_BOUND) as f32
 }
 
-fn side_index(side: Side) -> usize {
-    match side {
-        Side::Home => 0,
-        Side::Away => 1,
-    }
-}
-
 /// An action in [-1, 1] per wheel as rim speeds: rSoccer's scaling, clip and dead zone.
 fn wheels(max_v: f64, deadzone: f64, left: f64, right: f64) -> WheelSpeeds {
     let one = |a: f64| {
@@ -423,7 +416,7 @@ impl Env {
                 Rewards {
                     goal: 0.0,
                     move_to_ball: w.move_to_ball * mv,
-                    ball_grad: w.ball_grad * grads[side_index(side)],
+                    ball_grad: w.ball_grad * grads[side.index()],
                     energy: w.energy * en,
                 }
             }
@@ -464,7 +457,7 @@ impl Env {
     fn ball_grad(&mut self, m: &Match, side: Side, state: &WorldState) -> f64 {
         let s = m.attack_direction(side).sign();
         let p = ball_potential(&self.field, s * state.ball.pos.x, state.ball.pos.y);
-        let slot = &mut self.potential[side_index(side)];
+        let slot = &mut self.potential[side.index()];
         let grad = match *slot {
             Some(q) => ((p - q) * 3.0 / self.step_dt).clamp(-5.0, 5.0),
             None => 0.0,

@@ -137,6 +137,12 @@ fn role_of(path: &str) -> Option<u8> {
     ROLES.iter().position(|r| path.contains(r)).map(|i| i as u8)
 }
 
+/// The frame cap for a whole match of `cfg`: twice its playing time and a minute. The
+/// referee's full time ends the match; the cap only guards against a clock that stops for good.
+pub fn whole_match_cap(cfg: &MatchConfig) -> f64 {
+    cfg.referee.half_duration * cfg.referee.halves as f64 * 2.0 + 60.0
+}
+
 /// Plays one whole match of `cfg` and measures it.
 pub fn play_one(cfg: MatchConfig) -> crate::Result<MatchResult> {
     let seed = cfg.seed;
@@ -238,9 +244,7 @@ pub fn strength(
         return Err("--seeds must be at least 1".into());
     }
     let mut base = base.clone();
-    // The referee's full time ends the match; the frame cap only guards against a clock that
-    // stops for good.
-    base.duration = Some(base.referee.half_duration * base.referee.halves as f64 * 2.0 + 60.0);
+    base.duration = Some(whole_match_cap(&base));
     let matches = play_seeds(&base, first..first + seeds, jobs)?;
     Ok(report(&base, robot, matches))
 }

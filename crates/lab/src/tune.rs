@@ -253,13 +253,18 @@ pub fn evaluate(
     if setup.opponents.is_empty() || seeds == 0 {
         return Err("name at least one opponent and at least one seed".into());
     }
+    let setup = whole_matches(setup);
+    score(&setup, params, first, seeds, &mut 0)
+}
+
+/// `setup` with its matches played whole (both halves, the change of ends).
+fn whole_matches(setup: &TuneSetup) -> TuneSetup {
     let mut base = setup.base.clone();
-    base.duration = Some(base.referee.half_duration * base.referee.halves as f64 * 2.0 + 60.0);
-    let setup = TuneSetup {
+    base.duration = Some(crate::strength::whole_match_cap(&base));
+    TuneSetup {
         base,
         ..setup.clone()
-    };
-    score(&setup, params, first, seeds, &mut 0)
+    }
 }
 
 /// Runs the search from the `stbc` defaults and compares the result on held-out seeds.
@@ -276,12 +281,7 @@ pub fn tune(setup: &TuneSetup, mut progress: impl FnMut(&Generation)) -> crate::
     if holdout.start < train.end && train.start < holdout.end {
         return Err("the held-out seeds overlap the training seeds".into());
     }
-    let mut base = setup.base.clone();
-    base.duration = Some(base.referee.half_duration * base.referee.halves as f64 * 2.0 + 60.0);
-    let setup = TuneSetup {
-        base,
-        ..setup.clone()
-    };
+    let setup = whole_matches(setup);
     let defaults = StbcParams::default();
     let mut played = 0u64;
     let start = point_of(&defaults);

@@ -1064,31 +1064,20 @@ fn a_match_killed_mid_log_keeps_every_frame_written() {
 /// speeds above the limit (2.04 m/s), so the marks are what keeps them out.
 #[test]
 fn placements_produce_no_speeds_in_statistics() {
-    use robosoc_analysis::recording::{report, Recording, StatsQuery};
+    use robosoc_analysis::recording::{report, stats_query, Recording};
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("d14.mcap");
     let log_s = log.to_str().unwrap();
     let (c, _, e) = robosoc(&["match", "--seed", "7", "--duration", "60", "--log", log_s]);
     assert_eq!(c, 0, "{e}");
     let drive_limit = 1.6;
-    let query = |source: &str| StatsQuery {
-        log: log.clone(),
-        from: None,
-        to: None,
-        source: source.into(),
-        smoothing: "centred:5".into(),
-        ball_distance: None,
-        v_min: None,
-        max_speed: None,
-        preset: "robot".into(),
-    };
     let contents = robosoc_log::read_log(&log).unwrap();
     let meta = contents.metadata.clone().unwrap();
     let marked = contents.frames.iter().filter(|f| f.repositioned).count();
     assert!(marked >= 6, "only {marked} placements marked");
     let top = |frames: &[robosoc_log::proto::Frame], source: &str| {
         let rec = Recording::build(&meta, frames, source, "robot").unwrap();
-        let r = report(&rec, &query(source), None, None).unwrap();
+        let r = report(&rec, &stats_query(&log, source), None, None).unwrap();
         r.robots
             .iter()
             .map(|l| (l.stats.max_speed, format!("{} {}", l.team, l.id)))
